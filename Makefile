@@ -28,8 +28,17 @@ test: $(VENV)/.stamp-test
 bench: $(VENV)/.stamp-test
 	$(BIN)/python benchmarks/run.py
 
+# Style (ruff), docstrings against their signatures (numpydoc, configured in
+# pyproject.toml) and import cycles (grimp); all three run, any failure fails.
 lint: $(VENV)/.stamp-test
-	$(BIN)/ruff check src tests benchmarks
+	@status=0; \
+	echo "ruff check src tests benchmarks tools"; \
+	$(BIN)/ruff check src tests benchmarks tools || status=1; \
+	echo "numpydoc lint src/roadfrf"; \
+	$(BIN)/numpydoc lint src/roadfrf/*.py && echo "docstrings match their signatures" || status=1; \
+	echo "import cycles in roadfrf"; \
+	$(BIN)/python tools/check_import_cycles.py roadfrf || status=1; \
+	exit $$status
 
 clean:
 	rm -rf $(VENV) $(OUT) build src/*.egg-info

@@ -1,0 +1,125 @@
+"""Check that a package has no import cycle, counting imports inside functions too.
+
+Usage: ``python tools/check_import_cycles.py [PACKAGE]`` (default ``roadfrf``).
+
+The import graph comes from grimp, the graph builder of import-linter: it
+reads every ``import`` statement of the package's modules, those inside
+functions and ``if TYPE_CHECKING:`` blocks included. Each strongly connected
+set of modules is a knot of cycles; for every import inside such a set the
+shortest way back to its importer is printed, once per distinct cycle, with
+the file lines that make it. Exit status 1 when a cycle is found, else 0.
+"""
+
+from __future__ import annotations
+
+import sys
+
+import grimp
+
+
+def strongly_connected(graph) -> list[list[str]]:
+    """The graph's strongly connected sets of two or more modules (Tarjan, iterative)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    on_stack: set[str] = set()
+    stack: list[str] = []
+    found: list[list[str]] = []
+    counter = 0
+    for root in sorted(graph.modules):
+        if root in index:
+            continue
+        work = [(root, iter(sorted(graph.find_modules_directly_imported_by(root))))]
+        index[root] = low[root] = counter
+        counter += 1
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            node, children = work[-1]
+            child = next(children, None)
+            if child is not None:
+                if child not in index:
+                    index[child] = low[child] = counter
+                    counter += 1
+                    stack.append(child)
+                    on_stack.add(child)
+                    work.append(
+                        (child, iter(sorted(graph.find_modules_directly_imported_by(child))))
+                    )
+                elif child in on_stack:
+                    low[node] = min(low[node], index[child])
+                continue
+            work.pop()
+            if work:
+                parent = work[-1][0]
+                low[parent] = min(low[parent], low[node])
+            if low[node] == index[node]:
+                members = []
+                while True:
+                    m = stack.pop()
+                    on_stack.discard(m)
+                    members.append(m)
+                    if m == node:
+                        break
+                if len(members) > 1:
+                    found.append(sorted(members))
+    return found
+
+
+def cycles(graph) -> list[tuple[str, ...]]:
+    """One shortest cycle through each import that lies inside a strongly connected set."""
+    seen: set[tuple[str, ...]] = set()
+    out: list[tuple[str, ...]] = []
+    for members in strongly_connected(graph):
+        inside = set(members)
+        for importer in members:
+            for imported in sorted(graph.find_modules_directly_imported_by(importer) & inside):
+                back = graph.find_shortest_chain(importer=imported, imported=importer)
+                cycle = (importer, *back)  # ends where it starts
+                ring = cycle[:-1]
+                k = ring.index(min(ring))
+                key = ring[k:] + ring[:k]
+                if key not in seen:
+                    seen.add(key)
+                    out.append(key + (key[0],))
+    return out
+
+
+def describe(graph, cycle: tuple[str, ...]) -> str:
+    """The cycle as one line per import, each with the line of source that makes it."""
+    lines = [" -> ".join(cycle)]
+    for importer, imported in zip(cycle[:-1], cycle[1:], strict=True):
+        for detail in graph.get_import_details(importer=importer, imported=imported):
+            lines.append(
+                f"    {importer} line {detail['line_number']}: {detail['line_contents'].strip()}"
+            )
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the import cycles of the package named in ``argv`` (``roadfrf``); return the status.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Command-line arguments: at most one package name. ``sys.argv[1:]`` by default.
+
+    Returns
+    -------
+    int
+        1 when the package has an import cycle, 0 when it has none.
+    """
+    argv = sys.argv[1:] if argv is None else argv
+    package = argv[0] if argv else "roadfrf"
+    graph = grimp.build_graph(package, cache_dir=None)
+    found = cycles(graph)
+    for cycle in found:
+        print(describe(graph, cycle))
+    if found:
+        print(f"{len(found)} import cycle{'s' if len(found) != 1 else ''} in {package}")
+        return 1
+    print("no import cycle")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
