@@ -16,9 +16,30 @@ class RoadFRFError(Exception):
 class InputError(RoadFRFError, ValueError):
     """A file, argument or option given by the user is unusable.
 
-    The message is one sentence naming the file (and column, row or option)
-    and what is allowed instead.
+    The message is one sentence naming the file (and column, row or
+    parameter) and what is allowed instead. Library functions name their
+    Python parameters (``wheelbase_m``), never command-line options; a caller
+    that shows the error under other names (the command line shows
+    ``--wheelbase``) reads :attr:`parameter` to know which one is meant.
+
+    Parameters
+    ----------
+    message : str
+        The sentence; ``str(error)`` is this message.
+    parameter : str, optional
+        Name of the Python parameter whose value is unusable, such as
+        ``"wheelbase_m"``; ``None`` (default) when the fault does not lie in
+        one parameter (a file's content, several inputs that disagree).
+
+    Attributes
+    ----------
+    parameter : str or None
+        As given.
     """
+
+    def __init__(self, message: str, *, parameter: str | None = None):
+        super().__init__(message)
+        self.parameter = parameter
 
 
 class FileFormatError(InputError):
