@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 from roadfrf.errors import InputError
 from roadfrf.frf import hermite_basis, output_frf
-from roadfrf.identify import calibrate, direct_frf, hump_data, shape_update
+from roadfrf.identify import ModalFit, calibrate, direct_frf, fit_modal, hump_data, shape_update
 from roadfrf.io import load_frf, save_frf
 from roadfrf.simulate import simulate_hump
 from roadfrf.vehicle import HalfCar
 
 GEOMETRY = dict(wheelbase_m=3.2, hump_height_m=0.02, hump_length_m=0.5)
+#: method.md section 2: damped poles |s| / 2 pi (Hz) and damping ratios of the paper's car.
+REFERENCE_POLES_HZ = [0.8043, 1.0263, 7.0503, 8.6425]
+REFERENCE_DAMPING = [0.4714, 0.5998, 0.3048, 0.3709]
 
 
 def _humps(car, speeds, noise, seed=3):
@@ -102,7 +107,32 @@ def test_modal_fit_from_clean_humps_is_exact(clean_humps, paper_car):
     assert _rel(frf.response(f), output_frf(paper_car, f)) < 2e-3
     # method.md's reference poles; the bounce mode (damping 0.47) is so broad
     # that the simulator's 1e-4 discretisation error moves it by 0.4 %.
-    assert_allclose(sorted(frf.info["poles_hz"]), [0.8043, 1.0263, 7.0503, 8.6425], rtol=5e-3)
+    assert_allclose(sorted(frf.info["poles_hz"]), REFERENCE_POLES_HZ, rtol=5e-3)
+
+
+def test_fit_modal_returns_a_frozen_result_with_the_modes(clean_humps):
+    # One start near the truth and one refit keep this fast; clean data make it exact.
+    data = hump_data(clean_humps, **GEOMETRY)
+    fit = fit_modal(data, starts=[((0.8, 1.0, 7.0, 8.6), (0.4, 0.5, 0.3, 0.3))], rounds=1)
+    assert isinstance(fit, ModalFit)
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        fit.cost = 0.0
+    assert fit.noise_std_m_s2.shape == (len(data.sensors),)
+    assert fit.in_band.shape == data.freq_hz.shape and fit.in_band.dtype == bool
+    assert list(fit.poles_hz) == sorted(fit.poles_hz)
+    assert_allclose(fit.poles_hz, np.abs(fit.model.poles_rad_s) / (2 * np.pi), rtol=1e-15)
+    # The simulator's discretisation moves the broad bounce mode by 0.41 % in
+    # frequency and 0.40 % in damping (measured); the others are within 1e-4.
+    assert_allclose(fit.poles_hz, REFERENCE_POLES_HZ, rtol=6e-3)
+    assert_allclose(fit.damping_ratio, REFERENCE_DAMPING, rtol=6e-3)
+
+
+@pytest.mark.parametrize("name", ["n_modes", "rounds"])
+def test_fit_modal_refuses_a_count_below_one(clean_humps, name):
+    data = hump_data(clean_humps, **GEOMETRY)
+    with pytest.raises(InputError, match=f"^{name} = 0 ") as info:
+        fit_modal(data, **{name: 0})
+    assert info.value.parameter == name
 
 
 def test_calibrated_frf_round_trips_through_its_file(halfcar_frf, tmp_path):
@@ -120,13 +150,36 @@ def test_every_method_needs_two_distinct_speeds(clean_humps):
             calibrate([clean_humps[0], clean_humps[0]], **GEOMETRY, method=method)
 
 
-def test_bad_geometry_and_mismatched_sensors_are_input_errors(clean_humps):
-    with pytest.raises(InputError, match="wheelbase"):
-        calibrate(clean_humps, wheelbase_m=0.0, hump_height_m=0.02, hump_length_m=0.5)
-    with pytest.raises(InputError, match="hump height"):
-        calibrate(clean_humps, wheelbase_m=3.2, hump_height_m=-1.0, hump_length_m=0.5)
+@pytest.mark.parametrize("name", ["wheelbase_m", "hump_height_m", "hump_length_m"])
+@pytest.mark.parametrize("value", [0.0, -1.0, np.nan, np.inf])
+def test_bad_geometry_names_the_parameter(clean_humps, name, value):
+    # The message names the Python parameter, never a command-line option;
+    # ``parameter`` lets the command line show its own option name instead.
+    with pytest.raises(InputError, match=f"^{name} = ") as info:
+        calibrate(clean_humps, **{**GEOMETRY, name: value})
+    assert info.value.parameter == name
+    assert "--" not in str(info.value)
+
+
+def test_mismatched_sensors_unknown_method_and_no_recordings_are_input_errors(clean_humps):
     other = simulate_hump(HalfCar.paper(), 7.0, noise=0.0, sensors=("body", "rear_axle"))
-    with pytest.raises(InputError, match="same sensors"):
+    with pytest.raises(InputError, match="same sensors") as info:
         calibrate(clean_humps + [other], **GEOMETRY)
-    with pytest.raises(InputError, match="Unknown method"):
+    assert info.value.parameter is None  # the files disagree; no one argument is at fault
+    with pytest.raises(InputError, match="Unknown method 'magic'; allowed: halfcar") as info:
         calibrate(clean_humps, **GEOMETRY, method="magic")
+    assert info.value.parameter == "method"
+    with pytest.raises(InputError, match="^recordings is empty") as info:
+        calibrate([], **GEOMETRY)
+    assert info.value.parameter == "recordings"
+
+
+def test_sensors_must_be_channels_of_every_recording(clean_humps):
+    data = hump_data(clean_humps, **GEOMETRY, sensors=["rear_axle", "body"])
+    assert data.sensors == ("rear_axle", "body") and data.Y.shape[1] == 2
+    with pytest.raises(InputError, match="no channel 'roof'") as info:
+        hump_data(clean_humps, **GEOMETRY, sensors=["body", "roof"])
+    assert info.value.parameter == "sensors"
+    with pytest.raises(InputError, match="^sensors is empty") as info:
+        hump_data(clean_humps, **GEOMETRY, sensors=[])
+    assert info.value.parameter == "sensors"

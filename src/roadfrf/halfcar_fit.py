@@ -37,7 +37,28 @@ HALF_CAR_SENSORS = ("body", "rear_axle", "front_axle")
 
 
 def halfcar_from_theta(theta: np.ndarray, wheelbase_m: float) -> HalfCar:
-    """The half car (per unit body mass) of a parameter vector."""
+    """The half car (per unit body mass) of a parameter vector.
+
+    ``[J, m3, m4, k1, k2, k3, k4, c1, c2, ct3, ct4] = exp(theta[:11])`` (each
+    clipped to ``exp(+-30)``), ``m1 = 1`` and ``e1 = L / (1 + exp(-theta[11]))``,
+    ``e2 = L - e1``: every parameter positive and the centre of mass between
+    the axles, with no bounds in the search.
+
+    Parameters
+    ----------
+    theta : ndarray, shape (12,)
+        Logarithms of the pitch inertia, axle masses, spring and tyre
+        stiffnesses and damping coefficients, each divided by the body mass
+        (SI units per kg), then the logit of ``e1 / L``.
+    wheelbase_m : float
+        Distance between the axles ``L`` (m).
+
+    Returns
+    -------
+    HalfCar
+        Body mass 1 kg; the other parameters in kg m^2, kg, N/m and N s/m
+        per kg of body mass.
+    """
     p = np.exp(np.clip(theta[:11], -30.0, 30.0))
     frac = 1.0 / (1.0 + np.exp(-theta[11]))
     e1 = wheelbase_m * frac
@@ -97,22 +118,36 @@ def fit_halfcar(
 ) -> tuple[ModelResponse, dict]:
     """Fit a half car to hump data (see the module docstring).
 
+    Minimises ``1/2 sum |Y - H(theta) R|^2 / (n_fft sigma_c^2)`` over the
+    bins of ``band``, ``H(theta)`` the acceleration FRF (s^-2) of
+    :func:`halfcar_from_theta`, by Levenberg-Marquardt from one start per
+    axle-to-body mass ratio (0.06 and 0.12); the best optimum is kept.
+
     Parameters
     ----------
     data : roadfrf.identify.HumpData
-        Its sensors must be among :data:`HALF_CAR_SENSORS`.
-    band : ndarray of bool
+        The hump tests on one frequency grid; its sensors must be among
+        :data:`HALF_CAR_SENSORS`.
+    band : ndarray of bool, shape (nf,)
         Bins of ``data.freq_hz`` to fit.
     noise_std : ndarray, shape (q,)
-        Sensor noise (m/s^2), for the weights.
-    poles_hz, damping : sequence of float
-        Modes of a previous fit, for the starting points.
+        Standard deviation of each sensor's noise (m/s^2), in the order of
+        ``data.sensors``, for the weights ``1 / (n_fft sigma_c^2)``.
+    poles_hz : sequence of float
+        Natural frequencies of a previous modal fit (Hz): the lowest sets
+        the starting springs, those above 3 Hz the tyres.
+    damping : sequence of float
+        Damping ratios of the same modes: their median sets the starting
+        dampers.
 
     Returns
     -------
     model : ModelResponse
+        The fitted half car's FRF (s^-2) for ``data.sensors``.
     info : dict
-        ``cost`` (half the weighted residual sum) and the fitted parameters.
+        ``cost``, half the weighted residual sum of squares (dimensionless),
+        and ``half_car_per_unit_body_mass``, the fitted parameters (SI units
+        per kg of body mass) by :class:`~roadfrf.vehicle.HalfCar` field name.
     """
     f = data.freq_hz[band]
     Y = data.Y[..., band]
@@ -121,7 +156,7 @@ def fit_halfcar(
     wheelbase = float(data.wheelbase_m)
     sensors = data.sensors
 
-    def residual(theta):
+    def _residual(theta):
         mats = halfcar_from_theta(theta, wheelbase).matrices()
         H = output_frf(mats, f, sensors)  # (q, 2, nf)
         r = (Y - np.einsum("qcf,tcf->tqf", H, R)) * sqrt_w
@@ -130,7 +165,7 @@ def fit_halfcar(
     best = None
     for theta0 in _starts(poles_hz, damping, wheelbase):
         sol = scipy.optimize.least_squares(
-            residual, theta0, method="lm", xtol=1e-10, ftol=1e-12, max_nfev=4000
+            _residual, theta0, method="lm", xtol=1e-10, ftol=1e-12, max_nfev=4000
         )
         if best is None or sol.cost < best.cost:
             best = sol

@@ -43,6 +43,7 @@ tests of different durations share one frequency grid.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -65,6 +66,7 @@ __all__ = [
     "hump_data",
     "direct_frf",
     "shape_update",
+    "ModalFit",
     "fit_modal",
     "calibrate",
 ]
@@ -88,20 +90,34 @@ MIN_DECAY_S = 2.0
 
 @dataclass(frozen=True, eq=False)
 class HumpData:
-    """Hump tests on one frequency grid.
+    """Hump tests on one frequency grid, as :func:`hump_data` makes them.
+
+    Spectra are unnormalised real FFTs of the records zero-padded to
+    ``n_fft`` samples, ``X[m] = sum_n x[n] exp(-2 pi j m n / n_fft)``
+    (numpy's sign convention), so that ``Y = H R`` bin by bin for an FRF
+    ``H`` in s^-2.
 
     Attributes
     ----------
     freq_hz : ndarray, shape (nf,)
-    Y : ndarray, shape (k, q, nf)
-        Spectra of the measured accelerations (unnormalised ``rfft``).
-    R : ndarray, shape (k, 2, nf)
-        Spectra of the hump under the rear and front contact.
+        Frequencies of the bins (Hz), ``m fs_hz / n_fft`` for
+        ``m = 0 .. n_fft // 2``.
+    Y : ndarray, shape (k, q, nf), complex
+        Spectra of the measured accelerations (m/s^2 summed over samples),
+        test by test, sensor by sensor in the order of ``sensors``.
+    R : ndarray, shape (k, 2, nf), complex
+        Spectra of the hump under the rear and front contact (m summed over
+        samples), rebuilt from the speed, wheelbase and hump shape.
     speeds_m_s : ndarray, shape (k,)
+        Speed of each test (m/s, signed: negative when reversing).
     sensors : tuple of str
+        Names of the ``q`` sensors.
     n_fft : int
-        Common FFT length.
+        Common FFT length (samples), at least the longest record.
     fs_hz : float
+        Sampling rate (Hz), the same for every test.
+    wheelbase_m : float
+        Distance between the rear and front contacts (m).
     """
 
     freq_hz: np.ndarray
@@ -115,6 +131,7 @@ class HumpData:
 
 
 def _constant_speed(rec: Recording) -> float:
+    """The recording's one speed (m/s, signed); an error unless it is constant and non-zero."""
     if rec.speed_m_s is None:
         raise InputError(f"{rec.source}: no 'speed' column; every hump test needs its speed.")
     v = rec.speed_m_s
@@ -133,30 +150,88 @@ def hump_data(
     wheelbase_m: float,
     hump_height_m: float,
     hump_length_m: float,
-    sensors=None,
+    sensors: Sequence[str] | None = None,
 ) -> HumpData:
     """Check hump recordings and bring them to one frequency grid.
 
     The hump under each contact is rebuilt from the speed, wheelbase and
     hump shape at the recording's own time stamps (t = 0 when the leading
-    wheel reaches the hump, method.md section 4).
+    wheel reaches the hump, method.md section 4): the contact that meets
+    the hump at distance ``z`` from its start sees (Eq. 18)
+
+    .. math::
+
+        r(z) = \\frac{h}{2} \\left(1 - \\cos \\frac{2 \\pi z}{l}\\right),
+        \\qquad 0 \\le z \\le l,
+
+    zero elsewhere, with ``z = |v| t`` for the leading contact and
+    ``z = |v| t - L`` for the trailing one.
+
+    Parameters
+    ----------
+    recordings : list of Recording
+        Hump tests, each at a constant non-zero speed (its ``speed``
+        column, m/s), starting by t = 0 (s) and running on for the hump to
+        pass both contacts plus ``MIN_DECAY_S`` (s) of settling, all at one
+        sampling rate (Hz).
+    wheelbase_m : float
+        Distance between the rear and front contacts ``L`` (m), > 0.
+    hump_height_m : float
+        Height of the hump ``h`` (m), > 0.
+    hump_length_m : float
+        Length of the hump along the road ``l`` (m), > 0.
+    sensors : sequence of str, optional
+        Channels to use, in this order; every recording must have them. By
+        default all channels of the first recording, which every other
+        recording must have too (no more, no fewer).
+
+    Returns
+    -------
+    HumpData
+        The spectra of the accelerations and of the hump under each contact
+        on the common grid.
+
+    Raises
+    ------
+    InputError
+        When a geometry value is not finite and > 0 (its ``parameter`` names
+        it), a recording lacks a sensor or its speed, a speed is zero or
+        changes, the rates differ, a channel is constant, or a record is too
+        short or starts after t = 0.
     """
     if not recordings:
-        raise InputError("No hump recordings were given; at least two speeds are needed.")
-    for what, value in (
-        ("wheelbase", wheelbase_m),
-        ("hump height", hump_height_m),
-        ("hump length", hump_length_m),
+        raise InputError(
+            "recordings is empty; hump tests at two or more distinct speeds are required.",
+            parameter="recordings",
+        )
+    for name, value in (
+        ("wheelbase_m", wheelbase_m),
+        ("hump_height_m", hump_height_m),
+        ("hump_length_m", hump_length_m),
     ):
         if not (np.isfinite(value) and value > 0):
-            raise InputError(f"The {what} {value!r} m is not usable; a value > 0 is required.")
+            raise InputError(
+                f"{name} = {value!r} is not usable; a finite length > 0 m is required.",
+                parameter=name,
+            )
     names = tuple(recordings[0].sensors) if sensors is None else tuple(sensors)
+    if not names:
+        raise InputError(
+            "sensors is empty; name at least one channel of the recordings.", parameter="sensors"
+        )
     for rec in recordings:
         if sensors is None and set(rec.sensors) != set(names):
             raise InputError(
                 f"{rec.source}: sensors {', '.join(rec.sensors)} differ from "
                 f"{recordings[0].source}'s {', '.join(names)}; "
                 "all hump tests need the same sensors."
+            )
+        missing = [c for c in names if c not in rec.channels]
+        if missing:
+            raise InputError(
+                f"{rec.source}: no channel {missing[0]!r}; sensors may name only channels "
+                f"every hump test has ({', '.join(rec.sensors)} here).",
+                parameter="sensors",
             )
     fs = recordings[0].fs_hz
     speeds = []
@@ -210,26 +285,37 @@ def hump_data(
 
 
 def _need_two_speeds(data: HumpData, method: str) -> None:
+    """An error unless the tests hold two or more distinct speeds (R R^H is rank one otherwise)."""
     if np.unique(data.speeds_m_s).size < 2:
         raise InputError(
             f"Method {method!r} needs hump tests at two or more distinct speeds; "
-            f"got {', '.join(f'{v:g}' for v in np.unique(data.speeds_m_s))} m/s."
+            f"got {', '.join(f'{v:g}' for v in np.unique(data.speeds_m_s))} m/s.",
+            parameter="recordings",
         )
 
 
 def direct_frf(Y: np.ndarray, R: np.ndarray) -> np.ndarray:
-    """Least-squares FRF per frequency (Eq. 20): ``H = Y R^H (R R^H)^-1``.
+    """Least-squares FRF per frequency (Eq. 19-20): ``H = Y R^H (R R^H)^-1``.
+
+    At each frequency the ``k`` tests stack into ``Y`` (q x k) and ``R``
+    (2 x k), and ``H`` (q x 2) minimises ``||Y - H R||`` (Frobenius norm).
 
     Parameters
     ----------
-    Y : ndarray, shape (k, q, nf)
-    R : ndarray, shape (k, 2, nf)
+    Y : ndarray, shape (k, q, nf), complex
+        Spectra of the accelerations (m/s^2 summed over samples), test by
+        test, as :attr:`HumpData.Y`.
+    R : ndarray, shape (k, 2, nf), complex
+        Spectra of the road under the rear and front contact (m summed over
+        samples) in the same tests, as :attr:`HumpData.R`.
 
     Returns
     -------
-    H : ndarray, shape (q, 2, nf)
-        Computed as the minimum-norm least-squares solution (``pinv``), which
-        equals Eq. 20 where ``R R^H`` is invertible.
+    ndarray, shape (q, 2, nf), complex
+        The FRF from road displacement at each contact to each sensor's
+        acceleration (s^-2). Computed as the minimum-norm least-squares
+        solution (``pinv``), which equals Eq. 20 where ``R R^H`` is
+        invertible (two or more distinct speeds).
     """
     Yf = np.moveaxis(Y, -1, 0)  # (nf, k, q): rows are tests
     Rf = np.moveaxis(R, -1, 0)  # (nf, k, 2)
@@ -265,23 +351,34 @@ def shape_update(
 ) -> HermiteResponse:
     """The paper's shape-function update of FRF curves (Eq. 21-27).
 
-    For each entry and for its real and imaginary part separately:
-    ``alpha^1 = 0``, ``beta^1 = max |h|``; each pass sets the 0/1 weights
-    ``q(w) = [|h(w) - N(w) alpha^b| <= beta^b]`` (Eq. 27), solves
-    ``alpha^{b+1} = (N^T Q N)^-1 N^T Q h`` (Eq. 26) and halves ``beta``.
-    All curves are solved together: one weighted normal-equation system per
-    curve, batched.
+    Each curve is ``h(w) ~ N(w) alpha``, ``N`` the cubic Hermite basis
+    (value and slope at each node). For each entry and for its real and
+    imaginary part separately: ``alpha^1 = 0``, ``beta^1 = max |h|``; each
+    pass sets the 0/1 weights ``q(w) = [|h(w) - N(w) alpha^b| <= beta^b]``
+    (Eq. 27), solves ``alpha^{b+1} = (N^T Q N)^-1 N^T Q h`` (Eq. 26) and
+    halves ``beta``. All curves are solved together: one weighted
+    normal-equation system per curve, batched. Bins at 0 Hz and outside
+    ``band_hz`` are left out.
 
     Parameters
     ----------
     freq_hz : ndarray, shape (nf,)
+        Frequencies of the curves' bins (Hz).
     h : ndarray, shape (q, 2, nf), complex
-        Directly estimated FRF.
+        Directly estimated FRF (s^-2), as :func:`direct_frf` gives it.
+    band_hz : tuple of float, default :data:`SHAPE_BAND_HZ`
+        Lowest and highest frequency the elements cover (Hz).
+    n_segments : int, default :data:`SHAPE_SEGMENTS`
+        Number of Hermite elements, evenly spaced over ``band_hz`` (the
+        paper: 80).
+    n_passes : int, default :data:`SHAPE_PASSES`
+        Passes of the halving threshold (the paper: 4).
 
     Returns
     -------
     HermiteResponse
-        Nodes uniformly spaced over ``band_hz``.
+        The smoothed FRF (s^-2), nodes evenly spaced over ``band_hz``,
+        zero outside it.
     """
     nodes = np.linspace(band_hz[0], band_hz[1], n_segments + 1)
     # Zero frequency is left out: an acceleration FRF vanishes there and the
@@ -482,23 +579,110 @@ MODAL_STARTS = tuple(
 )
 
 
+@dataclass(frozen=True, eq=False)
+class ModalFit:
+    """Result of :func:`fit_modal`.
+
+    Attributes
+    ----------
+    model : ModalResponse
+        The fitted FRF from road displacement to acceleration (s^-2), poles
+        sorted by ``|p_k|`` (rad/s).
+    noise_std_m_s2 : ndarray, shape (q,)
+        Standard deviation of each sensor's noise (m/s^2), in the order of
+        :attr:`HumpData.sensors`, from the residuals the fit leaves in band.
+    in_band : ndarray of bool, shape (nf,)
+        The bins of :attr:`HumpData.freq_hz` that were fitted.
+    cost : float
+        Half the weighted residual sum of squares at the optimum,
+        ``1/2 sum |Y - H R|^2 / (n_fft sigma_c^2)`` (dimensionless: a bin of
+        white noise contributes 1 on average).
+    spring_only_tyres : bool
+        Whether the spring-only tyre limit (no ``1/s`` term in ``Hur`` at
+        high frequency) was kept.
+    poles_hz : tuple of float
+        Natural frequency of each mode ``|p_k| / 2 pi`` (Hz), ascending.
+    damping_ratio : tuple of float
+        Damping ratio of each mode ``-Re(p_k) / |p_k|``, in the same order.
+    """
+
+    model: ModalResponse
+    noise_std_m_s2: np.ndarray
+    in_band: np.ndarray
+    cost: float
+    spring_only_tyres: bool
+    poles_hz: tuple[float, ...]
+    damping_ratio: tuple[float, ...]
+
+
 def fit_modal(
     data: HumpData,
     *,
     band_hz: tuple[float, float] = MODAL_BAND_HZ,
     n_modes: int = 4,
-    starts=None,
+    starts: Sequence[tuple[Sequence[float], Sequence[float]]] | None = None,
     rounds: int = 2,
-) -> tuple[ModalResponse, dict]:
-    """Common-pole modal fit of the hump data (see the module docstring).
+) -> ModalFit:
+    """Common-pole modal fit of the hump data, output error (module docstring).
+
+    The model of the acceleration FRF of sensor ``c`` to contact ``i`` is
+
+    .. math::
+
+        H_{ci}(s) = s^2 \\sum_{k=1}^{n} \\frac{R_{k,ci}}{s - p_k}
+        + \\frac{\\bar R_{k,ci}}{s - \\bar p_k}, \\qquad s = 2 \\pi j f,
+
+    subject to ``sum_i H_ci(s) / s^2 -> 1`` as ``s -> 0`` (the static
+    limit), and the fit minimises the noise-weighted output error over the
+    bins of ``band_hz``,
+
+    .. math::
+
+        \\frac12 \\sum_{t,c,f} \\frac{|Y_{tc}(f) - \\sum_i H_{ci}(f) R_{ti}(f)|^2}
+        {n_{fft} \\sigma_c^2}.
+
+    Three stages: free residues from every start (the residues solved
+    linearly for each trial of the ``2 n`` pole parameters, variable
+    projection); then ``rounds`` refits with rank-one residues
+    ``R_k = c_k l_k^T`` and the channel weights ``1 / (n_fft sigma_c^2)``
+    from the previous fit's residuals; then the spring-only tyre limit
+    ``sum_k 2 Re(R_k,ci) = 0``, kept unless it raises the cost by more than
+    ``PROPER_TOLERANCE`` per constraint.
+
+    Parameters
+    ----------
+    data : HumpData
+        The hump tests on one frequency grid.
+    band_hz : tuple of float, default :data:`MODAL_BAND_HZ`
+        The bins fitted: ``low < f <= high`` (Hz).
+    n_modes : int, default 4
+        Number of complex pole pairs ``n`` (a half car has 4).
+    starts : sequence of (freqs_hz, damping_ratios), optional
+        Starting poles of the search, each pair holding ``n_modes``
+        natural frequencies (Hz) and ``n_modes`` damping ratios. By default
+        :data:`MODAL_STARTS` (for 4 modes) or poles spread from 0.8 to 15 Hz.
+    rounds : int, default 2
+        Refits with rank-one residues and updated channel weights.
 
     Returns
     -------
-    model : ModalResponse
-    info : dict
-        ``noise_std_m_s2`` per sensor, ``cost`` and the fitted poles (Hz,
-        damping ratio).
+    ModalFit
+        The fitted model, the noise it leaves, the fitted bins, the cost and
+        the modes.
+
+    Raises
+    ------
+    InputError
+        When ``n_modes`` or ``rounds`` is not a whole number >= 1, or
+        ``band_hz`` holds fewer than ``4 n_modes`` bins (records too short
+        for the fit).
     """
+    for name, value in (("n_modes", n_modes), ("rounds", rounds)):
+        if not (isinstance(value, (int, np.integer)) and value >= 1):
+            raise InputError(
+                f"{name} = {value!r} is not usable; a whole number >= 1 is required.",
+                parameter=name,
+            )
     band = (data.freq_hz > band_hz[0]) & (data.freq_hz <= band_hz[1])
     if band.sum() < 4 * n_modes:
         raise InputError(
@@ -553,16 +737,15 @@ def fit_modal(
     order = np.argsort(np.abs(model.poles_rad_s))
     model = ModalResponse(model.poles_rad_s[order], model.residues[..., order])
     p = model.poles_rad_s
-    info = {
-        "noise_std_m_s2": dict(zip(data.sensors, map(float, noise), strict=True)),
-        "noise": noise,
-        "band": band,
-        "cost": float(best.cost),
-        "spring_only_tyres": bool(accepted),
-        "poles_hz": [float(v) for v in np.abs(p) / (2 * np.pi)],
-        "damping_ratio": [float(v) for v in -p.real / np.abs(p)],
-    }
-    return model, info
+    return ModalFit(
+        model=model,
+        noise_std_m_s2=noise,
+        in_band=band,
+        cost=float(best.cost),
+        spring_only_tyres=bool(accepted),
+        poles_hz=tuple(float(v) for v in np.abs(p) / (2 * np.pi)),
+        damping_ratio=tuple(float(v) for v in -p.real / np.abs(p)),
+    )
 
 
 #: Cost margin per parameter the half car may lose against the modal model
@@ -570,24 +753,24 @@ def fit_modal(
 HALFCAR_TOLERANCE = 5.0
 
 
-def _prefer_halfcar(data: HumpData, modal: ModalResponse, band, sigma, modal_info):
+def _prefer_halfcar(data: HumpData, fit: ModalFit):
     """The grey-box half car when the sensors allow it and the data do not reject it.
 
     Both models are compared on the same noise-weighted cost; the half car
     (12 parameters) is kept unless the modal model (poles, participations and
     per-sensor residues) fits better by more than ``HALFCAR_TOLERANCE`` per
-    extra parameter.
+    extra parameter. Returns the model kept, its method name and what to
+    record of the comparison.
     """
     from .halfcar_fit import HALF_CAR_SENSORS, fit_halfcar
 
+    modal, band, sigma = fit.model, fit.in_band, fit.noise_std_m_s2
     if not set(data.sensors) <= set(HALF_CAR_SENSORS):
         return modal, "modal", {"used": False, "reason": "sensors unknown to the half-car model"}
     weights = 1.0 / (data.n_fft * sigma**2)
     pred = np.einsum("qcf,tcf->tqf", modal.response(data.freq_hz[band]), data.R[..., band])
     modal_cost = 0.5 * float(np.sum(np.abs(data.Y[..., band] - pred) ** 2 * weights[None, :, None]))
-    model, info = fit_halfcar(
-        data, band, sigma, modal_info["poles_hz"], modal_info["damping_ratio"]
-    )
+    model, info = fit_halfcar(data, band, sigma, fit.poles_hz, fit.damping_ratio)
     n_modal = 4 * modal.poles_rad_s.size + data.Y.shape[1] * (2 * modal.poles_rad_s.size - 1)
     margin = HALFCAR_TOLERANCE * max(n_modal - 12, 1)
     used = info["cost"] - modal_cost < margin
@@ -602,31 +785,58 @@ def calibrate(
     hump_height_m: float,
     hump_length_m: float,
     method: Method = "halfcar",
-    sensors=None,
+    sensors: Sequence[str] | None = None,
 ) -> FRF:
     """Identify the car's FRF from hump tests.
+
+    The FRF ``H`` (q x 2 at each frequency) maps road displacement under the
+    rear and front contact to the sensors' accelerations, ``Y = H R``
+    (method.md section 3); it is found from the tests' spectra by the
+    chosen method (module docstring): the direct least squares of Eq. 20,
+    its shape-function update (Eq. 21-27), a common-pole modal fit, or the
+    half car's own parameters.
 
     Parameters
     ----------
     recordings : list of Recording
-        Hump tests (constant ``speed`` column each, at two or more distinct
-        speeds), t = 0 when the leading wheel reaches the hump.
-    wheelbase_m, hump_height_m, hump_length_m : float
-        Geometry (m), all > 0.
+        Hump tests: a constant ``speed`` column each (m/s, signed), at two
+        or more distinct speeds, t = 0 (s) when the leading wheel reaches
+        the hump, the same sensors (m/s^2) and sampling rate (Hz) in all.
+    wheelbase_m : float
+        Distance between the rear and front contacts (m), > 0.
+    hump_height_m : float
+        Height of the hump (m), > 0.
+    hump_length_m : float
+        Length of the hump along the road (m), > 0.
     method : {"halfcar", "modal", "shape", "direct"}
         See the module docstring. ``"halfcar"`` (default) fits the modal
         model, then the half car's own parameters, and keeps the half car
         unless the data reject it (or the sensors are not the half car's);
         the returned FRF's ``method`` says which was kept.
     sensors : sequence of str, optional
-        Channels to use; all (the same in every file) by default.
+        Channels to use, in this order; all (the same in every file) by
+        default.
 
     Returns
     -------
     FRF
+        The identified FRF (s^-2), trusted in its ``band_hz`` (Hz), with the
+        per-sensor noise its fit leaves (m/s^2) and, in ``info``, the
+        tests' speeds (m/s), the FFT length and rate (Hz), the hump's size
+        (m) and, for the modal and half-car fits, their cost and modes.
+
+    Raises
+    ------
+    InputError
+        When ``method`` is not one of :data:`METHODS`, a geometry value is
+        not > 0, the tests are not at two or more distinct speeds, or a
+        recording is unusable (see :func:`hump_data`); ``parameter`` names
+        the argument at fault where one is.
     """
     if method not in METHODS:
-        raise InputError(f"Unknown method {method!r}; allowed: {', '.join(METHODS)}.")
+        raise InputError(
+            f"Unknown method {method!r}; allowed: {', '.join(METHODS)}.", parameter="method"
+        )
     data = hump_data(
         recordings,
         wheelbase_m=wheelbase_m,
@@ -644,13 +854,17 @@ def calibrate(
     }
     f = data.freq_hz
     if method in ("modal", "halfcar"):
-        model, info = fit_modal(data)
-        fit_band, sigma = info.pop("band"), info.pop("noise")
-        band = MODAL_BAND_HZ
-        noise = info.pop("noise_std_m_s2")
-        common.update(info)
+        fit = fit_modal(data)
+        model, band = fit.model, MODAL_BAND_HZ
+        noise = dict(zip(data.sensors, map(float, fit.noise_std_m_s2), strict=True))
+        common.update(
+            cost=fit.cost,
+            spring_only_tyres=fit.spring_only_tyres,
+            poles_hz=list(fit.poles_hz),
+            damping_ratio=list(fit.damping_ratio),
+        )
         if method == "halfcar":
-            model, method, common["halfcar"] = _prefer_halfcar(data, model, fit_band, sigma, info)
+            model, method, common["halfcar"] = _prefer_halfcar(data, fit)
         H = model.response(f)
     else:
         H_direct = direct_frf(data.Y, data.R)
