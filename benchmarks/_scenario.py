@@ -11,15 +11,10 @@ from functools import cache
 import numpy as np
 import scipy.fft
 
-from roadfrf.estimate import (
-    EVALUATION_BAND_M,
-    _pad_length,
-    process_spectrum,
-    relative_error,
-    wiener_bound,
-)
+from roadfrf.assess import EVALUATION_BAND_M, process_spectrum, relative_error, wiener_bound
 from roadfrf.frf import model_frf
 from roadfrf.identify import calibrate
+from roadfrf.inversion import pad_length
 from roadfrf.roads import iso8608_road
 from roadfrf.simulate import simulate_drive, simulate_hump
 from roadfrf.vehicle import HalfCar
@@ -127,7 +122,7 @@ def bound(car: HalfCar, rec, clean, road, sensors, speed_m_s: float) -> np.ndarr
     """The Wiener bound's estimate: exact FRF, true noise and the road's true spectrum.
 
     The spectrum is the PSD of the road process the road was drawn from,
-    seen through the record (:func:`roadfrf.estimate.process_spectrum`).
+    seen through the record (:func:`roadfrf.assess.process_spectrum`).
     """
     a = rec.matrix(sensors)
     noise = (a - clean.matrix(sensors)).std(axis=1)
@@ -140,7 +135,7 @@ def bound(car: HalfCar, rec, clean, road, sensors, speed_m_s: float) -> np.ndarr
 @cache
 def _spectrum(road, n: int, speed_m_s: float) -> np.ndarray:
     """The road process' spectrum through an n-sample record (process_spectrum), once per road."""
-    f = scipy.fft.rfftfreq(_pad_length(n, FS_HZ), 1.0 / FS_HZ)[1:]
+    f = scipy.fft.rfftfreq(pad_length(n, FS_HZ), 1.0 / FS_HZ)[1:]
     return process_spectrum(f, n, FS_HZ, road, speed_m_s)
 
 

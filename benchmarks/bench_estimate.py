@@ -30,7 +30,8 @@ import tracemalloc
 import numpy as np
 import scipy.fft
 
-from roadfrf.estimate import _pad_length, estimate
+from roadfrf.inversion import pad_length
+from roadfrf.pipeline import estimate
 from roadfrf.records import Profile, Recording
 from roadfrf.vehicle import HalfCar
 
@@ -176,7 +177,7 @@ def speed() -> list[dict]:
     frf = calibrated(car)
     rec, _, _, _ = drive(car, "A", 36_000.0, 10.0, seed=7)  # one hour at 10 m/s
     a = rec.matrix(frf.sensors)
-    n_fft = _pad_length(a.shape[1], FS_HZ)
+    n_fft = pad_length(a.shape[1], FS_HZ)
 
     def bare():
         Y = scipy.fft.rfft(a, n=n_fft, axis=-1)

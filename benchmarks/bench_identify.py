@@ -17,9 +17,9 @@ import time
 
 import numpy as np
 
-from roadfrf.estimate import estimate
 from roadfrf.frf import model_frf, output_frf
 from roadfrf.identify import calibrate
+from roadfrf.pipeline import estimate
 from roadfrf.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])

@@ -27,8 +27,8 @@ import time
 
 import numpy as np
 
-from roadfrf.estimate import estimate_profile
-from roadfrf.online import StreamingEstimator, estimate_online, paper_online
+from roadfrf.online import StreamingEstimator
+from roadfrf.pipeline import estimate_profile
 from roadfrf.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
@@ -64,7 +64,7 @@ def _row(name, value, baseline, goal=None, unit=""):
 
 def _stream(frf, accel) -> tuple[np.ndarray, StreamingEstimator]:
     """The streaming estimator fed one 2.56 s block at a time, then flushed."""
-    est = StreamingEstimator(frf, FS_HZ, SPEED_M_S, SENSORS)
+    est = StreamingEstimator(FS_HZ, SPEED_M_S, frf, SENSORS)
     step = est.plan.block_n
     out = [est.push(accel[:, a : a + step]) for a in range(0, accel.shape[1], step)]
     out.append(est.flush())
@@ -82,16 +82,19 @@ def run() -> list[dict]:
     offline = errors(estimate_profile(accel, t, v, frf, SENSORS).elevation_m, truth, SPEED_M_S)
     streamed, est = _stream(frf, accel)
     stream = errors(streamed, truth, SPEED_M_S)
-    batch = estimate_online(accel, t, v, frf, SENSORS)
+    batch = estimate_profile(accel, t, v, frf, SENSORS, online=True)
     same = float(np.max(np.abs(streamed - batch.elevation_m)))
-    paper_profile = paper_online(accel, t, v, frf, SENSORS)
+    paper_profile = estimate_profile(accel, t, v, frf, SENSORS, online=True, online_method="paper")
     paper = errors(paper_profile.elevation_m, truth, SPEED_M_S)
     wiener = errors(bound(car, rec, clean, road, SENSORS, SPEED_M_S), truth, SPEED_M_S)
 
     t_stream = best_time(lambda: _stream(frf, accel), repeats=3)
-    t_paper = best_time(lambda: paper_online(accel, t, v, frf, SENSORS), repeats=3)
-    delay_s = batch.diagnostics["online"]["delay_s"]
-    paper_lag_s = paper_profile.diagnostics["online"]["max_delay_s"]
+    t_paper = best_time(
+        lambda: estimate_profile(accel, t, v, frf, SENSORS, online=True, online_method="paper"),
+        repeats=3,
+    )
+    delay_s = batch.diagnostics.delay_s
+    paper_lag_s = paper_profile.diagnostics.max_delay_s
     return [
         _row("stream / offline, whole record (paper's eps)", stream[0], offline[0], 1.2),
         _row("stream / offline, band of waves", stream[1], offline[1], 1.2),

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import importlib
-
 import numpy as np
 import pytest
 import scipy.signal
@@ -11,22 +9,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 
+from roadfrf.assess import relative_error
 from roadfrf.errors import InputError
 from roadfrf.frf import model_frf
 from roadfrf.online import (
     DELAY_S,
     StreamingEstimator,
     design_filter,
-    estimate_online,
     road_statistics,
     stream_batch,
 )
+from roadfrf.pipeline import estimate, estimate_profile
 from roadfrf.roads import iso8608_road
 from roadfrf.simulate import simulate_drive
 from roadfrf.vehicle import HalfCar
-
-# The module, not the function ``roadfrf.estimate`` the package exports under the same name.
-offline = importlib.import_module("roadfrf.estimate")
 
 SENSORS = ("body", "rear_axle", "front_axle")
 FS_HZ = 400.0
@@ -81,7 +77,7 @@ def short_batch(frf, short_drive):
 
 def _stream(frf, accel, chunks, speed=SPEED_M_S, **kw) -> tuple[np.ndarray, StreamingEstimator]:
     """Push ``accel`` cut at the given chunk sizes, then flush; return all outputs."""
-    est = StreamingEstimator(frf, FS_HZ, SPEED_M_S, SENSORS, **kw)
+    est = StreamingEstimator(FS_HZ, SPEED_M_S, frf, SENSORS, **kw)
     speeds = np.broadcast_to(speed, (accel.shape[1],))
     out, start = [], 0
     for m in chunks:
@@ -145,7 +141,7 @@ def test_stream_equals_batch_varying_speed(frf):
 def test_outputs_released_with_the_delay(frf, drive):
     rec, _ = drive
     accel = rec.matrix(SENSORS)
-    est = StreamingEstimator(frf, FS_HZ, SPEED_M_S, SENSORS, **UPDATING)
+    est = StreamingEstimator(FS_HZ, SPEED_M_S, frf, SENSORS, **UPDATING)
     window_n = int(round(UPDATING["window_s"] * FS_HZ))
     delay_n = int(round(DELAY_S * FS_HZ))
     assert est.push(accel[:, : window_n - 1]).size == 0  # start-up: no filter yet
@@ -162,8 +158,8 @@ def test_final_outputs_never_change(frf, drive):
     chunks = _random_chunks(accel.shape[1], np.random.default_rng(11), 2500)
     cut = len(chunks) // 2
     prefix_n = int(np.sum(chunks[:cut]))
-    a = StreamingEstimator(frf, FS_HZ, SPEED_M_S, SENSORS, **UPDATING)
-    b = StreamingEstimator(frf, FS_HZ, SPEED_M_S, SENSORS, **UPDATING)
+    a = StreamingEstimator(FS_HZ, SPEED_M_S, frf, SENSORS, **UPDATING)
+    b = StreamingEstimator(FS_HZ, SPEED_M_S, frf, SENSORS, **UPDATING)
     starts = np.concatenate([[0], np.cumsum(chunks)])
     out_a = np.concatenate(
         [a.push(accel[:, s : s + m]) for s, m in zip(starts[:cut], chunks[:cut], strict=True)]
@@ -204,18 +200,21 @@ def errors(frf, drive):
     t = rec.time_s
 
     def band_error(elevation):
-        return offline.relative_error(
+        return relative_error(
             elevation, truth.elevation_m, fs_hz=FS_HZ, speed_m_s=SPEED_M_S, **BAND
         )
 
-    off = offline.estimate_profile(accel, t, rec.speed_m_s, frf, SENSORS)
-    stream = estimate_online(accel, t, rec.speed_m_s, frf, SENSORS)
-    paper = estimate_online(accel, t, rec.speed_m_s, frf, SENSORS, method="paper")
+    off = estimate_profile(accel, t, rec.speed_m_s, frf, SENSORS)
+    stream = estimate_profile(accel, t, rec.speed_m_s, frf, SENSORS, online=True)
+    paper = estimate_profile(
+        accel, t, rec.speed_m_s, frf, SENSORS, online=True, online_method="paper"
+    )
     return {
         "offline": band_error(off.elevation_m),
         "stream": band_error(stream.elevation_m),
         "paper": band_error(paper.elevation_m),
         "profiles": (stream, paper),
+        "offline_profile": off,
     }
 
 
@@ -242,12 +241,12 @@ def test_profile_alignment_and_diagnostics(errors, drive):
     for profile, method in ((stream, "stream"), (paper, "paper")):
         assert_array_equal(profile.time_s, rec.time_s)
         assert_allclose(profile.distance_m, distance, rtol=0, atol=1e-9)
-        online = profile.diagnostics["online"]
-        assert online["method"] == method
-        assert 0 < online["delay_s"] <= 5.12
-        assert online["block_s"] == pytest.approx(2.56)
-        assert online["flushed_s"] > 0
-        assert set(profile.diagnostics["noise_std_m_s2"]) == set(SENSORS)
+        d = profile.diagnostics
+        assert d.method == method
+        assert 0 < d.delay_s <= d.max_delay_s <= 3 * 2.56
+        assert d.settings["block_s" if method == "stream" else "step_s"] == pytest.approx(2.56)
+        assert d.flushed_s > 0
+        assert d.sensors == SENSORS and set(d.noise_std_m_s2) == set(SENSORS)
     # The delay-compensated stream lines up with the road: its cross-correlation peaks at lag 0.
     e = stream.elevation_m - stream.elevation_m.mean()
     r = drive[1].elevation_m - drive[1].elevation_m.mean()
@@ -274,18 +273,18 @@ def test_wiener_design_beats_truncated_gain(frf, drive):
     errs = {}
     for design in ("wiener", "tapered"):
         f = design_filter(
-            frf,
-            SENSORS,
+            stats,
             FS_HZ,
             SPEED_M_S,
-            stats,
+            frf,
+            SENSORS,
             future_n=delay_n,
             past_n=2 * delay_n,
             design=design,
         )
         assert f.converged
         e = scipy.signal.fftconvolve(accel, f.taps, axes=-1).sum(axis=0)[delay_n:][: accel.shape[1]]
-        errs[design] = offline.relative_error(
+        errs[design] = relative_error(
             e, truth.elevation_m, fs_hz=FS_HZ, speed_m_s=SPEED_M_S, **BAND
         )
     assert errs["wiener"] < 0.5 * errs["tapered"]
@@ -295,24 +294,34 @@ def test_wiener_design_beats_truncated_gain(frf, drive):
 # Entry points and errors
 
 
-def test_estimate_online_through_estimate(frf, drive):
+def test_estimate_online_through_estimate(frf, drive, errors):
+    """``estimate(online=True)`` is the stream of ``estimate_profile``, bit for bit."""
     rec, _ = drive
-    profile = offline.estimate(rec, frf, online=True)
-    assert profile.diagnostics["online"]["method"] == "stream"
-    assert profile.elevation_m.shape == rec.time_s.shape
+    profile = estimate(rec, frf, online=True)
+    stream, _ = errors["profiles"]
+    assert profile.diagnostics.method == "stream"
+    assert_array_equal(profile.elevation_m, stream.elevation_m)
+    assert profile.diagnostics.noise_std_m_s2 == stream.diagnostics.noise_std_m_s2
 
 
-def test_unknown_method_names_the_allowed(frf, drive):
+def test_unknown_method_and_dropped_options_are_refused(frf, drive):
     rec, _ = drive
+    args = (rec.matrix(SENSORS), rec.time_s, rec.speed_m_s, frf, SENSORS)
     with pytest.raises(InputError, match="stream, paper"):
-        estimate_online(
-            rec.matrix(SENSORS), rec.time_s, rec.speed_m_s, frf, SENSORS, method="kalman"
-        )
+        estimate_profile(*args, online=True, online_method="kalman")
+    with pytest.raises(InputError, match="regularization='tsvd'"):
+        estimate_profile(*args, online=True, regularization="tsvd")
+    with pytest.raises(InputError, match="two-track"):
+        estimate(rec, frf, online=True, form="two-track")
+    with pytest.raises(InputError, match="step_s"):
+        estimate_profile(*args, online=True, step_s=2.0)
+    with pytest.raises(InputError, match="not a setting"):
+        estimate_profile(*args, delay_s=2.0)
 
 
 def test_push_after_flush_and_bad_rows_raise(frf, short_drive):
     rec, _ = short_drive
-    est = StreamingEstimator(frf, FS_HZ, SPEED_M_S, SENSORS, **SMALL)
+    est = StreamingEstimator(FS_HZ, SPEED_M_S, frf, SENSORS, **SMALL)
     with pytest.raises(InputError, match="3 sensors"):
         est.push(np.zeros((2, 10)))
     est.push(rec.matrix(SENSORS))

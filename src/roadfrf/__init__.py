@@ -13,11 +13,11 @@ what road engineers use (IRI, ISO 8608 class).
 """
 
 from .errors import FileFormatError, InputError, RoadFRFError
-from .estimate import estimate
 from .frf import FRF, model_frf
 from .identify import calibrate
 from .io import load_frf, read_recording, save_frf
 from .iri import IRIReport, iri
+from .pipeline import estimate
 from .records import Profile, Recording
 from .vehicle import FullCar, HalfCar, QuarterCar, VehicleMatrices, modes
 

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -407,12 +408,30 @@ def _add_analysis_commands(sub) -> None:
         default=None,
         help="comma-separated sensors to use (default: every FRF sensor in the file)",
     )
-    est.add_argument("--online", action="store_true", help="streaming estimate (causal, delayed)")
+    est.add_argument("--online", action="store_true", help="causal estimate, its delay compensated")
+    est.add_argument(
+        "--online-method",
+        choices=("stream", "paper"),
+        default="stream",
+        help="with --online: streaming Wiener filter (default) or the paper's Eq. 28 windows",
+    )
     est.add_argument(
         "--regularization",
         choices=("wiener", "tikhonov", "tsvd"),
-        default="wiener",
+        default=None,
         help="regularised inverse (default wiener: noise-weighted, data-driven)",
+    )
+    est.add_argument(
+        "--parameter-choice",
+        choices=("gcv", "discrepancy"),
+        default=None,
+        help="with tikhonov or tsvd: generalised cross validation (default) or discrepancy",
+    )
+    est.add_argument(
+        "--form",
+        choices=("track", "two-track"),
+        default="track",
+        help="one track with the front-rear time shift (default) or both contacts (Eq. 11)",
     )
     est.add_argument("--out", required=True, help="profile CSV to write")
     est.add_argument(
@@ -485,7 +504,7 @@ def _check_band(rec, frf, args) -> None:
     At speed ``v`` those waves are ``|v| / 50`` to ``|v| / 0.7`` Hz; a record
     sampled too slowly (or an FRF fitted only above them) leaves nothing to invert.
     """
-    from .estimate import EVALUATION_BAND_M, NOISE_BAND_HZ
+    from .inversion import EVALUATION_BAND_M, NOISE_BAND_HZ
 
     v = rec.speed_m_s if args.speed is None else np.array([args.speed])
     if v is None or np.any(v == 0) or np.any(np.sign(v) != np.sign(v[0])):
@@ -517,8 +536,8 @@ def _check_live(rec, sensors, remedy: str) -> None:
 
 
 def _cmd_estimate(args) -> int:
-    from .estimate import estimate
     from .io import load_frf, read_recording, write_profile
+    from .pipeline import estimate
 
     out = _out_folder(args.out)
     report = _out_folder(args.report) if args.report else None
@@ -557,8 +576,13 @@ def _cmd_estimate(args) -> int:
         speed_m_s=args.speed,
         sensors=sensors,
         online=args.online,
+        online_method=args.online_method,
         regularization=args.regularization,
+        parameter_choice=args.parameter_choice,
+        form=args.form,
     )
+    for warning in profile.diagnostics.warnings:
+        print(f"{PROG}: warning: {args.drive}: {warning}", file=sys.stderr)
     if report is not None:  # computed before anything is written, so a failure leaves nothing
         from .iri import iri
 
@@ -572,8 +596,8 @@ def _cmd_estimate(args) -> int:
         profile,
         comments=[
             f"roadfrf estimate of {Path(args.drive).name} with {Path(args.frf).name} "
-            f"({d.get('frf_method')} FRF, {d.get('regularization', 'stream')}, "
-            f"sensors {','.join(d['sensors'])})",
+            f"({d.frf_method} FRF, {d.method} {d.regularization}, "
+            f"sensors {','.join(d.sensors)})",
         ],
     )
     print(out)
@@ -619,6 +643,36 @@ def _cmd_reproduce(args) -> int:
     return 0
 
 
+#: The command line's name for each Python parameter a library message may name.
+FLAGS = {
+    "speed_m_s": "--speed",
+    "sensors": "--sensors",
+    "regularization": "--regularization",
+    "parameter_choice": "--parameter-choice",
+    "form": "--form",
+    "online": "--online",
+    "online_method": "--online-method",
+    "wheelbase_m": "--wheelbase",
+    "hump_height_m": "--hump-height",
+    "hump_length_m": "--hump-length",
+    "segment_m": "--segment",
+    "noise_level": "--noise",
+    "seed": "--seed",
+    "fs_hz": "--fs",
+}
+
+
+def _in_flags(error: InputError) -> str:
+    """The library's message with the parameter it names shown as the command line's flag."""
+    message = str(error)
+    flag = FLAGS.get(getattr(error, "parameter", None) or "")
+    if flag is None:
+        return message
+    name = error.parameter
+    message = re.sub(rf"\b{name}=", f"{flag} ", message)
+    return re.sub(rf"\b{name}\b", flag, message)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``roadfrf`` with ``argv`` (``sys.argv[1:]`` by default); return the exit status."""
     argv = sys.argv[1:] if argv is None else list(argv)
@@ -639,7 +693,7 @@ def main(argv: list[str] | None = None) -> int:
             )
         return int(args.run(args) or 0)
     except InputError as exc:
-        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        print(f"{PROG}: error: {_in_flags(exc)}", file=sys.stderr)
         return 2
     except RoadFRFError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)

@@ -209,3 +209,29 @@ def profiles(path, distance_m, curves: dict, *, title: str, xlim=None) -> None:
     _draw_profiles(ax, np.asarray(distance_m), curves, xlim=xlim)
     ax.set_title(title)
     _save(fig, path)
+
+
+def plot_profile(profile, ax=None, *, truth=None):
+    """Draw a profile's elevation (mm) against distance (m), and a reference beside it.
+
+    Parameters
+    ----------
+    profile : roadfrf.records.Profile
+        The estimate.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw in; a new figure's when omitted.
+    truth : roadfrf.records.Profile, optional
+        A reference drawn with it.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+    """
+    if ax is None:
+        ax = _figure(10.0, 4.0).add_subplot()
+    curves = {"estimate": profile.elevation_m}
+    if truth is not None:
+        curves = {"truth": np.interp(profile.distance_m, truth.distance_m, truth.elevation_m),
+                  **curves}
+    _draw_profiles(ax, np.asarray(profile.distance_m), curves)
+    return ax

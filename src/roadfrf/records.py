@@ -7,12 +7,14 @@ writing them is :mod:`roadfrf.io`'s concern.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Literal
 
 import numpy as np
 
 from .errors import InputError
 
-__all__ = ["Recording", "Profile"]
+__all__ = ["Recording", "Profile", "Diagnostics", "travel_m"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -72,6 +74,117 @@ class Recording:
         return np.stack([self.channels[s] for s in names])
 
 
+def travel_m(time_s: np.ndarray, speed_m_s: np.ndarray) -> np.ndarray:
+    """Distance travelled since the first sample: the trapezoidal integral of the speed.
+
+    ``x_k = sum_{i<k} (v_i + v_{i+1}) (t_{i+1} - t_i) / 2``.
+
+    Parameters
+    ----------
+    time_s : ndarray, shape (n,)
+        Sample times (s).
+    speed_m_s : ndarray, shape (n,)
+        Signed speed per sample (m/s).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Signed distance (m), zero at the first sample.
+    """
+    t = np.asarray(time_s, dtype=float)
+    v = np.asarray(speed_m_s, dtype=float)
+    return np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+
+
+EstimateMethod = Literal["offline", "windows", "stream", "paper", "truth"]
+
+
+@dataclass(frozen=True)
+class Diagnostics:
+    """How a profile was obtained: frozen, typed, the same fields for every estimator.
+
+    Attributes
+    ----------
+    method : {"offline", "windows", "stream", "paper", "truth"}
+        One inversion of the whole record, windows at varying speed, the
+        streaming filter, the paper's Eq. 28, or a simulated truth.
+    sensors : tuple of str
+        Channels used.
+    frf_method : str
+        How the FRF was identified (``FRF.method``).
+    frf_band_hz : (float, float)
+        Band the FRF is trusted on (Hz).
+    regularization : str
+        ``"wiener"``, ``"tikhonov"`` or ``"tsvd"``.
+    parameter_choice : str or None
+        ``"gcv"`` or ``"discrepancy"`` for a single-parameter regulariser.
+    form : str
+        ``"track"`` (Eq. 16) or ``"two-track"`` (Eq. 11).
+    parameter : float or None
+        The regularisation parameter chosen, when there is one.
+    noise_std_m_s2 : mapping of str to float
+        Noise of each channel (m/s^2), as estimated from the drive.
+    band_m : (float, float) or None
+        Band of road waves the estimate is limited to (m).
+    speeds_m_s : tuple of float
+        Speed of each inversion (m/s): one, or one per window.
+    delay_s : float
+        Lag of a causal estimate behind its input (s); 0 offline.
+    max_delay_s : float
+        Longest such lag (s).
+    flushed_s : float
+        Seconds at the record's end completed without the future input.
+    windows : int
+        Inversions blended (1 for one inversion of the record).
+    settings : mapping of str to object
+        The estimator's own settings (window lengths, filter design, ...).
+    warnings : tuple of str
+        One sentence for everything done that the user should know of.
+    """
+
+    method: EstimateMethod
+    sensors: tuple[str, ...] = ()
+    frf_method: str = ""
+    frf_band_hz: tuple[float, float] | None = None
+    regularization: str = "wiener"
+    parameter_choice: str | None = None
+    form: str = "track"
+    parameter: float | None = None
+    noise_std_m_s2: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    band_m: tuple[float, float] | None = None
+    speeds_m_s: tuple[float, ...] = ()
+    delay_s: float = 0.0
+    max_delay_s: float = 0.0
+    flushed_s: float = 0.0
+    windows: int = 1
+    settings: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    warnings: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "sensors", tuple(self.sensors))
+        noise = {str(k): float(v) for k, v in dict(self.noise_std_m_s2).items()}
+        object.__setattr__(self, "noise_std_m_s2", MappingProxyType(noise))
+        object.__setattr__(self, "settings", MappingProxyType(dict(self.settings)))
+        object.__setattr__(self, "speeds_m_s", tuple(float(v) for v in self.speeds_m_s))
+        object.__setattr__(self, "warnings", tuple(self.warnings))
+        for name in ("frf_band_hz", "band_m"):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(self, name, (float(value[0]), float(value[1])))
+
+    def as_dict(self) -> dict:
+        """Plain JSON-able dict of every field."""
+        out = {}
+        for name in self.__dataclass_fields__:
+            value = getattr(self, name)
+            if isinstance(value, MappingProxyType):
+                value = dict(value)
+            elif isinstance(value, tuple):
+                value = list(value)
+            out[name] = value
+        return out
+
+
 @dataclass(frozen=True, eq=False)
 class Profile:
     """A longitudinal road profile under the rear wheel.
@@ -79,19 +192,20 @@ class Profile:
     Attributes
     ----------
     time_s : ndarray, shape (n,)
+        Sample times (s).
     distance_m : ndarray, shape (n,)
         Distance travelled by the rear wheel since the record's start, the
         integral of the signed speed (m).
     elevation_m : ndarray, shape (n,)
         Road elevation of the rear wheel track (m).
-    diagnostics : dict
-        How it was obtained (band, regularisation, noise estimates, ...).
+    diagnostics : Diagnostics or None
+        How it was obtained.
     """
 
     time_s: np.ndarray
     distance_m: np.ndarray
     elevation_m: np.ndarray
-    diagnostics: dict = field(default_factory=dict)
+    diagnostics: Diagnostics | None = None
 
     def __post_init__(self) -> None:
         arrays = [
@@ -101,3 +215,41 @@ class Profile:
             raise InputError("A profile needs time, distance and elevation of the same length.")
         for name, a in zip(("time_s", "distance_m", "elevation_m"), arrays, strict=True):
             object.__setattr__(self, name, a)
+        if self.diagnostics is not None and not isinstance(self.diagnostics, Diagnostics):
+            raise InputError("diagnostics must be a roadfrf.records.Diagnostics or None.")
+
+    def plot(self, ax=None, *, truth=None):
+        """Elevation against distance (matplotlib), the truth beside it when given.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw in; a new figure's when omitted.
+        truth : Profile, optional
+            A reference profile drawn with it.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+        """
+        from .plot import plot_profile  # matplotlib only when a plot is asked for
+
+        return plot_profile(self, ax=ax, truth=truth)
+
+    def to_pandas(self):
+        """The profile as a :class:`pandas.DataFrame` (columns of the profile CSV).
+
+        Returns
+        -------
+        pandas.DataFrame
+            ``time``, ``distance`` and ``elevation``; the diagnostics in
+            ``DataFrame.attrs["diagnostics"]``.
+        """
+        import pandas as pd  # an optional dependency, imported when asked for
+
+        frame = pd.DataFrame(
+            {"time": self.time_s, "distance": self.distance_m, "elevation": self.elevation_m}
+        )
+        if self.diagnostics is not None:
+            frame.attrs["diagnostics"] = self.diagnostics.as_dict()
+        return frame

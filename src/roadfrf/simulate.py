@@ -33,7 +33,7 @@ import scipy.linalg
 import scipy.signal
 
 from .errors import InputError
-from .records import Profile, Recording
+from .records import Diagnostics, Profile, Recording
 from .roads import RoadSeries, hump_elevation
 from .vehicle import VehicleMatrices
 
@@ -551,5 +551,10 @@ def simulate_drive(
     noisy = add_noise(clean, noise, seed)
     names = tuple(mat.sensors) if sensors is None else tuple(sensors)
     recording = Recording(t, dict(zip(names, noisy, strict=True)), speed, source="simulated drive")
-    truth = Profile(t, s, contacts[0], diagnostics={"road": "ISO 8608 series, levelled ends"})
+    truth = Profile(
+        t,
+        s,
+        contacts[0],
+        diagnostics=Diagnostics(method="truth", settings={"road": "ISO 8608, levelled ends"}),
+    )
     return recording, truth

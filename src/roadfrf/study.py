@@ -36,19 +36,15 @@ from pathlib import Path
 import numpy as np
 import scipy.fft
 
+from .assess import EVALUATION_BAND_M, process_spectrum, relative_error
+from .assess import wiener_bound as estimate_wiener_bound
 from .errors import InputError, RoadFRFError
-from .estimate import (
-    EVALUATION_BAND_M,
-    _pad_length,
-    estimate,
-    process_spectrum,
-    relative_error,
-)
-from .estimate import wiener_bound as estimate_wiener_bound
 from .frf import FRF, model_frf
 from .identify import METHODS as IDENTIFY_METHODS
 from .identify import calibrate
+from .inversion import pad_length as _pad_length
 from .io import atomic_write
+from .pipeline import estimate, estimate_profile
 from .records import Profile, Recording
 from .roads import RoadSeries, iso8608_road, profile_psd
 from .simulate import hump_contacts, simulate_drive, simulate_hump
@@ -379,8 +375,8 @@ def _lag_s(
 
 
 def _delay_from(profile: Profile, key: str = "delay_s") -> float | None:
-    """A latency the online estimator reports in ``diagnostics["online"]`` (s), if any."""
-    value = profile.diagnostics.get("online", {}).get(key)
+    """A latency the online estimator reports in its diagnostics (s), if any."""
+    value = getattr(profile.diagnostics, key, None)
     if isinstance(value, (int, float)) and np.isfinite(value):
         return float(value)
     return None
@@ -390,8 +386,6 @@ ONLINE_SCHEMES = ("stream", "paper")
 
 
 def _online_study(scenario: Scenario, frf: FRF, sensors, say: _Progress) -> dict | None:
-    from .online import estimate_online
-
     say(f"simulating the online drive ({scenario.online_length_m:g} m)...")
     drive = _simulate_drive(scenario, scenario.online_length_m, _ONLINE_ROAD, _ONLINE_DRIVE)
     rec, truth = drive.recording, drive.truth.elevation_m
@@ -402,13 +396,19 @@ def _online_study(scenario: Scenario, frf: FRF, sensors, say: _Progress) -> dict
     out["offline"] = {"record": whole, "band": band}
     for scheme in ONLINE_SCHEMES:
         say(f"estimating the online drive ({scheme})...")
-        prof = estimate_online(
-            rec.matrix(sensors), rec.time_s, rec.speed_m_s, frf, tuple(sensors), method=scheme
+        prof = estimate_profile(
+            rec.matrix(sensors),
+            rec.time_s,
+            rec.speed_m_s,
+            frf,
+            tuple(sensors),
+            online=True,
+            online_method=scheme,
         )
         est = np.asarray(prof.elevation_m, dtype=float)
         if est.shape != truth.shape:
             raise RoadFRFError(
-                f"estimate_online ({scheme}) returned {est.size} samples for a drive of "
+                f"estimate_profile (online {scheme}) returned {est.size} samples for a drive of "
                 f"{truth.size}."
             )
         whole, band = _errors(est, drive, scenario)

@@ -1,0 +1,734 @@
+"""The per-frequency inversion every road estimate is built on (method.md section 6).
+
+At each frequency the drive gives ``Y(w) = Hyr1(w, v) R1(w) + N(w)`` (Eq. 16):
+``q`` measured spectra, one unknown. With the channels whitened by their
+noise, ``y_c = Y_c / sigma_c`` and ``h_c = Hyr1_c / sigma_c``, every
+regulariser here is a filter on the weighted least-squares estimate
+
+.. math::
+
+    z(w) = \\frac{h^H y}{g}, \\quad g = h^H h, \\qquad
+    \\hat R_1(w) = \\frac{g}{g + \\lambda(w)}\\, z(w),
+
+``lambda = 0`` being the weighted pseudo-inverse of Eq. 16-17. White noise
+of variance ``sigma^2`` gives every bin of the unnormalised FFT of ``n``
+recorded samples (zero padding adds none) the power ``n sigma^2``, written
+``n_samples`` below after whitening.
+
+- ``"wiener"`` (default): ``lambda(w) = n_samples / S(w)`` with ``S`` the
+  road's spectrum estimated from the data themselves (empirical Bayes):
+  ``E |z|^2 = S + n_samples / g``, so ``S`` is the smoothed
+  ``|z|^2 - n_samples / g``. It is the Tikhonov filter with the
+  frequency-dependent parameter that minimises the expected error.
+- ``"tikhonov"``: one ``lambda`` for all frequencies chosen by generalised
+  cross validation (GCV) or by the discrepancy principle.
+- ``"tsvd"``: per frequency the single singular value ``sqrt(g)`` of ``h``
+  is kept or dropped (filter factor 1 or 0), the threshold chosen likewise.
+
+The ``"two-track"`` form inverts Eq. 11 instead (both contacts unknown, no
+time-shift constraint), Tikhonov-regularised.
+
+The noise ``sigma_c`` of each channel is estimated from the drive itself:
+with two or more channels from what no road can explain (the part of ``y``
+orthogonal to ``h`` at every frequency, a robust median over frequencies),
+with one channel from the white floor of its spectrum above ``fs / 4``.
+
+This module is the one kernel: the offline estimate
+(:mod:`roadfrf.offline`), the windowed forms (:mod:`roadfrf.windows`), the
+streaming filter design (:mod:`roadfrf.online`) and the benchmarks' bound
+(:mod:`roadfrf.assess`) all call it. Options are checked at the boundary
+(:func:`roadfrf.estimate`); the functions here assume valid ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+import scipy.fft
+
+from .errors import InputError
+from .frf import FRF, time_shift_frf
+
+__all__ = [
+    "EVALUATION_BAND_M",
+    "NOISE_BAND_HZ",
+    "REGULARIZATIONS",
+    "PARAMETER_CHOICES",
+    "FORMS",
+    "Inversion",
+    "pad_length",
+    "bands",
+    "weighted_least_squares",
+    "noise_from_data",
+    "road_psd_from_data",
+    "wiener_gain",
+    "wiener_filter",
+    "invert_track",
+    "invert_two_track",
+    "edge_taper",
+    "block_noise",
+    "invert_block",
+]
+
+Regularization = Literal["wiener", "tikhonov", "tsvd"]
+ParameterChoice = Literal["gcv", "discrepancy"]
+Form = Literal["track", "two-track"]
+REGULARIZATIONS: tuple[Regularization, ...] = ("wiener", "tikhonov", "tsvd")
+PARAMETER_CHOICES: tuple[ParameterChoice, ...] = ("gcv", "discrepancy")
+FORMS: tuple[Form, ...] = ("track", "two-track")
+
+#: Band of road waves in which estimates are made and judged (m): 0.7 m to
+#: 50 m wavelength (method.md section 6).
+EVALUATION_BAND_M = (0.7, 50.0)
+#: Highest frequency used to estimate the sensor noise (Hz).
+NOISE_BAND_HZ = 60.0
+#: Most bins the noise estimate looks at: a regular subset keeps its
+#: medians exact to a fraction of a percent at a fixed cost.
+NOISE_MAX_BINS = 32768
+#: Bins averaged at least by the road-spectrum smoother, and the
+#: significance (in standard deviations of the averaged noise power) a local
+#: signal-to-noise ratio needs to count.
+SNR_MIN_BINS = 16
+SNR_SIGNIFICANCE = 4.0
+#: Width of the road-spectrum smoothing window as a fraction of the frequency.
+SMOOTH_FRACTION = 0.08
+#: Points of the log grid the regularisation parameter is chosen on.
+PARAMETER_GRID = 200
+#: Length of the half-cosine taper applied to the accelerations at an end of
+#: a record where the car is already moving (s), for single-sensor
+#: estimates: cut from a longer drive, the body channel starts with a step
+#: that reaches the long waves through the inverse filter. Measured on drives
+#: cut from longer ones (band error, case D): 0.189 -> 0.070 and 0.111 ->
+#: 0.078; the same taper made three-sensor estimates slightly worse
+#: (0.049 -> 0.053), so they are left untapered.
+EDGE_TAPER_S = 2.0
+#: An end counts as "moving" when the RMS of its first 0.25 s exceeds this
+#: fraction of the record's RMS (a car at rest shows sensor noise only).
+MOVING_RMS_FRACTION = 0.3
+
+
+@dataclass(frozen=True, eq=False)
+class Inversion:
+    """Spectrum of the estimated rear track on the inverted bins, and how it was obtained.
+
+    Attributes
+    ----------
+    R1 : ndarray, shape (nf,), complex
+        Rear-track spectrum (m, unnormalised rfft units).
+    freq_hz : ndarray, shape (nf,)
+        Frequencies of the bins (Hz).
+    noise_std_m_s2 : ndarray, shape (q,)
+        Noise standard deviation of each channel (m/s^2).
+    parameter : float or None
+        The single regularisation parameter (Tikhonov ``lambda``, TSVD
+        threshold on ``g``); ``None`` for the Wiener filter.
+    road_psd : ndarray, shape (nf,), or None
+        The road spectrum ``S = E |R1|^2`` the Wiener filter used.
+    """
+
+    R1: np.ndarray
+    freq_hz: np.ndarray
+    noise_std_m_s2: np.ndarray
+    parameter: float | None
+    road_psd: np.ndarray | None
+
+
+def pad_length(n_samples: int, fs_hz: float) -> int:
+    """FFT length: the record plus at least 10 s (or 25 %) of zeros, fast for scipy.
+
+    Parameters
+    ----------
+    n_samples : int
+        Recorded samples.
+    fs_hz : float
+        Sampling rate (Hz).
+
+    Returns
+    -------
+    int
+        ``next_fast_len(n + max(10 fs, n / 4))``.
+    """
+    return scipy.fft.next_fast_len(n_samples + max(int(10 * fs_hz), n_samples // 4), real=True)
+
+
+def bands(
+    freq_hz: np.ndarray,
+    frf: FRF,
+    speed_m_s: float,
+    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Bins the FRF is trusted on (noise estimate), and those also in the road's band (inversion).
+
+    Parameters
+    ----------
+    freq_hz : ndarray
+        Bin frequencies (Hz).
+    frf : FRF
+        Its ``band_hz`` is the trusted band, cut at :data:`NOISE_BAND_HZ`.
+    speed_m_s : float
+        Signed speed (m/s): waves of ``lambda`` m lie at ``|v| / lambda`` Hz.
+    band_m : (float, float) or None
+        Shortest and longest road wave (m); ``None``: no such limit.
+
+    Returns
+    -------
+    trusted, inband : ndarray of bool
+        ``0 < f``, ``band_hz[0] <= f <= min(band_hz[1], NOISE_BAND_HZ)``;
+        and within ``|v| / band_m[1] <= f <= |v| / band_m[0]`` as well.
+    """
+    f = freq_hz
+    trusted = (f > 0) & (f >= frf.band_hz[0]) & (f <= min(frf.band_hz[1], NOISE_BAND_HZ))
+    inband = trusted.copy()
+    if band_m is not None:
+        v = abs(speed_m_s)
+        inband &= (f >= v / band_m[1]) & (f <= v / band_m[0])
+    return trusted, inband
+
+
+def _thin(indices: np.ndarray, most: int = NOISE_MAX_BINS) -> np.ndarray:
+    """Every k-th index, so that at most ``most`` remain."""
+    step = max(1, int(np.ceil(indices.size / most)))
+    return indices[::step]
+
+
+def weighted_least_squares(
+    Y: np.ndarray, H1: np.ndarray, noise_std_m_s2: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Whitened channels and their least-squares combination per bin.
+
+    ``h_c = Hyr1_c / sigma_c``, ``y_c = Y_c / sigma_c``, ``g = sum_c |h_c|^2``
+    and ``z = h^H y / g`` (zero where ``g = 0``).
+
+    Parameters
+    ----------
+    Y, H1 : ndarray, shape (q, nf)
+        Measured spectra and ``Hyr1`` on the same bins.
+    noise_std_m_s2 : ndarray, shape (q,)
+        Noise of each channel (m/s^2); zeros are taken as the smallest float.
+
+    Returns
+    -------
+    z : ndarray, shape (nf,), complex
+        Weighted least-squares estimate of ``R1``.
+    g : ndarray, shape (nf,)
+        ``h^H h``, the information per bin.
+    yperp2 : ndarray, shape (nf,)
+        ``|y|^2 - g |z|^2``: whitened power no road can explain.
+    """
+    sigma = np.where(noise_std_m_s2 > 0, noise_std_m_s2, np.finfo(float).tiny)
+    h = H1 / sigma[:, None]
+    y = Y / sigma[:, None]
+    g = np.sum(np.abs(h) ** 2, axis=0)
+    active = g > 0
+    z = np.zeros(Y.shape[1], dtype=complex)
+    z[active] = np.sum(np.conj(h[:, active]) * y[:, active], axis=0) / g[active]
+    yperp2 = np.clip(np.sum(np.abs(y) ** 2, axis=0) - g * np.abs(z) ** 2, 0.0, None)
+    return z, g, yperp2
+
+
+def _window_sum(values: np.ndarray, fraction: float, min_bins: int) -> np.ndarray:
+    """Sum over ``max(min_bins, fraction * k)`` bins around bin ``k`` (cumulative sums)."""
+    n = values.shape[-1]
+    k = np.arange(n)
+    half = np.maximum(min_bins // 2, np.round(0.5 * fraction * k)).astype(int)
+    lo = np.clip(k - half, 0, n)
+    hi = np.clip(k + half + 1, 0, n)
+    c = np.concatenate([[0.0], np.cumsum(values)])
+    return c[hi] - c[lo]
+
+
+def road_psd_from_data(
+    z: np.ndarray, g: np.ndarray, n_samples: float, n_iter: int = 2
+) -> np.ndarray:
+    """The road's spectrum ``S = E |R1|^2`` per bin, estimated from the drive.
+
+    Each bin gives the unbiased ``s_k = |z_k|^2 - n / g_k`` with variance
+    about ``(S + n / g_k)^2``; ``S`` is smooth in frequency (a road's PSD is a
+    power law), so it is the inverse-variance weighted mean of ``s`` over a
+    window of about 8 % of the frequency, the weights ``1 / (S + n/g)^2``
+    refined from a first pass that assumes noise dominates. Bins where the
+    FRF is tiny get no say. Estimates below ``SNR_SIGNIFICANCE`` times the
+    spread the mean would have without any road are set to zero.
+
+    Parameters
+    ----------
+    z : ndarray, shape (nf,), complex
+        Weighted least-squares estimate (:func:`weighted_least_squares`).
+    g : ndarray, shape (nf,)
+        ``h^H h`` on the same bins, all > 0.
+    n_samples : float
+        Whitened noise power per bin (the recorded samples, or ``sum w^2``
+        for a tapered record).
+    n_iter : int
+        Refinements of the weights.
+
+    Returns
+    -------
+    ndarray, shape (nf,)
+        ``S`` per bin, >= 0.
+    """
+    noise = n_samples / g
+    s = np.abs(z) ** 2 - noise
+    S = np.zeros_like(s)
+    for _ in range(n_iter + 1):  # iterations of the weights, not bins
+        w = 1.0 / (S + noise) ** 2
+        sw = _window_sum(w, SMOOTH_FRACTION, SNR_MIN_BINS)
+        S = _window_sum(w * s, SMOOTH_FRACTION, SNR_MIN_BINS) / sw
+        # Spread of the weighted mean if there were no road (variance noise^2 per bin).
+        null_std = np.sqrt(_window_sum(w**2 * noise**2, SMOOTH_FRACTION, SNR_MIN_BINS)) / sw
+        S = np.where(S > SNR_SIGNIFICANCE * null_std, S, 0.0)
+    return S
+
+
+def noise_from_data(
+    Y: np.ndarray,
+    H1: np.ndarray,
+    n_samples: float,
+    *,
+    floor_spectrum: np.ndarray | None = None,
+    n_iter: int = 8,
+) -> np.ndarray:
+    """Noise standard deviation of each channel (m/s^2) from the drive itself.
+
+    Two or more channels: at each bin the road explains only the direction
+    of ``h``; the rest is noise. Per channel and bin
+    ``|Y_c - Hyr1_c z|^2 / (n (1 - |h_c|^2 / g))`` estimates ``sigma_c^2``;
+    it is exponentially distributed, so the median over bins divided by
+    ``ln 2`` is a robust mean. Iterated because the weights use ``sigma``.
+    One channel: the white floor of its spectrum, ``median |Y|^2 / (n ln 2)``
+    over ``floor_spectrum`` (the bins above ``fs / 4``).
+
+    Parameters
+    ----------
+    Y, H1 : ndarray, shape (q, nf)
+        Measured spectra (unnormalised rfft) and ``Hyr1`` on the same bins.
+    n_samples : float
+        Recorded samples behind the FFT (without the zero padding).
+    floor_spectrum : ndarray, shape (q, n_high), optional
+        Spectra of the bins that hold noise only; required for one channel.
+    n_iter : int
+        Refinements of the weights.
+
+    Returns
+    -------
+    ndarray, shape (q,)
+        ``sigma_c`` (m/s^2).
+    """
+    q = Y.shape[0]
+    if floor_spectrum is not None:
+        var = np.median(np.abs(floor_spectrum) ** 2, axis=1) / (n_samples * np.log(2))
+    elif q == 1:
+        raise InputError("One channel needs the high-frequency spectrum to estimate its noise.")
+    else:
+        var = np.median(np.abs(Y) ** 2, axis=1) / (n_samples * np.log(2))
+    if q == 1:
+        return np.sqrt(var)
+    usable = np.any(H1 != 0, axis=0)
+    Yu, Hu = Y[:, usable], H1[:, usable]
+    for _ in range(n_iter):  # iterations of the weights, not bins
+        h = Hu / np.sqrt(var)[:, None]
+        y = Yu / np.sqrt(var)[:, None]
+        g = np.sum(np.abs(h) ** 2, axis=0)
+        z = np.sum(np.conj(h) * y, axis=0) / g
+        lev = np.abs(h) ** 2 / g
+        e2 = np.abs(Yu - Hu * z) ** 2 / (n_samples * np.clip(1 - lev, 1e-3, None))
+        var = np.median(e2, axis=1) / np.log(2)
+    return np.sqrt(var)  # zero only for a dead channel, which estimate() refuses
+
+
+def wiener_gain(g: np.ndarray, power_per_sample: np.ndarray) -> np.ndarray:
+    """``P / (1 + P g)``: the Wiener gain on ``h^H y`` for a road power ``P`` per sample.
+
+    With ``P = S / n`` (``S = E |R1|^2`` of an ``n``-sample record) this is
+    ``S / (S + n / g) / g``, so ``R1 = gain h^H y = S / (S + n / g) z``.
+
+    Parameters
+    ----------
+    g : ndarray
+        ``h^H h`` per bin (whitened).
+    power_per_sample : ndarray
+        ``P`` per bin: the DTFT of the road's autocovariance (m^2 per sample).
+
+    Returns
+    -------
+    ndarray
+        The gain per bin.
+    """
+    return power_per_sample / (1.0 + power_per_sample * g)
+
+
+def wiener_filter(
+    z: np.ndarray, g: np.ndarray, road_psd: np.ndarray, n_samples: float
+) -> np.ndarray:
+    """``R1 = S / (S + n / g) z``: the Wiener estimate for known spectra.
+
+    Parameters
+    ----------
+    z : ndarray, shape (nf,), complex
+        Weighted least-squares estimate.
+    g : ndarray, shape (nf,)
+        ``h^H h``; bins with ``g = 0`` give zero.
+    road_psd : ndarray, shape (nf,)
+        ``S = E |R1|^2`` per bin (unnormalised rfft units).
+    n_samples : float
+        Whitened noise power per bin.
+
+    Returns
+    -------
+    ndarray, shape (nf,), complex
+    """
+    return road_psd / (road_psd + n_samples / np.where(g > 0, g, np.inf)) * z
+
+
+def _parameter_grid(g: np.ndarray, points: int) -> np.ndarray:
+    """Log grid of regularisation parameters spanning the information ``g``."""
+    return np.geomspace(max(g.max() * 1e-14, 1e-300), g.max() * 10, points)
+
+
+def _filter_factors(g: np.ndarray, grid: np.ndarray, regularization: Regularization) -> np.ndarray:
+    """``f = g / (g + lambda)`` (Tikhonov) or ``[g >= lambda]`` (TSVD), shape (grid, nf)."""
+    if regularization == "tikhonov":
+        return g[None, :] / (g[None, :] + grid[:, None])
+    return (g[None, :] >= grid[:, None]).astype(float)
+
+
+def _choose_parameter(
+    yperp2: np.ndarray,
+    z: np.ndarray,
+    g: np.ndarray,
+    n_data: int,
+    n_samples: float,
+    regularization: Regularization,
+    parameter_choice: ParameterChoice,
+) -> float:
+    """Tikhonov ``lambda`` or TSVD threshold by GCV or the discrepancy principle.
+
+    Whitened residual over all bins:
+    ``RSS(lambda) = sum |y_perp|^2 + sum (1 - f)^2 g |z|^2``.
+    GCV minimises ``RSS / (n_data - sum f)^2``; the discrepancy principle
+    takes the largest ``lambda`` whose ``RSS <= n_data n_samples`` (the
+    whitened noise power).
+    """
+    gz2 = g * np.abs(z) ** 2
+    base = np.sum(yperp2)
+    if parameter_choice == "gcv":
+        grid = _parameter_grid(g, PARAMETER_GRID)
+        f = _filter_factors(g, grid, regularization)
+        rss = base + np.sum((1 - f) ** 2 * gz2, axis=1)
+        dof = n_data - f.sum(axis=1)
+        return float(grid[np.nanargmin(rss / np.where(dof > 0, dof, np.nan) ** 2)])
+    grid = _parameter_grid(g, 2 * PARAMETER_GRID)
+    f = _filter_factors(g, grid, regularization)
+    rss = base + np.sum((1 - f) ** 2 * gz2, axis=1)
+    below = rss <= n_data * n_samples
+    return float(grid[np.nonzero(below)[0][-1]] if below.any() else grid[0])
+
+
+def invert_track(
+    Y: np.ndarray,
+    H1: np.ndarray,
+    freq_hz: np.ndarray,
+    n_samples: float,
+    noise_std_m_s2: np.ndarray,
+    *,
+    regularization: Regularization = "wiener",
+    parameter_choice: ParameterChoice = "gcv",
+) -> Inversion:
+    """Regularised inversion of Eq. 16 at every bin (see the module docstring).
+
+    Parameters
+    ----------
+    Y : ndarray, shape (q, nf)
+        Measured spectra (unnormalised rfft of the zero-padded record).
+    H1 : ndarray, shape (q, nf)
+        ``Hyr1(w, v)``; bins where it is all zero give ``R1 = 0``.
+    freq_hz : ndarray, shape (nf,)
+        Bin frequencies (Hz), kept in the result.
+    n_samples : float
+        Recorded samples behind the FFT.
+    noise_std_m_s2 : ndarray, shape (q,)
+        Noise of each channel (m/s^2), e.g. from :func:`noise_from_data`.
+    regularization : {"wiener", "tikhonov", "tsvd"}
+        The filter on the weighted least-squares estimate.
+    parameter_choice : {"gcv", "discrepancy"}
+        How Tikhonov's and TSVD's single parameter is chosen; the Wiener
+        filter has none.
+
+    Returns
+    -------
+    Inversion
+    """
+    sigma = np.asarray(noise_std_m_s2, dtype=float)
+    z, g, yperp2 = weighted_least_squares(Y, H1, sigma)
+    active = g > 0
+    R1 = np.zeros_like(z)
+    parameter = None
+    psd = None
+    if regularization == "wiener":
+        psd = np.zeros_like(g)
+        psd[active] = road_psd_from_data(z[active], g[active], n_samples)
+        R1[active] = wiener_filter(z[active], g[active], psd[active], n_samples)
+    else:
+        n_data = Y.shape[0] * int(active.sum())
+        ga, za = g[active], z[active]
+        parameter = _choose_parameter(
+            yperp2[active], za, ga, n_data, n_samples, regularization, parameter_choice
+        )
+        R1[active] = _filter_factors(ga, np.array([parameter]), regularization)[0] * za
+    sigma = np.where(sigma > 0, sigma, np.finfo(float).tiny)
+    return Inversion(R1, freq_hz, sigma, parameter, psd)
+
+
+def invert_two_track(
+    Y: np.ndarray,
+    Hyr: np.ndarray,
+    noise_std_m_s2: np.ndarray,
+    n_samples: float,
+    *,
+    parameter_choice: ParameterChoice = "gcv",
+) -> tuple[np.ndarray, float]:
+    """Eq. 11: both contacts free, ``R = (H^H W H + lambda I)^-1 H^H W Y``.
+
+    Solved per bin through the SVD of the whitened ``h`` (q x 2); ``lambda``
+    by GCV over all bins, or the discrepancy principle (the largest
+    ``lambda`` whose whitened residual is at most the noise power
+    ``q nf n_samples``).
+
+    Parameters
+    ----------
+    Y : ndarray, shape (q, nf)
+        Measured spectra.
+    Hyr : ndarray, shape (q, 2, nf)
+        FRF to the rear and the front contact.
+    noise_std_m_s2 : ndarray, shape (q,)
+        Noise of each channel (m/s^2).
+    n_samples : float
+        Recorded samples behind the FFT.
+    parameter_choice : {"gcv", "discrepancy"}
+        How ``lambda`` is chosen.
+
+    Returns
+    -------
+    R1 : ndarray, shape (nf,), complex
+        The rear-track spectrum.
+    lambda : float
+    """
+    sigma = np.asarray(noise_std_m_s2, dtype=float)
+    h = Hyr / sigma[:, None, None]  # (q, 2, nf)
+    y = Y / sigma[:, None]
+    Hf = np.moveaxis(h, -1, 0)  # (nf, q, 2)
+    yf = y.T[:, :, None]  # (nf, q, 1)
+    U, s, Vh = np.linalg.svd(Hf, full_matrices=False)  # s (nf, 2)
+    beta = np.conj(np.swapaxes(U, 1, 2)) @ yf  # (nf, 2, 1)
+    b2 = np.abs(beta[..., 0]) ** 2
+    total = np.sum(np.abs(y) ** 2, axis=0)
+    perp = np.clip(total - b2.sum(axis=1), 0.0, None)
+    s2 = s**2
+    grid = _parameter_grid(s2, PARAMETER_GRID)
+    f = s2[None] / (s2[None] + grid[:, None, None])
+    rss = perp.sum() + np.sum((1 - f) ** 2 * b2[None], axis=(1, 2))
+    if parameter_choice == "gcv":
+        dof = y.size - f.sum(axis=(1, 2))
+        lam = grid[np.nanargmin(rss / np.where(dof > 0, dof, np.nan) ** 2)]
+    else:
+        below = rss <= y.size * n_samples
+        lam = grid[np.nonzero(below)[0][-1]] if below.any() else grid[0]
+    coef = (s / (s2 + lam))[..., None] * beta  # (nf, 2, 1)
+    R = np.conj(np.swapaxes(Vh, 1, 2)) @ coef  # (nf, 2, 1)
+    return R[:, 0, 0], float(lam)
+
+
+def edge_taper(accel: np.ndarray, fs_hz: float) -> np.ndarray:
+    """Window for the accelerations (q, n): ramps of ``EDGE_TAPER_S`` at moving ends.
+
+    Only for one channel (see :data:`EDGE_TAPER_S`); ones otherwise.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2).
+    fs_hz : float
+        Sampling rate (Hz).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Weights in [0, 1]: a half-cosine ramp over ``EDGE_TAPER_S`` at each
+        end whose first 0.25 s carry more than ``MOVING_RMS_FRACTION`` of
+        the record's RMS.
+    """
+    q, n = accel.shape
+    w = np.ones(n)
+    k = min(int(round(EDGE_TAPER_S * fs_hz)), n // 4)
+    if q != 1 or k == 0:
+        return w
+    probe = max(1, int(round(0.25 * fs_hz)))
+    rms = np.sqrt(np.mean(accel[0] ** 2))
+    ramp = 0.5 * (1 - np.cos(np.pi * (np.arange(k) + 0.5) / k))
+    if np.sqrt(np.mean(accel[0, :probe] ** 2)) > MOVING_RMS_FRACTION * rms:
+        w[:k] = ramp
+    if np.sqrt(np.mean(accel[0, -probe:] ** 2)) > MOVING_RMS_FRACTION * rms:
+        w[n - k :] = ramp[::-1]
+    return w
+
+
+@dataclass(frozen=True, eq=False)
+class _BlockSpectra:
+    """A block's spectrum on the bins an inversion needs, and where they lie."""
+
+    Y: np.ndarray  # (q, n_fft // 2 + 1), the whole rfft
+    freq_hz: np.ndarray  # rfftfreq of the padded length
+    n_samples: int
+    n_fft: int
+    idx: np.ndarray  # bins used: the road's band and the thinned noise bins
+    inband: np.ndarray  # of idx: which are inverted
+    noise: np.ndarray  # of idx: which the noise is estimated on
+    Hyr: np.ndarray  # (q, 2, idx.size)
+    H1: np.ndarray  # (q, idx.size)
+
+
+def _spectra(
+    accel: np.ndarray,
+    fs_hz: float,
+    speed_m_s: float,
+    frf: FRF,
+    sensors: tuple[str, ...],
+    band_m: tuple[float, float] | None,
+) -> _BlockSpectra:
+    """FFT of a block (tapered at moving ends for one channel) and the FRF on its bins."""
+    n = accel.shape[1]
+    n_fft = pad_length(n, fs_hz)
+    f = scipy.fft.rfftfreq(n_fft, 1.0 / fs_hz)
+    Y = scipy.fft.rfft(accel * edge_taper(accel, fs_hz), n=n_fft, axis=-1)
+    trusted, inband = bands(f, frf, speed_m_s, band_m)
+    if not np.any(inband):
+        raise InputError(
+            f"No frequency of the record lies both in the FRF's band {frf.band_hz[0]:g}-"
+            f"{frf.band_hz[1]:g} Hz and in the road's band of waves at {speed_m_s:g} m/s; "
+            "check speed_m_s and the sampling rate."
+        )
+    noise_bins = _thin(np.nonzero(trusted)[0])
+    idx = np.union1d(np.nonzero(inband)[0], noise_bins)
+    Hyr = frf.response(f[idx], sensors)
+    H1 = time_shift_frf(Hyr, f[idx], frf.wheelbase_m, speed_m_s)
+    return _BlockSpectra(Y, f, n, n_fft, idx, inband[idx], np.isin(idx, noise_bins), Hyr, H1)
+
+
+def _noise(sp: _BlockSpectra, fs_hz: float) -> np.ndarray:
+    """:func:`noise_from_data` on a block's noise bins (and its white floor for one channel)."""
+    floor = None
+    if sp.Y.shape[0] == 1:
+        floor = sp.Y[:, _thin(np.nonzero(sp.freq_hz > fs_hz / 4)[0])]
+    cols = sp.idx[sp.noise]
+    return noise_from_data(sp.Y[:, cols], sp.H1[:, sp.noise], sp.n_samples, floor_spectrum=floor)
+
+
+def block_noise(
+    accel: np.ndarray,
+    fs_hz: float,
+    speed_m_s: float,
+    frf: FRF,
+    sensors: tuple[str, ...],
+    *,
+    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+) -> np.ndarray:
+    """Noise of each channel of a block (m/s^2), the first step of :func:`invert_block`.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2).
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : float
+        Signed speed the FRF is combined at (m/s).
+    frf : FRF
+        Calibrated FRF.
+    sensors : tuple of str
+        Names of the rows of ``accel``.
+    band_m : (float, float) or None
+        Road's band of waves (m).
+
+    Returns
+    -------
+    ndarray, shape (q,)
+    """
+    return _noise(_spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m), fs_hz)
+
+
+def invert_block(
+    accel: np.ndarray,
+    fs_hz: float,
+    speed_m_s: float,
+    frf: FRF,
+    sensors: tuple[str, ...],
+    *,
+    regularization: Regularization = "wiener",
+    parameter_choice: ParameterChoice = "gcv",
+    form: Form = "track",
+    noise_std_m_s2: np.ndarray | None = None,
+    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+) -> tuple[np.ndarray, Inversion]:
+    """Rear-track elevation (m) of one constant-speed block of accelerations.
+
+    The block is zero-padded to :func:`pad_length`, its noise estimated on
+    the FRF's trusted band (:func:`noise_from_data`) unless given, and its
+    spectrum inverted (:func:`invert_track` or :func:`invert_two_track`) on
+    the trusted band intersected with the road's band of waves at this speed.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2).
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : float
+        Signed speed (m/s).
+    frf : FRF
+        Calibrated FRF.
+    sensors : tuple of str
+        Names of the rows of ``accel``.
+    regularization : {"wiener", "tikhonov", "tsvd"}
+        Filter of the track form.
+    parameter_choice : {"gcv", "discrepancy"}
+        Choice of Tikhonov's or TSVD's parameter, and of the two-track form's.
+    form : {"track", "two-track"}
+        Eq. 16 with the time-shift constraint, or Eq. 11.
+    noise_std_m_s2 : ndarray, shape (q,), optional
+        Known noise (m/s^2); estimated from the block when omitted.
+    band_m : (float, float) or None
+        Road's band of waves (m); ``None``: the FRF's band only.
+
+    Returns
+    -------
+    elevation_m : ndarray, shape (n,)
+    inversion : Inversion
+    """
+    sp = _spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m)
+    sigma = _noise(sp, fs_hz) if noise_std_m_s2 is None else np.asarray(noise_std_m_s2, float)
+    cols = sp.idx[sp.inband]
+    fb = sp.freq_hz[cols]
+    if form == "two-track":
+        R1b, lam = invert_two_track(
+            sp.Y[:, cols],
+            sp.Hyr[..., sp.inband],
+            sigma,
+            sp.n_samples,
+            parameter_choice=parameter_choice,
+        )
+        inv = Inversion(R1b, fb, sigma, lam, None)
+    else:
+        inv = invert_track(
+            sp.Y[:, cols],
+            sp.H1[:, sp.inband],
+            fb,
+            sp.n_samples,
+            sigma,
+            regularization=regularization,
+            parameter_choice=parameter_choice,
+        )
+    R1 = np.zeros(sp.freq_hz.size, dtype=complex)
+    R1[cols] = inv.R1
+    return scipy.fft.irfft(R1, n=sp.n_fft)[: sp.n_samples], inv

@@ -1,0 +1,406 @@
+"""The road estimate as users call it: check once at the boundary, then dispatch.
+
+:func:`estimate` takes a :class:`~roadfrf.records.Recording`,
+:func:`estimate_profile` the same data as arrays. Both check every option
+here, once, and hand valid ones to the estimator that fits the drive:
+
+- constant speed, offline: one inversion of the whole record by the kernel
+  (:func:`roadfrf.inversion.invert_block`);
+- varying speed, offline: windows, each at its own speed
+  (:func:`roadfrf.windows.varying_speed`);
+- online, ``online_method="stream"``: the streaming finite-lag Wiener
+  filter (:func:`roadfrf.online.stream_batch`);
+- online, ``online_method="paper"``: the paper's Eq. 28
+  (:func:`roadfrf.windows.paper_windows`).
+
+Every path returns a :class:`~roadfrf.records.Profile` whose
+:class:`~roadfrf.records.Diagnostics` say how it was obtained. Messages
+name the Python parameter (``speed_m_s``, ``sensors``); the command line
+translates them into its flags.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from .errors import InputError
+from .frf import FRF
+from .inversion import (
+    EDGE_TAPER_S,
+    EVALUATION_BAND_M,
+    FORMS,
+    PARAMETER_CHOICES,
+    REGULARIZATIONS,
+    Form,
+    ParameterChoice,
+    Regularization,
+    edge_taper,
+    invert_block,
+)
+from .online import stream_batch
+from .records import Diagnostics, Profile, Recording, travel_m
+from .windows import PAPER_STEP_S, paper_windows, varying_speed
+
+__all__ = ["ONLINE_METHODS", "SPEED_VARIATION", "estimate", "estimate_profile"]
+
+OnlineMethod = Literal["stream", "paper"]
+ONLINE_METHODS: tuple[OnlineMethod, ...] = ("stream", "paper")
+#: Relative speed change above which a drive is inverted window by window.
+SPEED_VARIATION = 0.01
+#: Settings the streaming estimator takes (:class:`roadfrf.online.StreamingEstimator`).
+STREAM_SETTINGS = (
+    "delay_s",
+    "block_s",
+    "history_s",
+    "window_s",
+    "update_s",
+    "memory_s",
+    "design",
+    "speed_tolerance",
+)
+
+
+def _choose(name: str, value, allowed: tuple) -> None:
+    if value not in allowed:
+        raise InputError(
+            f"{name}={value!r} is unknown; allowed: {', '.join(map(str, allowed))}.",
+            parameter=name,
+        )
+
+
+def _check_options(
+    regularization, parameter_choice, form, online, online_method, settings: dict
+) -> tuple[Regularization, ParameterChoice | None]:
+    """Every option and every combination of them, checked once; returns the defaults resolved."""
+    if not isinstance(online, bool | np.bool_):
+        raise InputError(f"online={online!r}: True or False is required.", parameter="online")
+    _choose("form", form, FORMS)
+    if regularization is not None:
+        _choose("regularization", regularization, REGULARIZATIONS)
+    if parameter_choice is not None:
+        _choose("parameter_choice", parameter_choice, PARAMETER_CHOICES)
+    if form == "two-track":
+        if regularization not in (None, "tikhonov"):
+            raise InputError(
+                f"regularization={regularization!r} does not apply to form='two-track', "
+                "which is Tikhonov-regularised (Eq. 11); leave it out or pass 'tikhonov'.",
+                parameter="regularization",
+            )
+        regularization = "tikhonov"
+    regularization = regularization or "wiener"
+    if regularization == "wiener" and parameter_choice is not None:
+        raise InputError(
+            f"parameter_choice={parameter_choice!r} does not apply to the Wiener filter, whose "
+            "gain comes from the road spectrum; use it with 'tikhonov' or 'tsvd'.",
+            parameter="parameter_choice",
+        )
+    if regularization != "wiener" and parameter_choice is None:
+        parameter_choice = "gcv"
+    if online:
+        _choose("online_method", online_method, ONLINE_METHODS)
+        if form != "track":
+            raise InputError(
+                "form='two-track' is offline only; online estimates use form='track'.",
+                parameter="form",
+            )
+        if online_method == "stream" and regularization != "wiener":
+            raise InputError(
+                f"regularization={regularization!r}: the streaming estimator is a Wiener "
+                "filter; use online_method='paper' for other regularisations, or none.",
+                parameter="regularization",
+            )
+        allowed = STREAM_SETTINGS if online_method == "stream" else ("step_s",)
+    else:
+        allowed = ()
+    unknown = sorted(set(settings) - set(allowed))
+    if unknown:
+        where = f"online_method={online_method!r}" if online else "an offline estimate"
+        raise InputError(
+            f"{unknown[0]!r} is not a setting of {where}; "
+            f"allowed: {', '.join(allowed) if allowed else 'none'}.",
+            parameter=unknown[0],
+        )
+    return regularization, parameter_choice
+
+
+def estimate_profile(
+    accel: np.ndarray,
+    time_s: np.ndarray,
+    speed_m_s,
+    frf: FRF,
+    sensors,
+    *,
+    online: bool = False,
+    online_method: OnlineMethod = "stream",
+    regularization: Regularization | None = None,
+    parameter_choice: ParameterChoice | None = None,
+    form: Form = "track",
+    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+    **settings,
+) -> Profile:
+    """Road profile under the rear wheel from accelerations given as arrays.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2), one row per sensor.
+    time_s : ndarray, shape (n,)
+        Uniform sample times (s).
+    speed_m_s : float or ndarray, shape (n,)
+        Signed speed per sample (m/s), finite, non-zero, of one sign.
+    frf : FRF
+        Calibrated FRF.
+    sensors : sequence of str
+        Names of the rows of ``accel``, all in ``frf``.
+    online : bool
+        Compute causally (the stream or Eq. 28), delay compensated.
+    online_method : {"stream", "paper"}
+        The online estimator.
+    regularization : {"wiener", "tikhonov", "tsvd"}, optional
+        Default ``"wiener"`` (``"tikhonov"`` for the two-track form).
+    parameter_choice : {"gcv", "discrepancy"}, optional
+        For ``"tikhonov"`` and ``"tsvd"``; default ``"gcv"``.
+    form : {"track", "two-track"}
+        Eq. 16 with the time-shift constraint, or Eq. 11.
+    band_m : (float, float) or None
+        Road's band of waves the estimate is limited to (m).
+    **settings
+        Settings of the online estimator: those of
+        :class:`roadfrf.online.StreamingEstimator` for the stream,
+        ``step_s`` for Eq. 28.
+
+    Returns
+    -------
+    Profile
+        ``elevation_m[k]`` is the road at ``time_s[k]``; ``distance_m`` the
+        integral of the speed.
+    """
+    regularization, parameter_choice = _check_options(
+        regularization, parameter_choice, form, online, online_method, settings
+    )
+    y = np.atleast_2d(np.asarray(accel, dtype=float))
+    t = np.asarray(time_s, dtype=float)
+    names = tuple(sensors)
+    frf.sensor_index(names)
+    q, n = y.shape
+    if q != len(names) or t.shape != (n,):
+        raise InputError(
+            f"accel has shape {y.shape} and time_s {t.shape}; ({len(names)}, n) and (n,) are "
+            "required.",
+            parameter="accel",
+        )
+    v = np.broadcast_to(np.asarray(speed_m_s, dtype=float), (n,))
+    if np.any(~np.isfinite(v)) or np.any(v == 0) or np.any(np.sign(v) != np.sign(v[0])):
+        raise InputError(
+            "speed_m_s must be finite, non-zero and of one sign (m/s).", parameter="speed_m_s"
+        )
+    fs = float((n - 1) / (t[-1] - t[0]))
+    common = dict(
+        sensors=names,
+        frf_method=frf.method,
+        frf_band_hz=frf.band_hz,
+        regularization=regularization,
+        parameter_choice=parameter_choice,
+        form=form,
+        band_m=band_m,
+    )
+    warnings = []
+    if q == 1 and not online and np.any(edge_taper(y, fs) < 1):
+        warnings.append(
+            f"the record starts or ends in motion; its single channel was tapered over "
+            f"{EDGE_TAPER_S:g} s there."
+        )
+    if online and online_method == "stream":
+        elevation, info = stream_batch(y, fs, v, frf, names, band_m=band_m, **settings)
+        noise = info.pop("noise_std_m_s2")
+        diag = Diagnostics(
+            method="stream",
+            noise_std_m_s2=noise,
+            speeds_m_s=[d["speed_m_s"] for d in info["designs"]],
+            delay_s=info["delay_s"],
+            max_delay_s=info["delay_s"],
+            flushed_s=info["delay_s"],
+            windows=info["filters_designed"],
+            settings=info,
+            warnings=warnings,
+            **common,
+        )
+    elif online:
+        step_s = settings.get("step_s", PAPER_STEP_S)
+        win = paper_windows(
+            y,
+            fs,
+            v,
+            frf,
+            names,
+            step_s=step_s,
+            regularization=regularization,
+            parameter_choice=parameter_choice or "gcv",
+            band_m=band_m,
+        )
+        T = int(round(step_s * fs))
+        extra = n - ((n - 4 * T) // T * T + 4 * T)
+        diag = Diagnostics(
+            method="paper",
+            noise_std_m_s2=dict(zip(names, win.noise_std_m_s2, strict=True)),
+            speeds_m_s=win.speeds_m_s,
+            delay_s=2 * T / fs,
+            max_delay_s=3 * T / fs,
+            flushed_s=(2 * T + extra) / fs,  # the last window's provisional part, kept
+            windows=len(win.speeds_m_s),
+            settings={"step_s": T / fs, "window_s": win.window_s},
+            warnings=warnings,
+            **common,
+        )
+        elevation = win.elevation_m
+    elif np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v))):
+        win = varying_speed(
+            y,
+            fs,
+            v,
+            frf,
+            names,
+            regularization=regularization,
+            parameter_choice=parameter_choice or "gcv",
+            form=form,
+            band_m=band_m,
+        )
+        elevation = win.elevation_m
+        diag = Diagnostics(
+            method="windows",
+            noise_std_m_s2=dict(zip(names, win.noise_std_m_s2, strict=True)),
+            speeds_m_s=win.speeds_m_s,
+            windows=len(win.speeds_m_s),
+            settings={"window_s": win.window_s, "context_s": win.context_s},
+            warnings=warnings,
+            **common,
+        )
+    else:
+        mean_v = float(np.mean(v))
+        elevation, inv = invert_block(
+            y,
+            fs,
+            mean_v,
+            frf,
+            names,
+            regularization=regularization,
+            parameter_choice=parameter_choice or "gcv",
+            form=form,
+            band_m=band_m,
+        )
+        diag = Diagnostics(
+            method="offline",
+            noise_std_m_s2=dict(zip(names, inv.noise_std_m_s2, strict=True)),
+            parameter=inv.parameter,
+            speeds_m_s=[mean_v],
+            warnings=warnings,
+            **common,
+        )
+    return Profile(t, travel_m(t, v), elevation, diagnostics=diag)
+
+
+def estimate(
+    recording: Recording,
+    frf: FRF,
+    *,
+    speed_m_s: float | None = None,
+    sensors=None,
+    online: bool = False,
+    online_method: OnlineMethod = "stream",
+    regularization: Regularization | None = None,
+    parameter_choice: ParameterChoice | None = None,
+    form: Form = "track",
+) -> Profile:
+    """Road profile under the rear wheel from a drive's accelerations.
+
+    Parameters
+    ----------
+    recording : Recording
+        The drive: accelerations and, unless ``speed_m_s`` is given, speed.
+    frf : FRF
+        From :func:`roadfrf.calibrate`.
+    speed_m_s : float, optional
+        Signed speed (m/s); overrides the recording's ``speed`` column. A
+        drive with neither is an error.
+    sensors : sequence of str, optional
+        Which channels to use; by default every FRF sensor the recording has.
+    online : bool
+        Use an online estimator, output computed causally (its delay
+        compensated in the profile returned).
+    online_method : {"stream", "paper"}
+        The streaming finite-lag Wiener filter, or the paper's Eq. 28.
+    regularization : {"wiener", "tikhonov", "tsvd"}, optional
+        Default ``"wiener"`` (``"tikhonov"`` for the two-track form).
+    parameter_choice : {"gcv", "discrepancy"}, optional
+        For ``"tikhonov"`` and ``"tsvd"``: generalised cross validation
+        (default) or the discrepancy principle.
+    form : {"track", "two-track"}
+        Eq. 16 with the time-shift constraint, or Eq. 11.
+
+    Returns
+    -------
+    Profile
+        ``time``, ``distance`` (integral of the speed) and ``elevation`` of
+        the rear track, with ``diagnostics``.
+    """
+    _check_options(regularization, parameter_choice, form, online, online_method, {})
+    src = recording.source
+    if sensors is None:
+        names = tuple(s for s in frf.sensors if s in recording.channels)
+        if not names:
+            raise InputError(
+                f"{src}: none of the FRF's sensors ({', '.join(frf.sensors)}) is in the recording "
+                f"(it has {', '.join(recording.sensors)})."
+            )
+    else:
+        names = tuple(sensors)
+        if not names:
+            raise InputError(
+                "sensors: the list is empty; name at least one sensor.", parameter="sensors"
+            )
+        frf.sensor_index(names)
+        recording.matrix(names)
+    if speed_m_s is not None:
+        if not np.isfinite(speed_m_s) or speed_m_s == 0:
+            raise InputError(
+                f"speed_m_s={speed_m_s!r}: a finite non-zero speed (m/s) is required.",
+                parameter="speed_m_s",
+            )
+        v = np.full(recording.time_s.size, float(speed_m_s))
+    elif recording.speed_m_s is not None:
+        v = recording.speed_m_s
+        if np.any(v == 0) or np.any(np.sign(v) != np.sign(v[0])):
+            raise InputError(
+                f"{src}: column 'speed' is zero or changes sign; the estimate needs a moving car "
+                "(cut the record where it stops)."
+            )
+    else:
+        raise InputError(
+            f"{src}: no 'speed' column and no speed_m_s given; the speed is required.",
+            parameter="speed_m_s",
+        )
+    t = recording.time_s
+    longest_s = EVALUATION_BAND_M[0] / np.min(np.abs(v))
+    if t[-1] - t[0] < max(10.0, 20 * longest_s):
+        raise InputError(
+            f"{src}: {t[-1] - t[0]:g} s of record is too short to estimate a road; at least "
+            f"{max(10.0, 20 * longest_s):g} s are required."
+        )
+    accel = recording.matrix(names)
+    dead = [name for name, row in zip(names, accel, strict=True) if np.ptp(row) == 0]
+    if dead:
+        raise InputError(f"{src}: channel {dead[0]!r} is constant; a working sensor is required.")
+    return estimate_profile(
+        accel,
+        t,
+        v,
+        frf,
+        names,
+        online=online,
+        online_method=online_method,
+        regularization=regularization,
+        parameter_choice=parameter_choice,
+        form=form,
+    )

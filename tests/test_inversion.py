@@ -1,0 +1,105 @@
+"""The per-frequency kernel (roadfrf.inversion), on synthetic spectra with known truth.
+
+Each bin is ``Y = Hyr1 R + N`` with a random complex ``Hyr1`` (3 sensors),
+a road spectrum ``R`` of known power and white noise of known ``sigma``:
+the kernel's steps can be checked against what they must give.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+from roadfrf.inversion import (
+    invert_track,
+    noise_from_data,
+    road_psd_from_data,
+    weighted_least_squares,
+    wiener_filter,
+)
+
+N_SAMPLES = 4000  # samples behind each synthetic FFT: white noise power n sigma^2 per bin
+SIGMA = np.array([0.02, 0.3, 0.5])  # m/s^2, the body quieter than the axles, as on a car
+
+
+def _bins(seed: int, nf: int = 3000, noise_scale: float = 1.0):
+    """Random FRF, a road of power ``S`` per bin and complex white noise of power ``n sigma^2``."""
+    rng = np.random.default_rng(seed)
+    H1 = (rng.normal(size=(3, nf)) + 1j * rng.normal(size=(3, nf))) * np.array([[1], [20], [20]])
+    S = 0.5 * np.ones(nf)  # about twice the noise n / g of the weighted combination
+    R = np.sqrt(S / 2) * (rng.normal(size=nf) + 1j * rng.normal(size=nf))
+    sd = noise_scale * SIGMA[:, None] * np.sqrt(N_SAMPLES / 2)
+    N = sd * (rng.normal(size=(3, nf)) + 1j * rng.normal(size=(3, nf)))
+    return H1, R, S, H1 * R + N
+
+
+def test_noise_is_found_from_what_no_road_explains():
+    H1, _, _, Y = _bins(1)
+    assert_allclose(noise_from_data(Y, H1, N_SAMPLES), SIGMA, rtol=0.05)
+
+
+def test_one_channel_noise_comes_from_its_white_floor():
+    rng = np.random.default_rng(2)
+    white = rng.normal(size=(1, 5000)) + 1j * rng.normal(size=(1, 5000))
+    floor = 0.1 * np.sqrt(N_SAMPLES / 2) * white
+    found = noise_from_data(floor[:, :10], np.ones((1, 10)), N_SAMPLES, floor_spectrum=floor)
+    assert_allclose(found, [0.1], rtol=0.05)
+
+
+def test_road_spectrum_is_estimated_without_the_noise_bias():
+    H1, _, S, Y = _bins(3)
+    z, g, _ = weighted_least_squares(Y, H1, SIGMA)
+    found = road_psd_from_data(z, g, N_SAMPLES)
+    # |z|^2 alone is biased by n / g; the estimate removes it (S is flat here).
+    assert np.mean(np.abs(z) ** 2) > 1.2 * S[0]
+    assert_allclose(np.median(found), S[0], rtol=0.1)
+
+
+def test_wiener_error_is_the_expected_minimum():
+    # E |R_w - R|^2 = S (n/g) / (S + n/g) per bin: the Wiener filter's own error spectrum.
+    H1, R, S, Y = _bins(4)
+    inv = invert_track(Y, H1, np.arange(Y.shape[1]), N_SAMPLES, SIGMA)
+    _, g, _ = weighted_least_squares(Y, H1, SIGMA)
+    expected = np.sum(S * (N_SAMPLES / g) / (S + N_SAMPLES / g))
+    assert_allclose(np.sum(np.abs(inv.R1 - R) ** 2), expected, rtol=0.1)
+    z, _, _ = weighted_least_squares(Y, H1, SIGMA)
+    assert np.sum(np.abs(inv.R1 - R) ** 2) < np.sum(np.abs(z - R) ** 2)
+
+
+@pytest.mark.parametrize("regularization", ["wiener", "tikhonov", "tsvd"])
+def test_every_regulariser_tends_to_the_weighted_pseudo_inverse_as_the_noise_vanishes(
+    regularization,
+):
+    # Tikhonov/Wiener -> least squares as the noise -> 0: the estimate approaches
+    # z = h^H y / g, whose error is the noise itself, and the gap shrinks with it.
+    gaps = []
+    for scale in (1e-1, 1e-3, 1e-5):
+        H1, R, _, Y = _bins(5, noise_scale=scale)
+        inv = invert_track(
+            Y, H1, np.arange(Y.shape[1]), N_SAMPLES, scale * SIGMA, regularization=regularization
+        )
+        z, _, _ = weighted_least_squares(Y, H1, scale * SIGMA)
+        gaps.append(np.linalg.norm(inv.R1 - z) / np.linalg.norm(z))
+    assert gaps[0] > gaps[1] >= gaps[2]  # TSVD keeps every bin once the noise is small
+    assert gaps[2] < 1e-4
+
+
+@settings(max_examples=50, deadline=None)
+@given(st.floats(1e-3, 1e3), st.integers(0, 2**31 - 1))
+def test_weighted_least_squares_does_not_depend_on_a_common_noise_scale(scale, seed):
+    H1, R, _, Y = _bins(seed % 1000, nf=50)
+    z1, g1, p1 = weighted_least_squares(Y, H1, SIGMA)
+    z2, g2, p2 = weighted_least_squares(Y, H1, scale * SIGMA)
+    assert_allclose(z2, z1, rtol=1e-9, atol=1e-15)
+    assert_allclose(g2 * scale**2, g1, rtol=1e-9)
+
+
+@given(st.floats(1e-3, 1e3), st.floats(1e-6, 1e6))
+def test_wiener_filter_is_tikhonov_with_lambda_n_over_s(g, S):
+    # R = S / (S + n / g) z = g / (g + lambda) z with lambda = n / S.
+    z = np.array([1.0 - 2.0j])
+    out = wiener_filter(z, np.array([g]), np.array([S]), N_SAMPLES)
+    assert_allclose(out, g / (g + N_SAMPLES / S) * z, rtol=1e-12)
