@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import warnings
 
 import numpy as np
 import pytest
@@ -23,10 +24,12 @@ from roadfrf.io import (
     read_profile,
     read_recording,
     save_frf,
+    write_iri,
     write_profile,
     write_recording,
     write_table,
 )
+from roadfrf.iri import iri
 from roadfrf.records import Profile, Recording
 from roadfrf.vehicle import HalfCar
 
@@ -257,14 +260,51 @@ def test_arbitrary_bytes_give_a_recording_or_an_input_error(tmp_path_factory, da
 # Profile CSV
 
 
-def test_profile_round_trip(tmp_path):
+def _profile() -> Profile:
     t = np.arange(200) / 100.0
-    profile = Profile(t, 10.0 * t, 1e-3 * np.sin(t))
+    return Profile(t, 10.0 * t, 1e-3 * np.sin(t))
+
+
+def test_profile_round_trip(tmp_path):
+    profile = _profile()
     path = tmp_path / "profile.csv"
-    write_profile(path, profile, comments=["estimate"])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        write_profile(path, profile)
     d, z = read_profile(path)
     assert_allclose(d, profile.distance_m, rtol=5e-10, atol=0)
     assert_allclose(z, profile.elevation_m, rtol=5e-10, atol=0)
+
+
+def test_profile_csv_opens_with_its_header(tmp_path):
+    # method.md section 9: no comment line before the header, so that
+    # numpy.genfromtxt(names=True) (and pandas, spreadsheets) read it with their defaults.
+    profile = _profile()
+    path = tmp_path / "profile.csv"
+    with pytest.warns(DeprecationWarning, match="comments"):
+        write_profile(path, profile, comments=["estimate"])
+    assert path.read_text(encoding="utf-8").splitlines()[0] == "time,distance,elevation"
+    table = np.genfromtxt(path, delimiter=",", names=True)
+    assert table.dtype.names == ("time", "distance", "elevation")
+    assert_allclose(table["time"], profile.time_s, rtol=5e-10, atol=0)
+    assert_allclose(table["elevation"], profile.elevation_m, rtol=5e-10, atol=0)
+
+
+def test_iri_csv_opens_with_its_header(tmp_path):
+    x = np.arange(0.0, 300.0, 0.25)
+    report = iri(x, 2e-3 * np.sin(2 * np.pi * x / 7.0) + 1e-3 * np.sin(2 * np.pi * x / 23.0))
+    path = tmp_path / "iri.csv"
+    with pytest.warns(DeprecationWarning, match="source"):
+        write_iri(path, report, source="profile.csv")
+    assert path.read_text(encoding="utf-8").splitlines()[0] == (
+        "start,end,iri,iso8608_class,gd_n0,ride"
+    )
+    table = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    assert_allclose(table["start"], report.start_m, rtol=5e-10, atol=0)
+    assert_allclose(table["end"], report.end_m, rtol=5e-10, atol=0)
+    assert_allclose(table["iri"], report.iri_m_km, rtol=5e-10, atol=0)
+    assert list(table["iso8608_class"]) == list(report.iso_class)
+    assert list(table["ride"]) == list(report.ride_category)
 
 
 def test_profile_as_two_column_text(tmp_path):

@@ -11,6 +11,10 @@ Recording CSV (method.md section 9): optional ``#`` comment lines, a header,
 column ``time`` (s, uniform, strictly increasing), one column per sensor
 (m/s^2), optional ``speed`` (m/s, signed).
 
+Profile CSV and IRI CSV (the outputs): they open with their header row, no
+comment lines before it, so that pandas, spreadsheets and
+``numpy.genfromtxt(..., names=True)`` read them with their defaults.
+
 FRF file (``.frf``): UTF-8 JSON, ``{"format": "roadfrf-frf", "version": 1,
 ...}``; complex arrays as ``{"real": [...], "imag": [...]}``; floats are
 written with their shortest exact repr, so a load returns the same bits.
@@ -23,6 +27,8 @@ import io as _io
 import json
 import os
 import tempfile
+import warnings
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 
 import numpy as np
@@ -48,7 +54,10 @@ __all__ = [
     "TIME_TOLERANCE",
 ]
 
+#: The ``format`` field of an FRF file.
 FRF_FORMAT = "roadfrf-frf"
+#: The FRF file version this roadfrf writes, and the newest it reads.
+FRF_VERSION = 1
 #: What building an FRF from malformed JSON fields can raise.
 _MALFORMED = (
     TypeError,
@@ -58,7 +67,6 @@ _MALFORMED = (
     OverflowError,
     np.linalg.LinAlgError,
 )
-FRF_VERSION = 1
 
 #: Largest allowed deviation of a time step from the mean step, as a
 #: fraction of the mean step (1 % jitter is accepted; more is uneven).
@@ -92,6 +100,7 @@ def _temporary_beside(target: Path, suffix: str = ".tmp") -> tuple[int, str]:
 
 
 def _replace(tmp: str, target: Path) -> None:
+    """Rename the finished temporary file onto ``target`` (atomic on one file system)."""
     _set_default_mode(tmp)
     try:
         os.replace(tmp, target)
@@ -104,8 +113,28 @@ def atomic_write(path, mode: str = "w"):
     """Open a temporary file beside ``path``; rename it onto ``path`` on success.
 
     On any exception (or interruption) the temporary file is removed and
-    ``path`` is left as it was: the old file, or none. ``mode`` is ``"w"``
-    (text, UTF-8, ``\\n`` newlines) or ``"wb"``.
+    ``path`` is left as it was: the old file, or none. The data are flushed
+    to the disk (``fsync``) before the rename.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write; its folder must exist.
+    mode : {"w", "wb"}
+        Text (UTF-8, ``\\n`` newlines) or binary.
+
+    Yields
+    ------
+    file object
+        The open temporary file.
+
+    Raises
+    ------
+    InputError
+        When the folder does not exist, ``path`` is a folder, or the folder
+        cannot be written.
+    RoadFRFError
+        When the disk fails while writing (the old file, if any, is kept).
     """
     target = _target(path)
     fd, tmp = _temporary_beside(target)
@@ -138,11 +167,30 @@ def _set_default_mode(path) -> None:
     os.chmod(path, 0o666 & ~umask)
 
 
-def write_table(path, columns: dict[str, np.ndarray], *, comments=(), fmt: str = "%.10g") -> None:
+def write_table(
+    path,
+    columns: Mapping[str, np.ndarray],
+    *,
+    comments: Iterable[str] = (),
+    fmt: str = "%.10g",
+) -> None:
     """Write named columns as CSV with a header, atomically.
 
     A NaN or infinite value raises :class:`~roadfrf.errors.RoadFRFError` and
     nothing is written: a result that is not whole is not a result.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file to write.
+    columns : mapping of str to array_like
+        Column name to values, all of one length, in the order to write
+        them; the values in whatever unit the format gives the column.
+    comments : iterable of str, optional
+        Lines written before the header, each as ``# line``. Only recordings
+        may have them (method.md section 9); outputs open with the header.
+    fmt : str, default "%.10g"
+        ``printf`` format of every value (ten significant digits).
     """
     names = list(columns)
     data = np.column_stack([np.asarray(columns[c], dtype=float) for c in names])
@@ -309,11 +357,27 @@ def _check_time(name: str, t: np.ndarray, line_no: np.ndarray, min_samples: int 
 def read_recording(path) -> Recording:
     """Read a recording CSV (method.md section 9) and check it.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A UTF-8 CSV file: optional ``#`` comment lines, a header, column
+        ``time`` (s, uniform within :data:`TIME_TOLERANCE`, strictly
+        increasing), one column per sensor (m/s^2), optional ``speed`` (m/s,
+        signed).
+
     Returns
     -------
     Recording
-        ``time_s``, ``channels`` (every column but ``time`` and ``speed``),
-        ``speed_m_s`` (or ``None`` without a ``speed`` column).
+        ``time_s`` (s), ``channels`` (every column but ``time`` and
+        ``speed``, m/s^2), ``speed_m_s`` (m/s, or ``None`` without a
+        ``speed`` column) and ``source``, the file name.
+
+    Raises
+    ------
+    InputError
+        When the file cannot be read; :class:`~roadfrf.errors.FileFormatError`
+        when its content breaks the format. The message names the file, and
+        the line and column where there is one.
     """
     name, header, data, line_no = _numeric_table(path)
     if "time" not in header:
@@ -328,8 +392,18 @@ def read_recording(path) -> Recording:
     return Recording(t, channels, speed, source=name)
 
 
-def write_recording(path, recording: Recording, *, comments=()) -> None:
-    """Write a recording CSV: ``time``, the channels, ``speed`` when known."""
+def write_recording(path, recording: Recording, *, comments: Iterable[str] = ()) -> None:
+    """Write a recording CSV: ``time``, the channels, ``speed`` when known.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file to write, atomically.
+    recording : Recording
+        Times (s), accelerations (m/s^2) and the speed (m/s), if any.
+    comments : iterable of str, optional
+        Lines written before the header, each as ``# line``.
+    """
     cols = {"time": recording.time_s, **recording.channels}
     if recording.speed_m_s is not None:
         cols["speed"] = recording.speed_m_s
@@ -339,13 +413,27 @@ def write_recording(path, recording: Recording, *, comments=()) -> None:
 def read_profile(path) -> tuple[np.ndarray, np.ndarray]:
     """Distance and elevation from a profile CSV or a two-column text file.
 
-    Accepts the profile CSV of method.md section 9 (``distance`` and
-    ``elevation`` columns) or plain text with two numeric columns, distance
-    (m) and elevation (m), separated by spaces, tabs or commas.
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The profile CSV of method.md section 9 (``distance`` and
+        ``elevation`` columns, m) or plain text with two numeric columns,
+        distance (m) and elevation (m), separated by spaces, tabs or commas;
+        ``#`` lines are skipped in both.
 
     Returns
     -------
-    distance_m, elevation_m : ndarray
+    distance_m : ndarray, shape (n,)
+        Distance along the track (m).
+    elevation_m : ndarray, shape (n,)
+        Road elevation (m).
+
+    Raises
+    ------
+    InputError
+        When the file cannot be read; :class:`~roadfrf.errors.FileFormatError`
+        when it holds no such columns, a value that is not a finite number,
+        or fewer than 2 rows.
     """
     name, lines = _read_lines(path)
     body = [ln for ln in lines if not _is_comment(ln)]
@@ -386,12 +474,32 @@ def read_profile(path) -> tuple[np.ndarray, np.ndarray]:
     return d, z
 
 
-def write_profile(path, profile: Profile, *, comments=()) -> None:
-    """Write a profile CSV: ``time``, ``distance``, ``elevation``."""
+def write_profile(path, profile: Profile, *, comments: Iterable[str] = ()) -> None:
+    """Write a profile CSV: ``time`` (s), ``distance`` (m), ``elevation`` (m).
+
+    The file opens with its header row (method.md section 9).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file to write, atomically.
+    profile : Profile
+        Times (s), the rear wheel's distance travelled (m) and the rear
+        track's elevation (m).
+    comments : iterable of str, optional
+        Deprecated and not written: a comment line before the header would
+        stop the readers that the format is for. Passing any warns.
+    """
+    comments = list(comments)
+    if comments:
+        warnings.warn(
+            "write_profile(comments=...) is ignored: a profile CSV opens with its header row.",
+            DeprecationWarning,
+            stacklevel=2,
+        )
     write_table(
         path,
         {"time": profile.time_s, "distance": profile.distance_m, "elevation": profile.elevation_m},
-        comments=comments,
     )
 
 
@@ -489,7 +597,24 @@ def _finite_or_none(x: float):
 
 
 def frf_to_json(frf: FRF) -> str:
-    """The FRF file's text (see the module docstring)."""
+    """The FRF file's text (see the module docstring).
+
+    Parameters
+    ----------
+    frf : FRF
+        The FRF to store; its ``info`` must hold only what JSON can.
+
+    Returns
+    -------
+    str
+        The JSON text, ending with a newline; every float in its shortest
+        exact repr.
+
+    Raises
+    ------
+    TypeError, ValueError
+        When a value is not finite or ``info`` holds what JSON cannot.
+    """
     doc = {
         "format": FRF_FORMAT,
         "version": FRF_VERSION,
@@ -507,7 +632,21 @@ def frf_to_json(frf: FRF) -> str:
 
 
 def save_frf(path, frf: FRF) -> None:
-    """Save an FRF to a versioned JSON file, atomically."""
+    """Save an FRF to a versioned JSON file, atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The file to write (by convention ``.frf``).
+    frf : FRF
+        The FRF to store.
+
+    Raises
+    ------
+    RoadFRFError
+        When the FRF cannot be stored (a NaN, or an ``info`` entry JSON
+        cannot hold); nothing is written.
+    """
     try:
         text = frf_to_json(frf)
     except (TypeError, ValueError) as exc:  # a NaN, or an entry of info JSON cannot hold
@@ -566,8 +705,20 @@ def _check_loaded(name: str, frf: FRF) -> None:
 def load_frf(path) -> FRF:
     """Load an FRF file written by :func:`save_frf`.
 
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The FRF file.
+
+    Returns
+    -------
+    FRF
+        The FRF as saved, bit for bit.
+
     Raises
     ------
+    InputError
+        When the file cannot be read.
     FileFormatError
         Not an FRF file, corrupt, or written by a newer roadfrf.
     """
@@ -639,6 +790,22 @@ def export_uff(path, frf: FRF, freq_hz) -> None:
     acceleration per displacement (s^-2), response node = sensor index + 1,
     reference node = contact (1 rear, 2 front), both in the vertical (+Z,
     direction 3). Needs the optional dependency ``pyuff``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The UFF file to write, atomically.
+    frf : FRF
+        The FRF to export.
+    freq_hz : array_like, shape (nf,)
+        Frequencies to evaluate it at (Hz).
+
+    Raises
+    ------
+    InputError
+        When ``pyuff`` is not installed.
+    RoadFRFError
+        When the FRF is not finite on ``freq_hz``; nothing is written.
     """
     try:
         import pyuff
@@ -701,14 +868,28 @@ def write_iri(path, report, *, source: str = "") -> None:
     """Write an IRI segment report CSV: ``start``, ``end`` (m), ``iri`` (m/km), class, ride.
 
     Columns beyond method.md's three: ``iso8608_class`` (letter), ``gd_n0``
-    (fitted Gd(n0), m^3) and ``ride`` (FHWA category).
+    (fitted Gd(n0), m^3) and ``ride`` (FHWA category). The file opens with
+    its header row (method.md section 9).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The CSV file to write, atomically.
+    report : roadfrf.iri.IRIReport
+        Segments' start and end (m), IRI (m/km), ISO 8608 class, fitted
+        ``Gd(n0)`` (m^3) and ride category.
+    source : str, optional
+        Deprecated and not written: a comment line naming the profile would
+        come before the header, which the format does not allow. Passing
+        one warns.
     """
-    buf = _io.StringIO()
     if source:
-        buf.write(
-            f"# roadfrf IRI report of {source}: ASTM E1926, overall "
-            f"{report.overall_iri_m_km:.4f} m/km\n"
+        warnings.warn(
+            "write_iri(source=...) is ignored: an IRI CSV opens with its header row.",
+            DeprecationWarning,
+            stacklevel=2,
         )
+    buf = _io.StringIO()
     buf.write("start,end,iri,iso8608_class,gd_n0,ride\n")
     for s, e, v, c, g, r in zip(
         report.start_m,
