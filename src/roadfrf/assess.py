@@ -29,7 +29,22 @@ __all__ = [
 
 
 def band_limit(signal: np.ndarray, fs_hz: float, band_hz: tuple[float, float]) -> np.ndarray:
-    """Zero every FFT bin outside ``band_hz`` (an ideal band-pass, the FFT mask of method.md 6)."""
+    """Zero every FFT bin outside ``band_hz``: an ideal band-pass, the FFT mask of method.md 6.
+
+    Parameters
+    ----------
+    signal : ndarray, shape (..., n)
+        Samples along the last axis.
+    fs_hz : float
+        Sampling rate (Hz), or samples per metre for a distance axis.
+    band_hz : (float, float)
+        Lowest and highest frequency kept (Hz, or cycles/m).
+
+    Returns
+    -------
+    ndarray, shape (..., n)
+        The band-passed signal.
+    """
     n = signal.shape[-1]
     n_fft = scipy.fft.next_fast_len(n, real=True)
     X = scipy.fft.rfft(signal, n=n_fft, axis=-1)
@@ -57,6 +72,26 @@ def relative_error(
     sample) instead of one speed: both signals are then resampled on a
     uniform distance grid and band-passed in cycles/m, so every wave is
     judged in the same band whatever the speed it was met at.
+
+    Parameters
+    ----------
+    estimate_m, truth_m : array_like, shape (n,)
+        Estimated and true elevation (m).
+    fs_hz : float, optional
+        Sampling rate (Hz); required with ``band_m`` or ``drop_s``.
+    speed_m_s : float, optional
+        Constant speed (m/s) that puts the band of waves in Hz.
+    band_m : (float, float), optional
+        Shortest and longest wave judged (m); ``None``: the whole record.
+    drop_s : float
+        Seconds dropped at each end after the band-pass.
+    distance_m : array_like, shape (n,), optional
+        Travel per sample (m), for a varying speed.
+
+    Returns
+    -------
+    float
+        ``eps`` (a fraction, not a percentage).
     """
     e = np.asarray(estimate_m, dtype=float)
     r = np.asarray(truth_m, dtype=float)
@@ -91,6 +126,24 @@ def record_line_spectrum(
     the true spectrum of the record, leakage of the finite record included
     (the energy of a long wave near the band edge spills into the bins
     beside it; a per-bin PSD would miss it).
+
+    Parameters
+    ----------
+    freq_hz : array_like
+        Bins (Hz) of an rfft.
+    n_samples : int
+        Recorded samples ``n``.
+    fs_hz : float
+        Sampling rate (Hz).
+    line_freq_hz : array_like, shape (n_lines,)
+        Frequencies ``f_l`` of the cosines (Hz).
+    line_amp_m : array_like, shape (n_lines,)
+        Amplitudes ``a_l`` (m).
+
+    Returns
+    -------
+    ndarray
+        ``E |R_k|^2`` (m^2, unnormalised rfft units), shaped like ``freq_hz``.
     """
     f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
     fl = np.asarray(line_freq_hz, dtype=float)
@@ -127,6 +180,26 @@ def process_spectrum(
     ``2 Gd(n) dn / density`` of variance) and passed through
     :func:`record_line_spectrum` at ``|v|``: smooth in frequency like a real
     road's, with the finite record's leakage at the band edges.
+
+    Parameters
+    ----------
+    freq_hz : array_like
+        Bins (Hz) of an rfft.
+    n_samples : int
+        Recorded samples.
+    fs_hz : float
+        Sampling rate (Hz).
+    road : roadfrf.roads.RoadSeries
+        The generated road whose PSD is used.
+    speed_m_s : float
+        Signed speed (m/s).
+    density : int
+        Lines per line of the series.
+
+    Returns
+    -------
+    ndarray
+        ``E |R_k|^2`` (m^2, unnormalised rfft units), shaped like ``freq_hz``.
     """
     dn = road.dn_cycles_m / density
     n_lines = np.arange(
@@ -156,9 +229,27 @@ def wiener_bound(
     :func:`record_line_spectrum` of its series). No band limit: ``S`` says
     where the road has content.
 
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2).
+    noise_std_m_s2 : ndarray, shape (q,)
+        The true noise of each channel (m/s^2).
+    road_spectrum : ndarray
+        ``S = E |R1|^2`` on the bins above, without the zero bin.
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : float
+        Signed speed (m/s).
+    frf : FRF
+        The exact FRF.
+    sensors : tuple of str
+        Names of the rows of ``accel``.
+
     Returns
     -------
-    ndarray, shape (n,): the estimated rear-track elevation (m).
+    ndarray, shape (n,)
+        The estimated rear-track elevation (m).
     """
     n = accel.shape[1]
     n_fft = pad_length(n, fs_hz)

@@ -378,6 +378,7 @@ def wiener_filter(
     Returns
     -------
     ndarray, shape (nf,), complex
+        The estimate of ``R1`` per bin.
     """
     return road_psd / (road_psd + n_samples / np.where(g > 0, g, np.inf)) * z
 
@@ -459,6 +460,7 @@ def invert_track(
     Returns
     -------
     Inversion
+        ``R1`` on the given bins, the noise used and the parameter chosen.
     """
     sigma = np.asarray(noise_std_m_s2, dtype=float)
     z, g, yperp2 = weighted_least_squares(Y, H1, sigma)
@@ -514,6 +516,7 @@ def invert_two_track(
     R1 : ndarray, shape (nf,), complex
         The rear-track spectrum.
     lambda : float
+        The Tikhonov parameter chosen.
     """
     sigma = np.asarray(noise_std_m_s2, dtype=float)
     h = Hyr / sigma[:, None, None]  # (q, 2, nf)
@@ -654,6 +657,7 @@ def block_noise(
     Returns
     -------
     ndarray, shape (q,)
+        ``sigma_c`` (m/s^2).
     """
     return _noise(_spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m), fs_hz)
 
@@ -704,7 +708,9 @@ def invert_block(
     Returns
     -------
     elevation_m : ndarray, shape (n,)
+        Rear-track elevation at the block's samples (m).
     inversion : Inversion
+        Its spectrum on the inverted bins and how it was obtained.
     """
     sp = _spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m)
     sigma = _noise(sp, fs_hz) if noise_std_m_s2 is None else np.asarray(noise_std_m_s2, float)

@@ -63,7 +63,18 @@ class Recording:
         return tuple(self.channels)
 
     def matrix(self, sensors=None) -> np.ndarray:
-        """Channels stacked as an array of shape (q, n) in the order asked."""
+        """Channels stacked as an array of shape (q, n) in the order asked.
+
+        Parameters
+        ----------
+        sensors : sequence of str, optional
+            Channel names; all of them, in file order, when omitted.
+
+        Returns
+        -------
+        ndarray, shape (q, n)
+            Accelerations (m/s^2).
+        """
         names = self.sensors if sensors is None else tuple(sensors)
         missing = [s for s in names if s not in self.channels]
         if missing:
@@ -231,6 +242,7 @@ class Profile:
         Returns
         -------
         matplotlib.axes.Axes
+            The axes drawn in.
         """
         from .plot import plot_profile  # matplotlib only when a plot is asked for
 

@@ -118,14 +118,19 @@ def varying_speed(
         Calibrated FRF.
     sensors : tuple of str
         Names of the rows of ``accel``.
-    regularization, parameter_choice, form :
-        As :func:`roadfrf.inversion.invert_block`.
+    regularization : {"wiener", "tikhonov", "tsvd"}
+        Filter of each window's inversion.
+    parameter_choice : {"gcv", "discrepancy"}
+        Choice of Tikhonov's or TSVD's parameter.
+    form : {"track", "two-track"}
+        Eq. 16 with the time-shift constraint, or Eq. 11.
     band_m : (float, float) or None
         Road's band of waves (m).
 
     Returns
     -------
     WindowedInversion
+        The blended elevation, the drive's noise and each window's speed.
     """
     v = np.asarray(speed_m_s, dtype=float)
     n = accel.shape[1]
@@ -192,8 +197,10 @@ def paper_windows(
         Names of the rows of ``accel``.
     step_s : float
         ``T`` (s); the paper's 2.56 s by default.
-    regularization, parameter_choice :
-        As :func:`roadfrf.inversion.invert_block`.
+    regularization : {"wiener", "tikhonov", "tsvd"}
+        Filter of each window's inversion.
+    parameter_choice : {"gcv", "discrepancy"}
+        Choice of Tikhonov's or TSVD's parameter.
     band_m : (float, float) or None
         Road's band of waves (m).
 
@@ -213,7 +220,7 @@ def paper_windows(
             f"{4 * step_s:g} s."
         )
 
-    def window(a: int, b: int) -> tuple[np.ndarray, np.ndarray]:
+    def _window(a: int, b: int) -> tuple[np.ndarray, np.ndarray]:
         r, inv = invert_block(
             y[:, a:b],
             fs_hz,
@@ -232,7 +239,7 @@ def paper_windows(
     ramp = (np.arange(T) + 0.5) / T  # (t - t_i - T) / T over (t_i + T, t_i + 2T)
     previous = None
     for a in starts:  # loop over windows
-        r_i, sigma = window(a, a + 4 * T)
+        r_i, sigma = _window(a, a + 4 * T)
         noise.append(sigma)
         speeds.append(float(np.mean(v[a : a + 4 * T])))
         if previous is None:
@@ -245,7 +252,7 @@ def paper_windows(
     covered = starts[-1] + 4 * T
     extra = n - covered
     if extra:  # one more window, ending at the record's end
-        r_last, sigma = window(n - 4 * T, n)
+        r_last, sigma = _window(n - 4 * T, n)
         noise.append(sigma)
         speeds.append(float(np.mean(v[n - 4 * T :])))
         elevation[covered:] = r_last[4 * T - extra :]

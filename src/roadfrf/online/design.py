@@ -126,6 +126,7 @@ def design_filter(
     Returns
     -------
     InverseFilter
+        Taps in m per m/s^2 on lags ``-future_n .. past_n``.
     """
     if design not in DESIGNS:
         raise InputError(f"design={design!r} is unknown; allowed: {', '.join(DESIGNS)}.")
@@ -147,36 +148,36 @@ def design_filter(
     P[inband] = fs_hz * G_d / (2.0 * v)  # road power per sample, P(f) = f_s G_d(f / |v|) / (2 |v|)
     lags = np.arange(-future_n, past_n + 1) % nd
 
-    def spectrum(w: np.ndarray) -> np.ndarray:  # taps on lags -D..D_p -> rfft on the fine grid
+    def _spectrum(w: np.ndarray) -> np.ndarray:  # taps on lags -D..D_p -> rfft on the fine grid
         x = np.zeros((q, nd))
         x[:, lags] = w.reshape(q, n_taps)
         return scipy.fft.rfft(x, axis=-1)
 
-    def restrict(W: np.ndarray) -> np.ndarray:  # Pi: inverse FFT, keep the lags of the support
+    def _restrict(W: np.ndarray) -> np.ndarray:  # Pi: inverse FFT, keep the lags of the support
         return scipy.fft.irfft(W, n=nd, axis=-1)[:, lags].ravel()
 
     gain = wiener_gain(g, P)  # unconstrained Wiener solution: W_c = conj(h_c) P / (1 + P g)
     if design == "tapered":
         taper = np.tile(_two_sided_taper(future_n, past_n, TAPER_FRACTION), q)
-        w = (restrict(np.conj(h) * gain) * taper).reshape(q, n_taps)
+        w = (_restrict(np.conj(h) * gain) * taper).reshape(q, n_taps)
         return InverseFilter(
             w / sigma[:, None], future_n, past_n, float(speed_m_s), statistics.version, 0, True, w
         )
 
-    def normal(w: np.ndarray) -> np.ndarray:  # Pi[(I + conj(h) P h^T) W]
-        W = spectrum(w)
-        return restrict(np.conj(h) * (P * np.sum(h * W, axis=0)) + W)
+    def _normal(w: np.ndarray) -> np.ndarray:  # Pi[(I + conj(h) P h^T) W]
+        W = _spectrum(w)
+        return _restrict(np.conj(h) * (P * np.sum(h * W, axis=0)) + W)
 
-    def precondition(x: np.ndarray) -> np.ndarray:  # Pi[(I + conj(h) P h^T)^-1 X], per bin
-        X = spectrum(x)
-        return restrict(X - np.conj(h) * (gain * np.sum(h * X, axis=0)))
+    def _precondition(x: np.ndarray) -> np.ndarray:  # Pi[(I + conj(h) P h^T)^-1 X], per bin
+        X = _spectrum(x)
+        return _restrict(X - np.conj(h) * (gain * np.sum(h * X, axis=0)))
 
-    rhs = restrict(np.conj(h) * P)  # R_{y_c r}[-j]
+    rhs = _restrict(np.conj(h) * P)  # R_{y_c r}[-j]
     if start is not None and start.whitened is not None and start.whitened.shape == (q, n_taps):
         x0 = start.whitened.ravel()
     else:
-        x0 = precondition(rhs)  # the truncated offline gain
-    w, iterations, converged = _pcg(normal, precondition, rhs, x0, rtol)
+        x0 = _precondition(rhs)  # the truncated offline gain
+    w, iterations, converged = _pcg(_normal, _precondition, rhs, x0, rtol)
     w = w.reshape(q, n_taps)
     return InverseFilter(
         w / sigma[:, None],

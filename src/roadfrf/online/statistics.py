@@ -100,7 +100,9 @@ def road_statistics(
     speed_m_s : float
         Signed speed over the stretch (m/s).
     frf : FRF
+        Calibrated FRF.
     sensors : tuple of str
+        Names of the rows of ``accel``.
     band_m : (float, float) or None
         Road's band of waves (m); ``None``: no such limit.
     taper : float
@@ -111,6 +113,7 @@ def road_statistics(
     Returns
     -------
     RoadStatistics
+        Each channel's noise and the road's PSD on the stretch's bins.
     """
     q, n = accel.shape
     w = scipy.signal.windows.tukey(n, taper) if taper > 0 else np.ones(n)

@@ -386,6 +386,7 @@ class StreamingEstimator:
         Parameters
         ----------
         samples : ndarray, shape (q, m)
+            Accelerations (m/s^2), rows in the order of ``sensors``.
         speed_m_s : float or ndarray, shape (m,), optional
             Signed speed of these samples; the constructor's when omitted.
 
