@@ -11,9 +11,12 @@ from roadfrf.roads import (
     ISO8608_GD_N0_M3,
     REFERENCE_CYCLES_M,
     RoadSeries,
+    hump_contacts,
+    hump_duration_s,
     hump_elevation,
     iso8608_class,
     iso8608_road,
+    level_ends,
     profile_psd,
 )
 
@@ -24,6 +27,9 @@ from roadfrf.roads import (
 # upper bound rather than its geometric mean (method.md section 4 mentions
 # the factor of 2). The tests state the factor rather than hide it.
 EQ31_ONE_SIDED_FACTOR = 2.0
+
+WHEELBASE_M = 3.2  # the paper's car, e1 + e2
+HUMP_H_M, HUMP_L_M = 0.02, 0.5  # paper Eq. 18 and method.md section 4
 
 
 # --------------------------------------------------------------------------
@@ -58,6 +64,58 @@ def test_hump_elevation_rejects_bad_size(h, l):
         hump_elevation([0.1], h, l)
 
 
+@pytest.mark.parametrize("speed_m_s", [20.0, 7.0, -3.0])
+def test_hump_contacts_time_origin(speed_m_s):
+    # t = 0: the leading wheel (front for v > 0, rear for v < 0) reaches the
+    # hump's start; the other follows L / |v| later (method.md section 4).
+    v = abs(speed_m_s)
+    t = np.linspace(0.0, (WHEELBASE_M + 2 * HUMP_L_M) / v, 2001)
+    rear, front = hump_contacts(t, speed_m_s, WHEELBASE_M, HUMP_H_M, HUMP_L_M)
+    lead, trail = (front, rear) if speed_m_s > 0 else (rear, front)
+    assert_array_equal(lead, hump_elevation(v * t, HUMP_H_M, HUMP_L_M))
+    assert_allclose(
+        trail, hump_elevation(v * t - WHEELBASE_M, HUMP_H_M, HUMP_L_M), rtol=0, atol=1e-15
+    )
+    assert lead[0] == 0.0 and lead[1] > 0.0
+    assert np.all(trail[t < WHEELBASE_M / v - 1e-12] == 0.0)
+    # the peak h passes the leading wheel at t = (l / 2) / |v|
+    assert_allclose(
+        hump_contacts([HUMP_L_M / 2 / v], speed_m_s, WHEELBASE_M, HUMP_H_M, HUMP_L_M).max(),
+        HUMP_H_M,
+    )
+
+
+def test_hump_duration_covers_both_wheels():
+    # The trailing wheel leaves the hump (L + l) / |v| after the leading one met it.
+    assert hump_duration_s(-4.0, WHEELBASE_M, HUMP_L_M, 2.0) == pytest.approx(
+        (WHEELBASE_M + HUMP_L_M) / 4.0 + 2.0, rel=1e-15
+    )
+    t = np.array([hump_duration_s(4.0, WHEELBASE_M, HUMP_L_M, 0.0)])
+    assert np.all(hump_contacts(t + 1e-9, 4.0, WHEELBASE_M, HUMP_H_M, HUMP_L_M) == 0.0)
+
+
+def test_hump_contacts_rejects_zero_speed():
+    with pytest.raises(InputError, match="non-zero speed"):
+        hump_contacts([0.0], 0.0, WHEELBASE_M, HUMP_H_M, HUMP_L_M)
+
+
+def test_level_ends_window():
+    # Zero where the car stands at each end, a half-cosine ramp, one between.
+    length, taper = 100.0, 10.0
+    x = np.linspace(0.0, length + WHEELBASE_M, 20001)
+    w = level_ends(x, length, WHEELBASE_M, taper)
+    assert np.all((w >= 0) & (w <= 1))
+    assert np.all(w[x <= WHEELBASE_M] == 0) and np.all(w[x >= length] == 0)
+    assert np.all(w[(x >= WHEELBASE_M + taper) & (x <= length - taper)] == 1)
+    assert_allclose(level_ends(WHEELBASE_M + taper / 2, length, WHEELBASE_M, taper), 0.5)
+
+
+def test_iso8608_road_old_keyword_name_still_accepted():
+    with pytest.warns(DeprecationWarning, match="road_length_m"):
+        old = iso8608_road("B", length_m=300.0, seed=1)
+    assert_array_equal(old.phase_rad, iso8608_road("B", road_length_m=300.0, seed=1).phase_rad)
+
+
 # --------------------------------------------------------------------------
 # ISO 8608 roads (Eq. 30-32)
 
@@ -71,7 +129,7 @@ def test_iso8608_class_means():
 
 
 def test_iso8608_road_series_follows_eq_31_32():
-    road = iso8608_road("C", length_m=800.0, seed=4)
+    road = iso8608_road("C", road_length_m=800.0, seed=4)
     n = road.n_cycles_m
     dn = (1.4142 - 0.0221) / n.size
     assert n.size == int(np.ceil((1.4142 - 0.0221) * 800.0))  # dn <= 1 / length
@@ -79,9 +137,11 @@ def test_iso8608_road_series_follows_eq_31_32():
     gd = 256e-6 * (n / 0.1) ** -2.0
     assert_allclose(road.amplitude_m, np.sqrt(4 * gd * dn), rtol=1e-14)  # Eq. 31
     assert np.all((road.phase_rad >= 0) & (road.phase_rad < 2 * np.pi))
-    same = iso8608_road("c", length_m=800.0, seed=4)  # the letter in any case
+    same = iso8608_road("c", road_length_m=800.0, seed=4)  # the letter in any case
     assert_array_equal(same.phase_rad, road.phase_rad)
-    assert not np.array_equal(iso8608_road("C", length_m=800.0, seed=5).phase_rad, road.phase_rad)
+    assert not np.array_equal(
+        iso8608_road("C", road_length_m=800.0, seed=5).phase_rad, road.phase_rad
+    )
 
 
 def sampled(road: RoadSeries, length_m: float, spacing_m: float = 0.05):
@@ -99,7 +159,7 @@ def test_iso8608_road_psd_follows_the_n_minus_2_law():
     gd_n0 = ISO8608_GD_N0_M3["B"]
     log_ratio, log_n, log_g = [], [], []
     for seed in (1, 2, 3):
-        x, z = sampled(iso8608_road("B", length_m=4000.0, seed=seed), 4000.0)
+        x, z = sampled(iso8608_road("B", road_length_m=4000.0, seed=seed), 4000.0)
         n, g = profile_psd(x, z, segment_m=400.0)
         band = (n > 0.05) & (n < 1.2)
         law = EQ31_ONE_SIDED_FACTOR * gd_n0 * (n[band] / REFERENCE_CYCLES_M) ** -2.0
@@ -115,7 +175,7 @@ def test_iso8608_road_psd_follows_the_n_minus_2_law():
 def test_iso8608_road_variance_matches_series():
     # Sum of a_k^2 / 2 is the variance of the series; a 4 km sample of a road
     # whose longest wave is 45 m reproduces it to a few per cent.
-    road = iso8608_road("A", length_m=4000.0, seed=8)
+    road = iso8608_road("A", road_length_m=4000.0, seed=8)
     _, z = sampled(road, 4000.0)
     assert z.var() == pytest.approx(0.5 * np.sum(road.amplitude_m**2), rel=0.05)
 
@@ -137,7 +197,7 @@ def test_iso8608_class_of_generated_roads(letter):
     # amplitudes divided by sqrt(2). Classified over the band the road has
     # (the default 0.011-2.83 would include 1.41-2.83 cycles/m, where this
     # series has nothing).
-    eq31 = iso8608_road(letter, length_m=4000.0, seed=6)
+    eq31 = iso8608_road(letter, road_length_m=4000.0, seed=6)
     road = RoadSeries(
         eq31.n_cycles_m, eq31.amplitude_m / np.sqrt(EQ31_ONE_SIDED_FACTOR), eq31.phase_rad
     )
@@ -149,7 +209,7 @@ def test_iso8608_class_of_generated_roads(letter):
 
 
 def test_eq31_road_sits_at_the_class_upper_bound():
-    eq31 = iso8608_road("C", length_m=4000.0, seed=6)
+    eq31 = iso8608_road("C", road_length_m=4000.0, seed=6)
     x, z = sampled(eq31, 4000.0)
     n, g = profile_psd(x, z, segment_m=400.0)
     _, gd_n0 = iso8608_class(n, g, band_cycles_m=(0.05, 1.2))
@@ -159,13 +219,13 @@ def test_eq31_road_sits_at_the_class_upper_bound():
 @pytest.mark.parametrize(
     "kwargs",
     [
-        dict(road_class="I", length_m=100.0),
-        dict(road_class="AA", length_m=100.0),
-        dict(road_class="A", length_m=-100.0),
-        dict(road_class="A", length_m=0.0),
-        dict(road_class="A", length_m=float("nan")),
-        dict(road_class="A", length_m=100.0, n_lower_cycles_m=2.0),
-        dict(road_class="A", length_m=100.0, n_lower_cycles_m=0.0),
+        dict(road_class="I", road_length_m=100.0),
+        dict(road_class="AA", road_length_m=100.0),
+        dict(road_class="A", road_length_m=-100.0),
+        dict(road_class="A", road_length_m=0.0),
+        dict(road_class="A", road_length_m=float("nan")),
+        dict(road_class="A", road_length_m=100.0, n_lower_cycles_m=2.0),
+        dict(road_class="A", road_length_m=100.0, n_lower_cycles_m=0.0),
     ],
 )
 def test_iso8608_road_rejects_bad_arguments(kwargs):
@@ -181,7 +241,7 @@ def test_iso8608_road_rejects_bad_arguments(kwargs):
     "start_m, spacing_m", [(0.0, 0.05), (3.7, 0.05), (-12.0, 0.0371), (0.0, 0.25)]
 )
 def test_sample_equals_evaluate(start_m, spacing_m):
-    road = iso8608_road("A", length_m=600.0, seed=2)
+    road = iso8608_road("A", road_length_m=600.0, seed=2)
     n = int(600.0 / spacing_m)
     fast = road.sample(start_m, spacing_m, n)
     exact = road.evaluate(start_m + np.arange(n) * spacing_m)
@@ -190,7 +250,7 @@ def test_sample_equals_evaluate(start_m, spacing_m):
 
 def test_sample_on_the_fft_grid_needs_no_interpolation():
     # spacing 1 / (N dn) with 64 N dn n_max >= 1: the inverse FFT alone.
-    road = iso8608_road("D", length_m=300.0, seed=1)
+    road = iso8608_road("D", road_length_m=300.0, seed=1)
     n_period = int(np.ceil(64 * road.n_cycles_m[-1] / road.dn_cycles_m))
     spacing = 1.0 / (n_period * road.dn_cycles_m)
     x = 5.0 + np.arange(2000) * spacing
@@ -198,7 +258,7 @@ def test_sample_on_the_fft_grid_needs_no_interpolation():
 
 
 def test_evaluate_shapes():
-    road = iso8608_road("A", length_m=50.0, seed=0)
+    road = iso8608_road("A", road_length_m=50.0, seed=0)
     assert road.evaluate(np.zeros((3, 4))).shape == (3, 4)
     assert_allclose(
         road.evaluate([0.0]), [np.sum(road.amplitude_m * np.cos(road.phase_rad))], rtol=1e-12
@@ -208,7 +268,7 @@ def test_evaluate_shapes():
 @pytest.mark.parametrize("n, spacing", [(0, 0.1), (10, 0.0), (10, -0.1)])
 def test_sample_rejects_bad_grid(n, spacing):
     with pytest.raises(InputError):
-        iso8608_road("A", length_m=50.0).sample(0.0, spacing, n)
+        iso8608_road("A", road_length_m=50.0).sample(0.0, spacing, n)
 
 
 # --------------------------------------------------------------------------

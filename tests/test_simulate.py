@@ -10,12 +10,10 @@ from hypothesis.extra.numpy import arrays
 from numpy.testing import assert_allclose, assert_array_equal
 
 from roadfrf.errors import InputError
-from roadfrf.roads import hump_elevation, iso8608_road
+from roadfrf.roads import hump_contacts, hump_elevation, iso8608_road, level_ends
 from roadfrf.simulate import (
     _newmark_system,
     add_noise,
-    hump_contacts,
-    level_ends,
     newmark_step_by_step,
     simulate_drive,
     simulate_hump,
@@ -99,6 +97,15 @@ def test_fast_newmark_sensor_subset(paper_car):
     assert_close_per_channel(
         one, newmark_step_by_step(paper_car, road, fs_hz, sensors=["front_axle"]), 1e-9
     )
+
+
+def test_newmark_parameters_checked_by_name(paper_car):
+    # An unknown member of the table is an input error naming the allowed ones,
+    # not a KeyError from inside the loop.
+    road = np.zeros((2, 8))
+    with pytest.raises(InputError, match="linear.*allowed: average") as caught:
+        newmark_step_by_step(paper_car, road, 400.0, parameters="linear")
+    assert caught.value.parameter == "parameters"
 
 
 # --------------------------------------------------------------------------
@@ -268,27 +275,6 @@ def test_add_noise_rejects_bad_level(level):
 # Hump tests
 
 
-@pytest.mark.parametrize("speed_m_s", [20.0, 7.0, -3.0])
-def test_hump_contacts_time_origin(speed_m_s):
-    # t = 0: the leading wheel (front for v > 0, rear for v < 0) reaches the
-    # hump's start; the other follows L / |v| later (method.md section 4).
-    v = abs(speed_m_s)
-    t = np.linspace(0.0, (WHEELBASE_M + 2 * HUMP_L_M) / v, 2001)
-    rear, front = hump_contacts(t, speed_m_s, WHEELBASE_M, HUMP_H_M, HUMP_L_M)
-    lead, trail = (front, rear) if speed_m_s > 0 else (rear, front)
-    assert_array_equal(lead, hump_elevation(v * t, HUMP_H_M, HUMP_L_M))
-    assert_allclose(
-        trail, hump_elevation(v * t - WHEELBASE_M, HUMP_H_M, HUMP_L_M), rtol=0, atol=1e-15
-    )
-    assert lead[0] == 0.0 and lead[1] > 0.0
-    assert np.all(trail[t < WHEELBASE_M / v - 1e-12] == 0.0)
-    # the peak h passes the leading wheel at t = (l / 2) / |v|
-    assert_allclose(
-        hump_contacts([HUMP_L_M / 2 / v], speed_m_s, WHEELBASE_M, HUMP_H_M, HUMP_L_M).max(),
-        HUMP_H_M,
-    )
-
-
 @pytest.mark.parametrize("speed_m_s", [20.0, -3.0])
 def test_simulate_hump_record_layout(speed_m_s):
     rec = simulate_hump(HalfCar.paper(), speed_m_s, noise=0.0, decay_s=4.0)
@@ -333,6 +319,20 @@ def test_simulate_hump_noise_and_sensors():
     assert_allclose(body.channels["body"], clean.channels["body"], rtol=1e-12, atol=1e-15)
 
 
+def test_simulate_hump_old_keyword_names_still_accepted():
+    new = simulate_hump(
+        HalfCar.paper(), 11.0, noise=0.0, decay_s=1.0, hump_height_m=0.03, hump_length_m=0.4
+    )
+    with pytest.warns(DeprecationWarning) as caught:
+        old = simulate_hump(
+            HalfCar.paper(), 11.0, noise=0.0, decay_s=1.0, height_m=0.03, length_m=0.4
+        )
+    assert {str(w.message).split("(")[1].split("=")[0] for w in caught} == {"height_m", "length_m"}
+    assert_array_equal(old.matrix(), new.matrix())
+    with pytest.raises(TypeError, match="hump_length_m"):
+        simulate_hump(HalfCar.paper(), 11.0, length_m=0.4, hump_length_m=0.4)
+
+
 def test_simulate_hump_rejects_zero_speed():
     with pytest.raises(InputError):
         simulate_hump(HalfCar.paper(), 0.0)
@@ -344,7 +344,7 @@ def test_simulate_hump_rejects_zero_speed():
 
 @pytest.fixture(scope="module")
 def short_road():
-    return iso8608_road("A", length_m=200.0, seed=3)
+    return iso8608_road("A", road_length_m=200.0, seed=3)
 
 
 def road_under(road, x_m, length_m):
@@ -354,7 +354,7 @@ def road_under(road, x_m, length_m):
 
 def test_drive_constant_speed(short_road):
     rec, truth = simulate_drive(
-        HalfCar.paper(), short_road, length_m=200.0, speed_m_s=10.0, noise=0.0
+        HalfCar.paper(), short_road, road_length_m=200.0, speed_m_s=10.0, noise=0.0
     )
     assert_allclose(truth.distance_m, 10.0 * rec.time_s, rtol=1e-14, atol=1e-12)
     assert_array_equal(rec.speed_m_s, 10.0)
@@ -365,7 +365,7 @@ def test_drive_constant_speed(short_road):
 @pytest.mark.parametrize("v0, v1", [(8.0, 12.0), (14.0, 6.0), (-9.0, -5.0)])
 def test_drive_linear_speed_integrates_to_length(short_road, v0, v1):
     rec, truth = simulate_drive(
-        HalfCar.paper(), short_road, length_m=200.0, speed_m_s=v0, end_speed_m_s=v1, noise=0.0
+        HalfCar.paper(), short_road, road_length_m=200.0, speed_m_s=v0, end_speed_m_s=v1, noise=0.0
     )
     t, v = rec.time_s, rec.speed_m_s
     assert v[0] == v0
@@ -388,7 +388,7 @@ def test_drive_truth_is_rear_contact_and_response_matches(paper_car, short_road,
     # spline at 16 points per shortest wave (error ~4e-8 m on this road).
     length = 200.0
     rec, truth = simulate_drive(
-        HalfCar.paper(), short_road, length_m=length, speed_m_s=v0, end_speed_m_s=v1, noise=0.0
+        HalfCar.paper(), short_road, road_length_m=length, speed_m_s=v0, end_speed_m_s=v1, noise=0.0
     )
     x_rear = truth.distance_m if v0 > 0 else length + truth.distance_m
     rear = road_under(short_road, x_rear, length)
@@ -404,26 +404,26 @@ def test_drive_truth_is_rear_contact_and_response_matches(paper_car, short_road,
 
 def test_drive_reversing_distance(short_road):
     rec, truth = simulate_drive(
-        HalfCar.paper(), short_road, length_m=200.0, speed_m_s=-10.0, noise=0.0
+        HalfCar.paper(), short_road, road_length_m=200.0, speed_m_s=-10.0, noise=0.0
     )
     assert_allclose(truth.distance_m, -10.0 * rec.time_s, rtol=1e-14, atol=1e-12)
     assert_array_equal(rec.speed_m_s, -10.0)
 
 
 def test_drive_noise_reproducible(short_road):
-    a, _ = simulate_drive(HalfCar.paper(), short_road, length_m=200.0, speed_m_s=10.0, seed=9)
-    b, _ = simulate_drive(HalfCar.paper(), short_road, length_m=200.0, speed_m_s=10.0, seed=9)
+    a, _ = simulate_drive(HalfCar.paper(), short_road, road_length_m=200.0, speed_m_s=10.0, seed=9)
+    b, _ = simulate_drive(HalfCar.paper(), short_road, road_length_m=200.0, speed_m_s=10.0, seed=9)
     assert a.matrix().tobytes() == b.matrix().tobytes()
 
 
 @pytest.mark.parametrize(
     "kwargs",
     [
-        dict(length_m=200.0, speed_m_s=0.0),
-        dict(length_m=200.0, speed_m_s=10.0, end_speed_m_s=-10.0),
-        dict(length_m=20.0, speed_m_s=10.0),
-        dict(length_m=-5.0, speed_m_s=10.0),
-        dict(length_m=float("nan"), speed_m_s=10.0),
+        dict(road_length_m=200.0, speed_m_s=0.0),
+        dict(road_length_m=200.0, speed_m_s=10.0, end_speed_m_s=-10.0),
+        dict(road_length_m=20.0, speed_m_s=10.0),
+        dict(road_length_m=-5.0, speed_m_s=10.0),
+        dict(road_length_m=float("nan"), speed_m_s=10.0),
     ],
 )
 def test_drive_rejects_bad_arguments(short_road, kwargs):

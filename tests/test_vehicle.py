@@ -9,7 +9,17 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 from roadfrf.errors import InputError
-from roadfrf.vehicle import FullCar, HalfCar, QuarterCar, VehicleMatrices, modes
+from roadfrf.frf import contact_frf
+from roadfrf.vehicle import (
+    DERIVATIVE_ORDER,
+    FullCar,
+    HalfCar,
+    QuarterCar,
+    VehicleMatrices,
+    derivative_order,
+    modes,
+    state_space,
+)
 
 # Paper (Actuators 2021, 10(5), 89), Table 2: the half car's four undamped
 # natural frequencies in Hz, printed to three decimals.
@@ -325,3 +335,55 @@ def test_user_matrices_validated(change):
 def test_unknown_sensor_raises_input_error():
     with pytest.raises(InputError, match="wheel"):
         HalfCar.paper().matrices().output_matrix(["body", "wheel"])
+
+
+# --------------------------------------------------------------------------
+# First-order form
+
+
+def tyre_damped_half_car() -> VehicleMatrices:
+    return HalfCar(rear_tyre_damping_n_s_m=300.0, front_tyre_damping_n_s_m=200.0).matrices()
+
+
+@pytest.mark.parametrize("state", ["velocity", "momentum"])
+def test_state_space_realisations_have_the_model_frf(state):
+    # Both realisations are the same system: C0 (sI - A)^-1 B applied to
+    # w = [r, s r] is Hur(s) = (K + s C + s^2 M)^-1 (Kt + s Ct), and their
+    # velocity and acceleration outputs are s Hur and s^2 Hur.
+    mat = tyre_damped_half_car()
+    system = state_space(mat, state)
+    freq_hz = np.array([0.3, 1.0, 7.0, 25.0])
+    n_x, n_c = system.A.shape[0], mat.n_contact
+    Hur = contact_frf(mat, freq_hz)
+    for quantity, order in DERIVATIVE_ORDER.items():
+        Cy, Dy = system.output(np.eye(mat.n_dof), quantity)
+        for i, f in enumerate(freq_hz):
+            s = 2j * np.pi * f
+            x = np.linalg.solve(s * np.eye(n_x) - system.A, system.B)  # per unit w
+            H = (Cy @ x + Dy)[:, :n_c] + s * (Cy @ x + Dy)[:, n_c:]
+            assert_allclose(H, s**order * Hur[:, :, i], rtol=1e-10, atol=1e-14)
+
+
+def test_state_space_is_read_only_and_the_modes_use_it():
+    mat = HalfCar.paper().matrices()
+    system = state_space(mat)
+    for name in ("A", "B", "velocity_x", "velocity_w", "mass_inv"):
+        with pytest.raises(ValueError):
+            getattr(system, name)[0, 0] = 1.0
+    n = mat.n_dof
+    assert_array_equal(system.A[:n], np.hstack([np.zeros((n, n)), np.eye(n)]))
+    assert_allclose(system.A[n:, :n], -np.linalg.solve(mat.M, mat.K), rtol=1e-15)
+    poles = np.linalg.eigvals(system.A)
+    assert_allclose(np.sort_complex(modes(mat).poles_rad_s), np.sort_complex(poles[poles.imag > 0]))
+
+
+def test_state_space_and_quantities_named_from_tables():
+    assert DERIVATIVE_ORDER == {"displacement": 0, "velocity": 1, "acceleration": 2}
+    assert [derivative_order(q) for q in DERIVATIVE_ORDER] == [0, 1, 2]
+    with pytest.raises(
+        InputError, match="jerk.*allowed: displacement, velocity, acceleration"
+    ) as e:
+        derivative_order("jerk")
+    assert e.value.parameter == "quantity"
+    with pytest.raises(InputError, match="allowed: velocity, momentum"):
+        state_space(HalfCar.paper().matrices(), "position")

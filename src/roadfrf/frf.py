@@ -29,12 +29,11 @@ Three representations share one interface ``response(freq_hz)``:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
 
 import numpy as np
 
 from .errors import InputError
-from .vehicle import VehicleMatrices
+from .vehicle import Quantity, VehicleMatrices, derivative_order, state_space
 
 __all__ = [
     "receptance",
@@ -47,9 +46,6 @@ __all__ = [
     "ModalResponse",
     "model_frf",
 ]
-
-Quantity = Literal["displacement", "velocity", "acceleration"]
-_DERIVATIVE_ORDER = {"displacement": 0, "velocity": 1, "acceleration": 2}
 
 
 def _omega(freq_hz) -> np.ndarray:
@@ -111,12 +107,11 @@ def output_frf(
     -------
     Hyr : ndarray, shape (q, n_contact, n_freq), complex
     """
-    if quantity not in _DERIVATIVE_ORDER:
-        raise InputError(f"Unknown quantity {quantity!r}; allowed: {', '.join(_DERIVATIVE_ORDER)}.")
+    order = derivative_order(quantity)
     C0 = matrices.output_matrix(sensors)
     Hur = contact_frf(matrices, freq_hz)
     jw = 1j * _omega(freq_hz)
-    return np.einsum("qd,dcf->qcf", C0, Hur) * jw ** _DERIVATIVE_ORDER[quantity]
+    return np.einsum("qd,dcf->qcf", C0, Hur) * jw**order
 
 
 def time_shift_frf(Hyr: np.ndarray, freq_hz, wheelbase_m: float, speed_m_s: float) -> np.ndarray:
@@ -140,7 +135,8 @@ def time_shift_frf(Hyr: np.ndarray, freq_hz, wheelbase_m: float, speed_m_s: floa
     """
     if not np.isfinite(speed_m_s) or speed_m_s == 0:
         raise InputError(
-            f"Speed {speed_m_s!r} m/s cannot be used; a finite non-zero speed is required."
+            f"Speed {speed_m_s!r} m/s cannot be used; a finite non-zero speed is required.",
+            parameter="speed_m_s",
         )
     t0_s = wheelbase_m / speed_m_s
     return Hyr[:, 0, :] + Hyr[:, 1, :] * np.exp(1j * _omega(freq_hz) * t0_s)
@@ -296,10 +292,9 @@ class ModelResponse:
         if cached is None:
             m = self.matrices
             n = m.n_dof
-            Minv = np.linalg.inv(m.M)
-            A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ m.K, -Minv @ m.C]])
-            lam, V = np.linalg.eig(A)
-            W = np.linalg.inv(V)[:, n:] @ Minv  # (2n, n_dof)
+            system = state_space(m)
+            lam, V = np.linalg.eig(system.A)
+            W = np.linalg.inv(V)[:, n:] @ system.mass_inv  # (2n, n_dof)
             C0 = m.output_matrix(self.sensors)
             left = C0 @ V[:n, :]  # (q, 2n)
             right_k = left[:, :, None] * (W @ m.Kt)[None, :, :]  # (q, 2n, n_c)

@@ -55,7 +55,7 @@ import scipy.optimize
 from .errors import InputError
 from .frf import FRF, HermiteResponse, ModalResponse, TabulatedResponse, hermite_basis
 from .records import Recording
-from .simulate import hump_contacts
+from .roads import hump_contacts
 
 __all__ = [
     "METHODS",

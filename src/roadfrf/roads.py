@@ -1,7 +1,10 @@
 """Road inputs: the calibration hump, ISO 8608 random roads, profile PSD and class.
 
 - The cosine hump of Eq. 18: ``r(z) = h (1 - cos(2 pi z / l)) / 2`` on
-  ``0 <= z <= l``.
+  ``0 <= z <= l``, and the road it puts under the two contacts of a car
+  crossing it (:func:`hump_contacts`).
+- The window that levels a road at both ends so a car can start on it at
+  rest (:func:`level_ends`).
 - ISO 8608 roads by the trigonometric series of Eq. 30-32,
   ``r(x) = sum_k a_k cos(2 pi n_k x + phi_k)``, ``a_k^2 = 4 Gd(n_k) dn``,
   ``Gd(n) = Gd(n0) (n / n0)^-2``, evaluated either term by term or, for
@@ -19,12 +22,16 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
+from ._compat import renamed_keywords
 from .errors import InputError
 
 __all__ = [
     "ISO8608_GD_N0_M3",
     "REFERENCE_CYCLES_M",
     "hump_elevation",
+    "hump_contacts",
+    "hump_duration_s",
+    "level_ends",
     "RoadSeries",
     "iso8608_road",
     "profile_psd",
@@ -39,7 +46,7 @@ REFERENCE_CYCLES_M = 0.1
 ISO8608_GD_N0_M3 = {letter: 16e-6 * 4.0**i for i, letter in enumerate("ABCDEFGH")}
 
 
-def hump_elevation(z_m, height_m: float, length_m: float) -> np.ndarray:
+def hump_elevation(z_m, hump_height_m: float, hump_length_m: float) -> np.ndarray:
     """The cosine hump of Eq. 18.
 
     ``r(z) = h (1 - cos(2 pi z / l)) / 2`` for ``0 <= z <= l``, else 0.
@@ -48,14 +55,115 @@ def hump_elevation(z_m, height_m: float, length_m: float) -> np.ndarray:
     ----------
     z_m : array_like
         Position along the hump (m), 0 at its start.
-    height_m, length_m : float
+    hump_height_m, hump_length_m : float
         ``h`` and ``l`` (m), both > 0.
+
+    Returns
+    -------
+    ndarray
+        Elevation (m), shaped like ``z_m``.
     """
-    if not (height_m > 0 and length_m > 0):
-        raise InputError(f"Hump height {height_m!r} m and length {length_m!r} m must both be > 0.")
+    h, length = hump_height_m, hump_length_m
+    if not (h > 0 and length > 0):
+        raise InputError(
+            f"Hump height {h!r} m and length {length!r} m must both be > 0.",
+            parameter="hump_length_m" if h > 0 else "hump_height_m",
+        )
     z = np.asarray(z_m, dtype=float)
-    inside = (z >= 0) & (z <= length_m)
-    return np.where(inside, 0.5 * height_m * (1 - np.cos(2 * np.pi * z / length_m)), 0.0)
+    inside = (z >= 0) & (z <= length)
+    return np.where(inside, 0.5 * h * (1 - np.cos(2 * np.pi * z / length)), 0.0)
+
+
+def hump_contacts(
+    time_s, speed_m_s: float, wheelbase_m: float, hump_height_m: float, hump_length_m: float
+) -> np.ndarray:
+    """Road under the rear and front contact as a car crosses the hump of Eq. 18.
+
+    Time origin (method.md section 4): ``t = 0`` when the leading wheel
+    (front for ``v > 0``, rear for ``v < 0``) reaches the hump's start; the
+    trailing wheel follows ``|t0| = L / |v|`` later.
+
+    Parameters
+    ----------
+    time_s : array_like, shape (n,)
+        Times (s).
+    speed_m_s : float
+        Signed, finite and non-zero (m/s).
+    wheelbase_m : float
+        Distance ``L`` between the contacts (m).
+    hump_height_m, hump_length_m : float
+        ``h`` and ``l`` of the hump (m).
+
+    Returns
+    -------
+    ndarray, shape (2, n)
+        Rows rear, front (m).
+    """
+    v = float(speed_m_s)
+    if not np.isfinite(v) or v == 0:
+        raise InputError(
+            f"Speed {speed_m_s!r} m/s is not usable; a finite non-zero speed is required.",
+            parameter="speed_m_s",
+        )
+    t = np.asarray(time_s, dtype=float)
+    lead = hump_elevation(abs(v) * t, hump_height_m, hump_length_m)
+    trail = hump_elevation(abs(v) * (t - wheelbase_m / abs(v)), hump_height_m, hump_length_m)
+    return np.vstack([trail, lead]) if v > 0 else np.vstack([lead, trail])
+
+
+def hump_duration_s(
+    speed_m_s: float, wheelbase_m: float, hump_length_m: float, decay_s: float
+) -> float:
+    """Time for both wheels to cross the hump plus ``decay_s`` of settling.
+
+    Parameters
+    ----------
+    speed_m_s : float
+        Signed speed (m/s), non-zero.
+    wheelbase_m : float
+        Distance between the contacts (m).
+    hump_length_m : float
+        Length of the hump (m).
+    decay_s : float
+        Settling time after the trailing wheel has left the hump (s).
+
+    Returns
+    -------
+    float
+        ``(L + l) / |v| + decay_s`` (s).
+    """
+    return (wheelbase_m + hump_length_m) / abs(speed_m_s) + decay_s
+
+
+def level_ends(x_m, road_length_m: float, wheelbase_m: float, taper_m: float) -> np.ndarray:
+    """Window that puts a road on level ground at both ends.
+
+    Zero where the car stands at the start and at the end (``[0, L]`` and
+    ``[road_length_m, road_length_m + L]``), a half-cosine ramp of
+    ``taper_m`` next to each, one in between. The car can then start at rest
+    in equilibrium, and every simulator (from rest, FFT, any time step) sees
+    the same input.
+
+    Parameters
+    ----------
+    x_m : array_like
+        Positions along the road (m), 0 at the rear wheel's start.
+    road_length_m : float
+        Length the rear wheel travels (m).
+    wheelbase_m : float
+        ``L`` (m).
+    taper_m : float
+        Length of each ramp (m), > 0.
+
+    Returns
+    -------
+    ndarray
+        The window, in ``[0, 1]``, shaped like ``x_m``.
+    """
+    x = np.asarray(x_m, dtype=float)
+    up = np.clip((x - wheelbase_m) / taper_m, 0.0, 1.0)
+    down = np.clip((road_length_m - x) / taper_m, 0.0, 1.0)
+    return 0.5 * (1 - np.cos(np.pi * up)) * 0.5 * (1 - np.cos(np.pi * down))
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,10 +253,11 @@ class RoadSeries:
         return CubicSpline(x_fine, r_fine)(np.arange(n) * spacing_m)
 
 
+@renamed_keywords(length_m="road_length_m")
 def iso8608_road(
     road_class: str = "A",
     *,
-    length_m: float,
+    road_length_m: float,
     n_lower_cycles_m: float = 0.0221,
     n_upper_cycles_m: float = 1.4142,
     n_terms: int | None = None,
@@ -164,27 +273,37 @@ def iso8608_road(
     Parameters
     ----------
     road_class : {"A", ..., "H"}
-    length_m : float
-        Length the road must cover; by default ``N_T`` is chosen so that
-        ``dn <= 1 / length_m`` (the series then does not repeat within it).
+        ISO 8608 class letter, in either case.
+    road_length_m : float
+        Length the road must cover (m); by default ``N_T`` is chosen so that
+        ``dn <= 1 / road_length_m`` (the series then does not repeat within it).
     n_lower_cycles_m, n_upper_cycles_m : float
         ``n_l`` and ``n_u`` (cycles/m); the paper's values by default.
     n_terms : int, optional
         ``N_T``; overrides the default.
     seed : int or numpy.random.Generator
         Source of the random phases.
+
+    Returns
+    -------
+    RoadSeries
+        The series' frequencies, amplitudes and phases.
     """
     letter = str(road_class).upper()
     if letter not in ISO8608_GD_N0_M3:
         raise InputError(
-            f"Unknown road class {road_class!r}; allowed: {', '.join(ISO8608_GD_N0_M3)}."
+            f"Unknown road class {road_class!r}; allowed: {', '.join(ISO8608_GD_N0_M3)}.",
+            parameter="road_class",
         )
-    if not (np.isfinite(length_m) and length_m > 0):
-        raise InputError(f"Road length {length_m!r} m is not usable; a length > 0 is required.")
+    if not (np.isfinite(road_length_m) and road_length_m > 0):
+        raise InputError(
+            f"Road length {road_length_m!r} m is not usable; a length > 0 is required.",
+            parameter="road_length_m",
+        )
     if not (0 < n_lower_cycles_m < n_upper_cycles_m):
         raise InputError("The ISO road band needs 0 < n_lower < n_upper (cycles/m).")
     if n_terms is None:
-        n_terms = int(np.ceil((n_upper_cycles_m - n_lower_cycles_m) * length_m))
+        n_terms = int(np.ceil((n_upper_cycles_m - n_lower_cycles_m) * road_length_m))
     n_terms = max(int(n_terms), 2)
     dn = (n_upper_cycles_m - n_lower_cycles_m) / n_terms
     n_k = n_lower_cycles_m + dn * np.arange(1, n_terms + 1)  # Eq. 32

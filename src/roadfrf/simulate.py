@@ -32,17 +32,18 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
+from ._compat import renamed_keywords
 from .errors import InputError
 from .records import Diagnostics, Profile, Recording
-from .roads import RoadSeries, hump_elevation
-from .vehicle import VehicleMatrices
+from .roads import RoadSeries, hump_contacts, hump_duration_s, level_ends
+from .vehicle import Quantity, VehicleMatrices, state_space
 
 __all__ = [
     "SCHEMES",
+    "NEWMARK",
     "simulate_response",
     "newmark_step_by_step",
     "add_noise",
-    "hump_contacts",
     "simulate_hump",
     "simulate_drive",
 ]
@@ -158,82 +159,46 @@ class _DiscreteSystem:
         return y
 
 
-def _derivative_order(quantity: str) -> int:
-    orders = {"displacement": 0, "velocity": 1, "acceleration": 2}
-    if quantity not in orders:
-        raise InputError(f"Unknown quantity {quantity!r}; allowed: {', '.join(orders)}.")
-    return orders[quantity]
-
-
 def _newmark_system(
-    mat: VehicleMatrices, C0: np.ndarray, h: float, quantity: str
+    mat: VehicleMatrices, C0: np.ndarray, h: float, quantity: Quantity
 ) -> _DiscreteSystem:
     """Trapezoidal rule on ``x = [u, v]`` with the force ``F = Kt r + Ct r'`` as input.
 
-    Input ``w = [r, r']`` (2 n_c rows); the output matrix gives ``C0 u``,
-    ``C0 v`` or ``C0 a`` with ``a = M^-1 (F - C v - K u)`` (equilibrium at
-    every step, as Newmark enforces).
+    ``x_{k+1} = Ad x_k + B (w_k + w_{k+1})`` with ``Ad = (I - A h/2)^-1 (I + A h/2)``
+    and ``B = (I - A h/2)^-1 B_c h/2`` for the input ``w = [r, r']``; the
+    output gives ``C0 u``, ``C0 v`` or ``C0 a`` with ``a = M^-1 (F - C v - K u)``
+    (equilibrium at every step, as Newmark enforces).
     """
-    n = mat.n_dof
-    Minv = np.linalg.inv(mat.M)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv @ mat.K, -Minv @ mat.C]])
-    Bf = np.vstack([np.zeros((n, n)), Minv])
-    Fw = np.hstack([mat.Kt, mat.Ct])  # F = Fw @ [r; r']
-    lhs = np.eye(2 * n) - 0.5 * h * A
-    Ad = np.linalg.solve(lhs, np.eye(2 * n) + 0.5 * h * A)
-    B = np.linalg.solve(lhs, 0.5 * h * Bf @ Fw)
-    Cy, Dy = _output_rows(mat, C0, quantity, state="velocity")
+    system = state_space(mat, "velocity")
+    lhs = np.eye(system.A.shape[0]) - 0.5 * h * system.A
+    Ad = np.linalg.solve(lhs, np.eye(system.A.shape[0]) + 0.5 * h * system.A)
+    B = np.linalg.solve(lhs, 0.5 * h * system.B)
+    Cy, Dy = system.output(C0, quantity)
     return _DiscreteSystem(Ad, B, B, Cy, Dy)
 
 
-def _output_rows(mat: VehicleMatrices, C0, quantity: str, state: str):
-    """Output rows for a state ``[u, v]`` (``state="velocity"``) or ``[u, p]``.
+def _foh_system(
+    mat: VehicleMatrices, C0: np.ndarray, h: float, quantity: Quantity
+) -> _DiscreteSystem:
+    """Exact discretisation for piecewise-linear ``r`` on the state ``z = [u, M u' - Ct r]``.
 
-    ``p = M u' - Ct r`` is the momentum-like state that keeps ``r'`` out of
-    the state equation (used by the first-order hold).
-    """
-    n = mat.n_dof
-    Minv = np.linalg.inv(mat.M)
-    nc = mat.n_contact
-    zeros_w = np.zeros((C0.shape[0], 2 * nc))
-    if state == "velocity":
-        vel_x = np.hstack([np.zeros((n, n)), np.eye(n)])
-        vel_w = np.zeros((n, 2 * nc))
-    else:  # u' = M^-1 p + M^-1 Ct r
-        vel_x = np.hstack([np.zeros((n, n)), Minv])
-        vel_w = np.hstack([Minv @ mat.Ct, np.zeros((n, nc))])
-    order = _derivative_order(quantity)
-    if order == 0:
-        return C0 @ np.hstack([np.eye(n), np.zeros((n, n))]), zeros_w
-    if order == 1:
-        return C0 @ vel_x, C0 @ vel_w
-    # a = M^-1 (Kt r + Ct r' - C u' - K u)
-    acc_x = -Minv @ (mat.K @ np.hstack([np.eye(n), np.zeros((n, n))]) + mat.C @ vel_x)
-    acc_w = Minv @ (np.hstack([mat.Kt, mat.Ct]) - mat.C @ vel_w)
-    return C0 @ acc_x, C0 @ acc_w
-
-
-def _foh_system(mat: VehicleMatrices, C0: np.ndarray, h: float, quantity: str) -> _DiscreteSystem:
-    """Exact discretisation for piecewise-linear ``r`` on the state ``z = [u, p]``.
-
-    ``u' = M^-1 p + M^-1 Ct r``, ``p' = -K u - C M^-1 p + (Kt - C M^-1 Ct) r``;
-    ``expm([[A, B, 0], [0, 0, I/h], [0, 0, 0]] h)`` gives ``Phi``, ``G1``, ``G2``
+    In that realisation (:func:`roadfrf.vehicle.state_space`, ``"momentum"``)
+    ``r'`` does not drive the state, ``z' = A z + B_r r``;
+    ``expm([[A, B_r, 0], [0, 0, I/h], [0, 0, 0]] h)`` gives ``Phi``, ``G1``, ``G2``
     and ``z_{k+1} = Phi z_k + (G1 - G2) r_k + G2 r_{k+1}``.
     """
-    n, nc = mat.n_dof, mat.n_contact
-    Minv = np.linalg.inv(mat.M)
-    A = np.block([[np.zeros((n, n)), Minv], [-mat.K, -mat.C @ Minv]])
-    B = np.vstack([Minv @ mat.Ct, mat.Kt - mat.C @ Minv @ mat.Ct])
-    big = np.zeros((2 * n + 2 * nc, 2 * n + 2 * nc))
-    big[: 2 * n, : 2 * n] = A * h
-    big[: 2 * n, 2 * n : 2 * n + nc] = B * h
-    big[2 * n : 2 * n + nc, 2 * n + nc :] = np.eye(nc)
+    system = state_space(mat, "momentum")
+    n2, nc = system.A.shape[0], mat.n_contact
+    big = np.zeros((n2 + 2 * nc, n2 + 2 * nc))
+    big[:n2, :n2] = system.A * h
+    big[:n2, n2 : n2 + nc] = system.B[:, :nc] * h
+    big[n2 : n2 + nc, n2 + nc :] = np.eye(nc)
     E = scipy.linalg.expm(big)
-    Phi = E[: 2 * n, : 2 * n]
-    G1 = E[: 2 * n, 2 * n : 2 * n + nc]
-    G2 = E[: 2 * n, 2 * n + nc :]
-    pad = np.zeros((2 * n, nc))  # the state does not see r'
-    Cy, Dy = _output_rows(mat, C0, quantity, state="momentum")
+    Phi = E[:n2, :n2]
+    G1 = E[:n2, n2 : n2 + nc]
+    G2 = E[:n2, n2 + nc :]
+    pad = np.zeros((n2, nc))  # the state does not see r'
+    Cy, Dy = system.output(C0, quantity)
     return _DiscreteSystem(Phi, np.hstack([G1 - G2, pad]), np.hstack([G2, pad]), Cy, Dy)
 
 
@@ -243,7 +208,7 @@ def simulate_response(
     fs_hz: float,
     *,
     sensors=None,
-    quantity: Literal["displacement", "velocity", "acceleration"] = "acceleration",
+    quantity: Quantity = "acceleration",
     scheme: Scheme = "foh",
     road_rate_m_s=None,
 ) -> np.ndarray:
@@ -273,9 +238,13 @@ def simulate_response(
     ndarray, shape (q, n)
     """
     if scheme not in SCHEMES:
-        raise InputError(f"Unknown scheme {scheme!r}; allowed: {', '.join(SCHEMES)}.")
+        raise InputError(
+            f"Unknown scheme {scheme!r}; allowed: {', '.join(SCHEMES)}.", parameter="scheme"
+        )
     if not (np.isfinite(fs_hz) and fs_hz > 0):
-        raise InputError(f"Sampling rate {fs_hz!r} Hz is not usable; a rate > 0 is required.")
+        raise InputError(
+            f"Sampling rate {fs_hz!r} Hz is not usable; a rate > 0 is required.", parameter="fs_hz"
+        )
     r = np.atleast_2d(np.asarray(road_m, dtype=float))
     if r.shape[0] != matrices.n_contact:
         raise InputError(
@@ -308,16 +277,45 @@ def newmark_step_by_step(
     *,
     sensors=None,
     road_rate_m_s=None,
-    parameters: str = "average",
+    parameters: Literal["average"] = "average",
 ) -> np.ndarray:
     """Plain Newmark-beta, one Python step per sample: the textbook reference.
 
     ``u_{k+1} = u_k + h v_k + h^2 ((1/2 - beta) a_k + beta a_{k+1})``,
     ``v_{k+1} = v_k + h ((1 - gamma) a_k + gamma a_{k+1})``,
     ``M a_{k+1} + C v_{k+1} + K u_{k+1} = F_{k+1}``, solved for ``a_{k+1}``
-    with the effective mass ``M + gamma h C + beta h^2 K``. Slow by design;
-    returns sensor accelerations, shape (q, n).
+    with the effective mass ``M + gamma h C + beta h^2 K``. Slow by design.
+
+    Parameters
+    ----------
+    matrices : VehicleMatrices
+        The vehicle.
+    road_m : array_like, shape (n_contact, n)
+        Road displacement under each contact at the sample times (m).
+    fs_hz : float
+        Sampling rate (Hz).
+    sensors : sequence of str, optional
+        Which sensors; all of the vehicle's by default.
+    road_rate_m_s : array_like, shape (n_contact, n), optional
+        ``r'`` (m/s); zero when omitted.
+    parameters : {"average"}
+        Name of the ``(gamma, beta)`` pair in :data:`NEWMARK`.
+
+    Returns
+    -------
+    ndarray, shape (q, n)
+        Sensor accelerations (m/s^2).
+
+    Raises
+    ------
+    InputError
+        For a name not in :data:`NEWMARK`.
     """
+    if parameters not in NEWMARK:
+        raise InputError(
+            f"Unknown Newmark parameters {parameters!r}; allowed: {', '.join(NEWMARK)}.",
+            parameter="parameters",
+        )
     gamma, beta = NEWMARK[parameters]
     r = np.atleast_2d(np.asarray(road_m, dtype=float))
     h = 1.0 / fs_hz
@@ -362,7 +360,8 @@ def add_noise(
     """
     if not (np.isfinite(level) and level >= 0):
         raise InputError(
-            f"Noise level {level!r} is not usable; a fraction >= 0 is required (0.05 = 5 %)."
+            f"Noise level {level!r} is not usable; a fraction >= 0 is required (0.05 = 5 %).",
+            parameter="level",
         )
     gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     y = np.atleast_2d(np.asarray(signals, dtype=float))
@@ -381,7 +380,9 @@ def oversampled(
     caller keeps every ``factor``-th output sample.
     """
     if factor < 1:
-        raise InputError(f"Oversampling factor {factor!r} must be an integer >= 1.")
+        raise InputError(
+            f"Oversampling factor {factor!r} must be an integer >= 1.", parameter="factor"
+        )
     t = np.asarray(time_s, dtype=float)
     h = (t[-1] - t[0]) / (t.size - 1)
     fine_t = t[0] + np.arange(factor * (t.size - 1) + 1) * (h / factor)
@@ -399,45 +400,24 @@ def _vehicle_matrices(vehicle) -> tuple[VehicleMatrices, float]:
     return vehicle.matrices(), float(vehicle.wheelbase_m)
 
 
-def _check_speed(speed_m_s: float, what: str = "Speed") -> float:
+def _check_speed(speed_m_s: float, what: str = "Speed", parameter: str = "speed_m_s") -> float:
     v = float(speed_m_s)
     if not np.isfinite(v) or v == 0:
         raise InputError(
-            f"{what} {speed_m_s!r} m/s is not usable; a finite non-zero speed is required."
+            f"{what} {speed_m_s!r} m/s is not usable; a finite non-zero speed is required.",
+            parameter=parameter,
         )
     return v
 
 
-def hump_contacts(time_s, speed_m_s: float, wheelbase_m: float, height_m: float, length_m: float):
-    """Road under the rear and front contact as a car crosses the hump of Eq. 18.
-
-    Time origin (method.md section 4): ``t = 0`` when the leading wheel
-    (front for ``v > 0``, rear for ``v < 0``) reaches the hump's start; the
-    trailing wheel follows ``|t0| = L / |v|`` later.
-
-    Returns
-    -------
-    ndarray, shape (2, n): rows rear, front (m).
-    """
-    v = _check_speed(speed_m_s)
-    t = np.asarray(time_s, dtype=float)
-    lead = hump_elevation(abs(v) * t, height_m, length_m)
-    trail = hump_elevation(abs(v) * (t - wheelbase_m / abs(v)), height_m, length_m)
-    return np.vstack([trail, lead]) if v > 0 else np.vstack([lead, trail])
-
-
-def hump_duration_s(speed_m_s: float, wheelbase_m: float, length_m: float, decay_s: float) -> float:
-    """Time for both wheels to cross the hump plus ``decay_s`` of settling."""
-    return (wheelbase_m + length_m) / abs(speed_m_s) + decay_s
-
-
+@renamed_keywords(height_m="hump_height_m", length_m="hump_length_m")
 def simulate_hump(
     vehicle,
     speed_m_s: float,
     *,
     fs_hz: float = 400.0,
-    height_m: float = 0.02,
-    length_m: float = 0.5,
+    hump_height_m: float = 0.02,
+    hump_length_m: float = 0.5,
     decay_s: float = 8.0,
     noise: float = 0.05,
     seed: int | np.random.Generator = 0,
@@ -451,6 +431,30 @@ def simulate_hump(
     output (the hump lasts only ``l / |v|``, a few samples at 20 m/s) and
     every ``oversample``-th sample is kept; noise per :func:`add_noise`.
 
+    Parameters
+    ----------
+    vehicle : HalfCar or tuple of (VehicleMatrices, float)
+        Parameters with ``matrices()`` and ``wheelbase_m``, or the matrices
+        and the wheelbase (m).
+    speed_m_s : float
+        Signed, non-zero (m/s); negative when reversing.
+    fs_hz : float
+        Sampling rate of the recording (Hz).
+    hump_height_m, hump_length_m : float
+        ``h`` and ``l`` of the hump of Eq. 18 (m).
+    decay_s : float
+        Time recorded after the trailing wheel has left the hump (s).
+    noise : float
+        Noise level, a fraction of each channel's standard deviation.
+    seed : int or numpy.random.Generator
+        Source of the noise.
+    sensors : sequence of str, optional
+        Which sensors; all of the vehicle's by default.
+    scheme : {"newmark", "foh"}
+        Integration scheme (see the module docstring).
+    oversample : int
+        Factor of the finer grid the response is computed on.
+
     Returns
     -------
     Recording
@@ -458,10 +462,10 @@ def simulate_hump(
     """
     mat, wheelbase = _vehicle_matrices(vehicle)
     v = _check_speed(speed_m_s)
-    n = int(round(hump_duration_s(v, wheelbase, length_m, decay_s) * fs_hz)) + 1
+    n = int(round(hump_duration_s(v, wheelbase, hump_length_m, decay_s) * fs_hz)) + 1
     t = np.arange(n) / fs_hz
     fine, fine_fs = oversampled(
-        lambda tt: hump_contacts(tt, v, wheelbase, height_m, length_m), t, oversample
+        lambda tt: hump_contacts(tt, v, wheelbase, hump_height_m, hump_length_m), t, oversample
     )
     clean = simulate_response(mat, fine, fine_fs, sensors=sensors, scheme=scheme)[:, ::oversample]
     noisy = add_noise(clean, noise, seed)
@@ -471,25 +475,12 @@ def simulate_hump(
     )
 
 
-def level_ends(x_m, road_length_m: float, wheelbase_m: float, taper_m: float) -> np.ndarray:
-    """Window that puts a road on level ground at both ends.
-
-    Zero where the car stands at the start and at the end (``[0, L]`` and
-    ``[length, length + L]``), a half-cosine ramp of ``taper_m`` next to
-    each, one in between. The car can then start at rest in equilibrium, and
-    every simulator (from rest, FFT, any time step) sees the same input.
-    """
-    x = np.asarray(x_m, dtype=float)
-    up = np.clip((x - wheelbase_m) / taper_m, 0.0, 1.0)
-    down = np.clip((road_length_m - x) / taper_m, 0.0, 1.0)
-    return 0.5 * (1 - np.cos(np.pi * up)) * 0.5 * (1 - np.cos(np.pi * down))
-
-
+@renamed_keywords(length_m="road_length_m")
 def simulate_drive(
     vehicle,
     road: RoadSeries,
     *,
-    length_m: float,
+    road_length_m: float,
     speed_m_s: float,
     end_speed_m_s: float | None = None,
     fs_hz: float = 400.0,
@@ -499,14 +490,42 @@ def simulate_drive(
     scheme: Scheme = "foh",
     taper_m: float = 10.0,
 ) -> tuple[Recording, Profile]:
-    """A drive over ``length_m`` of road at a constant or linearly changing speed.
+    """A drive over ``road_length_m`` of road at a constant or linearly changing speed.
 
-    The rear wheel covers ``[0, length]`` (from ``length`` back to 0 when
-    reversing), the front wheel the same shifted by the wheelbase; the road
-    is levelled at both ends (:func:`level_ends`) so the car starts at rest.
-    With ``end_speed_m_s`` the speed changes linearly in time from
-    ``speed_m_s`` to it (same sign), and the rear wheel's position is the
-    integral ``s(t) = v0 t + (v1 - v0) t^2 / (2 T)``.
+    The rear wheel covers ``[0, road_length_m]`` (from ``road_length_m``
+    back to 0 when reversing), the front wheel the same shifted by the
+    wheelbase; the road is levelled at both ends
+    (:func:`roadfrf.roads.level_ends`) so the car starts at rest. With
+    ``end_speed_m_s`` the speed changes linearly in time from ``speed_m_s``
+    to it (same sign), and the rear wheel's position is the integral
+    ``s(t) = v0 t + (v1 - v0) t^2 / (2 T)``.
+
+    Parameters
+    ----------
+    vehicle : HalfCar or tuple of (VehicleMatrices, float)
+        Parameters with ``matrices()`` and ``wheelbase_m``, or the matrices
+        and the wheelbase (m).
+    road : RoadSeries
+        The road, covering at least ``road_length_m`` plus the wheelbase.
+    road_length_m : float
+        Distance the rear wheel travels (m), more than the wheelbase and
+        the two ramps of ``taper_m``.
+    speed_m_s : float
+        Signed, non-zero speed at the start (m/s).
+    end_speed_m_s : float, optional
+        Speed at the end (m/s), of the same sign; constant speed when omitted.
+    fs_hz : float
+        Sampling rate (Hz).
+    noise : float
+        Noise level, a fraction of each channel's standard deviation.
+    seed : int or numpy.random.Generator
+        Source of the noise.
+    sensors : sequence of str, optional
+        Which sensors; all of the vehicle's by default.
+    scheme : {"newmark", "foh"}
+        Integration scheme (see the module docstring).
+    taper_m : float
+        Length of the ramps that level the road at each end (m).
 
     Returns
     -------
@@ -517,31 +536,36 @@ def simulate_drive(
         (signed), ``elevation_m`` the road the rear wheel met.
     """
     mat, wheelbase = _vehicle_matrices(vehicle)
-    if not (np.isfinite(length_m) and length_m > 0):
-        raise InputError(f"Road length {length_m!r} m is not usable; a length > 0 is required.")
+    if not (np.isfinite(road_length_m) and road_length_m > 0):
+        raise InputError(
+            f"Road length {road_length_m!r} m is not usable; a length > 0 is required.",
+            parameter="road_length_m",
+        )
     v0 = _check_speed(speed_m_s)
-    v1 = v0 if end_speed_m_s is None else _check_speed(end_speed_m_s, "End speed")
+    v1 = v0 if end_speed_m_s is None else _check_speed(end_speed_m_s, "End speed", "end_speed_m_s")
     if np.sign(v0) != np.sign(v1):
         raise InputError(
-            "Speed and end speed must have the same sign; a drive cannot stop and turn."
+            "Speed and end speed must have the same sign; a drive cannot stop and turn.",
+            parameter="end_speed_m_s",
         )
-    if length_m <= 2 * taper_m + wheelbase:
+    if road_length_m <= 2 * taper_m + wheelbase:
         raise InputError(
-            f"Road length {length_m} m is too short; more than "
-            f"{2 * taper_m + wheelbase:g} m is needed."
+            f"Road length {road_length_m} m is too short; more than "
+            f"{2 * taper_m + wheelbase:g} m is needed.",
+            parameter="road_length_m",
         )
-    duration = 2 * length_m / abs(v0 + v1)
+    duration = 2 * road_length_m / abs(v0 + v1)
     n = int(round(duration * fs_hz))
     t = np.arange(n) / fs_hz
     s = v0 * t + (v1 - v0) * t**2 / (2 * duration)  # signed travel of the rear wheel
     speed = v0 + (v1 - v0) * t / duration  # ds/dt, exact (a difference quotient errs at the ends)
-    x_rear = s if v0 > 0 else length_m + s
+    x_rear = s if v0 > 0 else road_length_m + s
     spacing = min(0.05, 1.0 / (16 * road.n_cycles_m[-1]))
-    n_grid = int(np.ceil((length_m + wheelbase) / spacing)) + 1
+    n_grid = int(np.ceil((road_length_m + wheelbase) / spacing)) + 1
     grid = np.arange(n_grid) * spacing
     from scipy.interpolate import CubicSpline
 
-    level = road.sample(0.0, spacing, n_grid) * level_ends(grid, length_m, wheelbase, taper_m)
+    level = road.sample(0.0, spacing, n_grid) * level_ends(grid, road_length_m, wheelbase, taper_m)
     spline = CubicSpline(grid, level)
     contacts = spline(np.vstack([x_rear, x_rear + wheelbase]))
     rates = spline(np.vstack([x_rear, x_rear + wheelbase]), 1) * speed

@@ -46,8 +46,8 @@ from .inversion import pad_length as _pad_length
 from .io import atomic_write
 from .pipeline import estimate, estimate_profile
 from .records import Profile, Recording
-from .roads import RoadSeries, iso8608_road, profile_psd
-from .simulate import hump_contacts, simulate_drive, simulate_hump
+from .roads import RoadSeries, hump_contacts, iso8608_road, profile_psd
+from .simulate import simulate_drive, simulate_hump
 from .vehicle import HalfCar, modes
 
 __all__ = [
@@ -307,12 +307,16 @@ class StudyResult:
     online: dict | None
 
 
-def _simulate_drive(scenario: Scenario, length_m: float, road_key: int, drive_key: int) -> Drive:
+def _simulate_drive(
+    scenario: Scenario, road_length_m: float, road_key: int, drive_key: int
+) -> Drive:
     car = scenario.vehicle
     road = iso8608_road(
-        scenario.road_class, length_m=length_m + car.wheelbase_m, seed=_rng(scenario, road_key)
+        scenario.road_class,
+        road_length_m=road_length_m + car.wheelbase_m,
+        seed=_rng(scenario, road_key),
     )
-    common = dict(length_m=length_m, speed_m_s=scenario.speed_m_s, fs_hz=scenario.fs_hz)
+    common = dict(road_length_m=road_length_m, speed_m_s=scenario.speed_m_s, fs_hz=scenario.fs_hz)
     rec, truth = simulate_drive(
         car, road, noise=scenario.noise, seed=_rng(scenario, drive_key), **common
     )
@@ -440,8 +444,8 @@ def _run(sc: Scenario, say: _Progress) -> StudyResult:
             car,
             v,
             fs_hz=sc.fs_hz,
-            height_m=sc.hump_height_m,
-            length_m=sc.hump_length_m,
+            hump_height_m=sc.hump_height_m,
+            hump_length_m=sc.hump_length_m,
             decay_s=sc.hump_decay_s,
             noise=sc.noise,
             seed=_hump_rng(sc, v),

@@ -1,0 +1,45 @@
+"""Keyword arguments that were renamed, still accepted for a while.
+
+A call with an old name goes through with a :class:`DeprecationWarning`
+naming the new one. Remove a decorator once no caller uses its old names.
+"""
+
+from __future__ import annotations
+
+import functools
+import warnings
+
+
+def renamed_keywords(**new_by_old: str):
+    """Decorator: accept the keyword ``old`` as ``new_by_old[old]``, with a warning.
+
+    Parameters
+    ----------
+    **new_by_old : str
+        New keyword name for each old one.
+
+    Returns
+    -------
+    callable
+        The decorator.
+    """
+
+    def decorate(func):
+        @functools.wraps(func)
+        def wrapper(*args, **kwargs):
+            for old, new in new_by_old.items():
+                if old not in kwargs:
+                    continue
+                if new in kwargs:
+                    raise TypeError(f"{func.__name__}() got both {old!r} and {new!r}; use {new!r}.")
+                warnings.warn(
+                    f"{func.__name__}({old}=...) is deprecated; use {new}=... instead.",
+                    DeprecationWarning,
+                    stacklevel=2,
+                )
+                kwargs[new] = kwargs.pop(old)
+            return func(*args, **kwargs)
+
+        return wrapper
+
+    return decorate
