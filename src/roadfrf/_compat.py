@@ -25,8 +25,33 @@ def renamed_keywords(**new_by_old: str):
     """
 
     def decorate(func):
+        """Wrap ``func`` so that it takes the old names too.
+
+        Parameters
+        ----------
+        func : callable
+            The function with the new names.
+
+        Returns
+        -------
+        callable
+            ``func``, taking the old names too.
+        """
+
         @functools.wraps(func)
         def wrapper(*args, **kwargs):
+            """Call ``func`` with each old keyword renamed to its new name.
+
+            Parameters
+            ----------
+            *args, **kwargs
+                As for ``func``, old keyword names allowed.
+
+            Returns
+            -------
+            object
+                What ``func`` returns.
+            """
             for old, new in new_by_old.items():
                 if old not in kwargs:
                     continue

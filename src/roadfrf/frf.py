@@ -58,11 +58,14 @@ def receptance(matrices: VehicleMatrices, freq_hz) -> np.ndarray:
     Parameters
     ----------
     matrices : VehicleMatrices
+        The vehicle.
     freq_hz : array_like, shape (n_freq,)
+        Frequencies (Hz).
 
     Returns
     -------
     Huu : ndarray, shape (n_dof, n_dof, n_freq), complex
+        Response of each DOF to a unit force on each DOF.
     """
     w = _omega(freq_hz)[:, None, None]
     Z = matrices.K - w**2 * matrices.M + 1j * w * matrices.C  # dynamic stiffness, (nf, n, n)
@@ -74,6 +77,13 @@ def contact_frf(matrices: VehicleMatrices, freq_hz) -> np.ndarray:
     """Displacement of every DOF per unit road displacement at each contact.
 
     ``Hur(w) = (K - w^2 M + j w C)^-1 (Kt + j w Ct)``, one batched solve.
+
+    Parameters
+    ----------
+    matrices : VehicleMatrices
+        The vehicle.
+    freq_hz : array_like, shape (n_freq,)
+        Frequencies (Hz).
 
     Returns
     -------
@@ -97,7 +107,9 @@ def output_frf(
     Parameters
     ----------
     matrices : VehicleMatrices
+        The vehicle.
     freq_hz : array_like, shape (n_freq,)
+        Frequencies (Hz).
     sensors : sequence of str, optional
         Sensor names (rows of ``C0``); all of the vehicle's when omitted.
     quantity : {"displacement", "velocity", "acceleration"}
@@ -106,6 +118,7 @@ def output_frf(
     Returns
     -------
     Hyr : ndarray, shape (q, n_contact, n_freq), complex
+        Response of each sensor per metre of road at each contact.
     """
     order = derivative_order(quantity)
     C0 = matrices.output_matrix(sensors)
@@ -124,14 +137,18 @@ def time_shift_frf(Hyr: np.ndarray, freq_hz, wheelbase_m: float, speed_m_s: floa
     Parameters
     ----------
     Hyr : ndarray, shape (q, 2, n_freq)
+        Response per unit road at the rear and the front contact.
     freq_hz : array_like, shape (n_freq,)
+        Frequencies (Hz).
     wheelbase_m : float
+        Distance ``L`` between the contacts (m).
     speed_m_s : float
-        Signed, non-zero.
+        Signed, non-zero (m/s).
 
     Returns
     -------
     Hyr1 : ndarray, shape (q, n_freq), complex
+        Response per unit road of the rear wheel's track.
     """
     if not np.isfinite(speed_m_s) or speed_m_s == 0:
         raise InputError(
@@ -159,6 +176,18 @@ class TabulatedResponse:
     kind: str = field(default="tabulated", init=False)
 
     def response(self, freq_hz) -> np.ndarray:
+        """The tabulated values interpolated to ``freq_hz`` (zero outside the grid).
+
+        Parameters
+        ----------
+        freq_hz : array_like, shape (n_freq,)
+            Frequencies (Hz).
+
+        Returns
+        -------
+        ndarray, shape (q, 2, n_freq), complex
+            The FRF (s^-2).
+        """
         f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
         flat = self.values.reshape(-1, self.values.shape[-1])
         out = np.empty((flat.shape[0], f.size), dtype=complex)
@@ -190,6 +219,13 @@ def hermite_basis(freq_hz, nodes_hz: np.ndarray) -> np.ndarray:
     is 1 and the functions are Eq. 22's; without it, unequal neighbouring
     elements would put a kink at the node and a cubic could not be fitted
     exactly.
+
+    Parameters
+    ----------
+    freq_hz : array_like, shape (n_freq,)
+        Frequencies (Hz).
+    nodes_hz : array_like, shape (n_nodes,)
+        The nodes (Hz), at least two, strictly increasing.
 
     Returns
     -------
@@ -229,6 +265,18 @@ class HermiteResponse:
     kind: str = field(default="hermite", init=False)
 
     def response(self, freq_hz) -> np.ndarray:
+        """The shape functions times their coefficients at ``freq_hz`` (Eq. 23).
+
+        Parameters
+        ----------
+        freq_hz : array_like, shape (n_freq,)
+            Frequencies (Hz).
+
+        Returns
+        -------
+        ndarray, shape (q, 2, n_freq), complex
+            The FRF (s^-2), zero outside the nodes.
+        """
         N = hermite_basis(freq_hz, self.nodes_hz)
         return np.einsum("qcj,fj->qcf", self.coefficients, N)
 
@@ -252,6 +300,18 @@ class ModalResponse:
     kind: str = field(default="modal", init=False)
 
     def response(self, freq_hz) -> np.ndarray:
+        """The pole-residue sum at ``freq_hz``.
+
+        Parameters
+        ----------
+        freq_hz : array_like, shape (n_freq,)
+            Frequencies (Hz).
+
+        Returns
+        -------
+        ndarray, shape (q, 2, n_freq), complex
+            The FRF (s^-2 for accelerations).
+        """
         s = 1j * _omega(freq_hz)
         p = self.poles_rad_s[:, None]
         g = 1.0 / (s - p)  # (n_modes, nf)
@@ -280,6 +340,16 @@ class ModelResponse:
         With ``A = [[0, I], [-M^-1 K, -M^-1 C]] = V diag(lambda) V^-1``,
         ``Hur(s) = sum_j V[:n, j] (V^-1 [j, n:] M^-1 (Kt + s Ct)) / (s - lambda_j)``;
         one eigen-decomposition instead of a linear solve per bin.
+
+        Parameters
+        ----------
+        freq_hz : array_like, shape (n_freq,)
+            Frequencies (Hz).
+
+        Returns
+        -------
+        ndarray, shape (q, 2, n_freq), complex
+            The acceleration FRF (s^-2).
         """
         s = 1j * _omega(freq_hz)
         right_k, right_c, lam = self._modes()
@@ -352,9 +422,17 @@ class FRF:
     def response(self, freq_hz, sensors: tuple[str, ...] | list[str] | None = None) -> np.ndarray:
         """``Hyr`` at ``freq_hz`` for the named sensors (all when ``None``).
 
+        Parameters
+        ----------
+        freq_hz : array_like, shape (n_freq,)
+            Frequencies (Hz).
+        sensors : sequence of str, optional
+            Which sensors, in the order wanted; all of the FRF's by default.
+
         Returns
         -------
-        ndarray, shape (q, 2, n_freq), complex, s^-2.
+        ndarray, shape (q, 2, n_freq), complex
+            The acceleration FRF (s^-2) per unit road at the rear and front contact.
         """
         H = self.model.response(freq_hz)
         if sensors is None:
@@ -362,7 +440,18 @@ class FRF:
         return H[self.sensor_index(sensors)]
 
     def sensor_index(self, sensors) -> list[int]:
-        """Positions of the named sensors; unknown names raise InputError."""
+        """Positions of the named sensors; unknown names raise InputError.
+
+        Parameters
+        ----------
+        sensors : sequence of str
+            Sensor names.
+
+        Returns
+        -------
+        list of int
+            Their indices along the FRF's first axis.
+        """
         missing = [s for s in sensors if s not in self.sensors]
         if missing:
             raise InputError(
@@ -371,12 +460,42 @@ class FRF:
         return [self.sensors.index(s) for s in sensors]
 
     def track_response(self, freq_hz, speed_m_s: float, sensors=None) -> np.ndarray:
-        """``Hyr1(w, v)`` for one wheel track at a signed speed, shape (q, n_freq)."""
+        """``Hyr1(w, v)`` for one wheel track at a signed speed (:func:`time_shift_frf`).
+
+        Parameters
+        ----------
+        freq_hz : array_like, shape (n_freq,)
+            Frequencies (Hz).
+        speed_m_s : float
+            Signed, non-zero speed (m/s).
+        sensors : sequence of str, optional
+            Which sensors; all of the FRF's by default.
+
+        Returns
+        -------
+        ndarray, shape (q, n_freq), complex
+            Response per unit road of the rear wheel's track (s^-2).
+        """
         return time_shift_frf(self.response(freq_hz, sensors), freq_hz, self.wheelbase_m, speed_m_s)
 
 
 def model_frf(matrices: VehicleMatrices, wheelbase_m: float, sensors=None) -> FRF:
-    """The exact FRF of a known vehicle wrapped as an :class:`FRF` (method ``"exact"``)."""
+    """The exact FRF of a known vehicle wrapped as an :class:`FRF` (method ``"exact"``).
+
+    Parameters
+    ----------
+    matrices : VehicleMatrices
+        The vehicle.
+    wheelbase_m : float
+        Distance between the two contacts (m).
+    sensors : sequence of str, optional
+        Which sensors; all of the vehicle's by default.
+
+    Returns
+    -------
+    FRF
+        Evaluated exactly at any frequency (:class:`ModelResponse`).
+    """
     names = tuple(matrices.sensors) if sensors is None else tuple(sensors)
     matrices.output_matrix(names)
     return FRF(

@@ -195,6 +195,16 @@ class RoadSeries:
         A cosine of amplitude ``a`` has variance ``a^2 / 2``; spread over its
         ``dn`` that is the density. Linear between terms, zero outside.
         (With the paper's ``a_k^2 = 4 Gd dn`` this is ``2 Gd``.)
+
+        Parameters
+        ----------
+        n_cycles_m : array_like
+            Spatial frequencies (cycles/m).
+
+        Returns
+        -------
+        ndarray
+            The PSD (m^3), shaped like ``n_cycles_m``.
         """
         n = np.asarray(n_cycles_m, dtype=float)
         density = self.amplitude_m**2 / (2 * self.dn_cycles_m)
@@ -204,6 +214,16 @@ class RoadSeries:
         """The series term by term at arbitrary positions (exact, O(n_terms n_x)).
 
         Evaluated in blocks of positions so memory stays bounded.
+
+        Parameters
+        ----------
+        x_m : array_like
+            Positions (m), any shape.
+
+        Returns
+        -------
+        ndarray
+            Elevation (m), shaped like ``x_m``.
         """
         x = np.asarray(x_m, dtype=float).ravel()  # any shape; the result takes it back
         out = np.empty(x.size)
@@ -224,6 +244,20 @@ class RoadSeries:
         therefore computed at the nearest finer spacing that satisfies this
         and interpolated by a cubic spline onto the asked one, which keeps the
         series' own frequencies exactly.
+
+        Parameters
+        ----------
+        start_m : float
+            Position of the first sample (m).
+        spacing_m : float
+            Distance between samples (m), > 0.
+        n : int
+            Number of samples, >= 1.
+
+        Returns
+        -------
+        ndarray, shape (n,)
+            Elevation (m).
         """
         if n < 1 or not spacing_m > 0:
             raise InputError(
@@ -373,9 +407,17 @@ def iso8608_class(
     the band (ISO 8608's 0.011 to 2.83 cycles/m by default, clipped to the
     data), i.e. ``log Gd(n0) = mean(log Gd(n) + 2 log(n / n0))`` over the
     points that hold road (within ``CONTENT_DECADES`` of the median level),
-    and returns
-    the class whose geometric mean is nearest in log: bounds are the
-    geometric midpoints between class means (factors of 2).
+    and returns the class whose geometric mean is nearest in log: bounds
+    are the geometric midpoints between class means (factors of 2).
+
+    Parameters
+    ----------
+    n_cycles_m : array_like, shape (n,)
+        Spatial frequencies (cycles/m).
+    psd_m3 : array_like, shape (n,)
+        One-sided displacement PSD ``Gd(n)`` at them (m^3).
+    band_cycles_m : tuple of float
+        Band of spatial frequencies fitted (cycles/m).
 
     Returns
     -------

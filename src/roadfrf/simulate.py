@@ -220,6 +220,7 @@ def simulate_response(
     Parameters
     ----------
     matrices : VehicleMatrices
+        The vehicle.
     road_m : array_like, shape (n_contact, n)
         Road displacement under each contact at the sample times (m).
     fs_hz : float
@@ -227,6 +228,7 @@ def simulate_response(
     sensors : sequence of str, optional
         Which sensors; all of the vehicle's by default.
     quantity : {"displacement", "velocity", "acceleration"}
+        What the sensors measure.
     scheme : {"newmark", "foh"}
         See the module docstring.
     road_rate_m_s : array_like, shape (n_contact, n), optional
@@ -236,6 +238,7 @@ def simulate_response(
     Returns
     -------
     ndarray, shape (q, n)
+        The sensors' response (m, m/s or m/s^2).
     """
     if scheme not in SCHEMES:
         raise InputError(
@@ -353,10 +356,16 @@ def add_noise(
     Parameters
     ----------
     signals : ndarray, shape (q, n)
+        The clean channels, one per row.
     level : float
-        >= 0.
+        Noise standard deviation as a fraction of each channel's, >= 0.
     rng : numpy.random.Generator or int
         The source of the draws, or a seed for one.
+
+    Returns
+    -------
+    ndarray, shape (q, n)
+        The noisy channels.
     """
     if not (np.isfinite(level) and level >= 0):
         raise InputError(
@@ -376,8 +385,23 @@ def oversampled(
 ) -> tuple[np.ndarray, float]:
     """Evaluate a road input on a grid ``factor`` times finer than ``time_s``.
 
-    Returns the fine input (n_contact, factor * (n - 1) + 1) and its rate; the
-    caller keeps every ``factor``-th output sample.
+    The caller keeps every ``factor``-th output sample.
+
+    Parameters
+    ----------
+    road_of_time : callable
+        Road under the contacts at given times, ``(n,) -> (n_contact, n)`` (m).
+    time_s : ndarray, shape (n,)
+        Uniform sample times (s).
+    factor : int
+        Refinement, >= 1.
+
+    Returns
+    -------
+    road_m : ndarray, shape (n_contact, factor * (n - 1) + 1)
+        The input on the fine grid (m).
+    fs_hz : float
+        The fine grid's sampling rate (Hz).
     """
     if factor < 1:
         raise InputError(

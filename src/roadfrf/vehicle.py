@@ -91,7 +91,7 @@ def _as_matrix(name: str, value, shape: tuple[int, int]) -> np.ndarray:
 class VehicleMatrices:
     """Mass, damping and stiffness matrices of a linear vehicle on its tyres.
 
-    Parameters
+    Attributes
     ----------
     M, C, K : array_like, shape (n_dof, n_dof)
         Mass (kg, kg m^2), damping (N s/m) and stiffness (N/m) matrices.
@@ -172,9 +172,15 @@ class VehicleMatrices:
     def output_matrix(self, sensors: tuple[str, ...] | list[str] | None = None) -> np.ndarray:
         """Rows of ``C0`` for the named sensors (all sensors when ``None``).
 
+        Parameters
+        ----------
+        sensors : sequence of str, optional
+            Sensor names, in the order wanted.
+
         Returns
         -------
         C0 : ndarray, shape (q, n_dof)
+            One output row per sensor.
         """
         names = tuple(self.sensors) if sensors is None else tuple(sensors)
         unknown = [s for s in names if s not in self.sensors]
@@ -381,6 +387,23 @@ class QuarterCar:
         )
 
 
+def _coupling(a1: float, a2: float, t1: float, t2: float, e1: float, e2: float) -> np.ndarray:
+    """The half car's pattern of method.md section 2, the same for springs and dampers.
+
+    ``a1, a2`` are the rear and front suspension (k1, k2 or c1, c2), ``t1,
+    t2`` the rear and front tyre (k3, k4 or c3, c4), ``e1, e2`` the distances
+    of the axles from the centre of mass (m).
+    """
+    return np.array(
+        [
+            [a1 + a2, a1 * e1 - a2 * e2, -a1, -a2],
+            [a1 * e1 - a2 * e2, a1 * e1**2 + a2 * e2**2, -a1 * e1, a2 * e2],
+            [-a1, -a1 * e1, a1 + t1, 0.0],
+            [-a2, a2 * e2, 0.0, a2 + t2],
+        ]
+    )
+
+
 @dataclass(frozen=True)
 class HalfCar:
     """Half car of the paper (4 DOF): bounce, pitch, rear axle, front axle.
@@ -426,17 +449,6 @@ class HalfCar:
         """M, C, K, Kt, Ct of method.md section 2."""
         e1, e2 = self.rear_distance_m, self.front_distance_m
 
-        def coupling(a1: float, a2: float, t1: float, t2: float) -> np.ndarray:
-            # Same pattern for springs (k1, k2, tyres k3, k4) and dampers (c1, c2, tyre c3, c4).
-            return np.array(
-                [
-                    [a1 + a2, a1 * e1 - a2 * e2, -a1, -a2],
-                    [a1 * e1 - a2 * e2, a1 * e1**2 + a2 * e2**2, -a1 * e1, a2 * e2],
-                    [-a1, -a1 * e1, a1 + t1, 0.0],
-                    [-a2, a2 * e2, 0.0, a2 + t2],
-                ]
-            )
-
         kt3, kt4 = self.rear_tyre_n_m, self.front_tyre_n_m
         ct3, ct4 = self.rear_tyre_damping_n_s_m, self.front_tyre_damping_n_s_m
         return VehicleMatrices(
@@ -448,8 +460,8 @@ class HalfCar:
                     self.front_axle_mass_kg,
                 ]
             ),
-            C=coupling(self.rear_damper_n_s_m, self.front_damper_n_s_m, ct3, ct4),
-            K=coupling(self.rear_spring_n_m, self.front_spring_n_m, kt3, kt4),
+            C=_coupling(self.rear_damper_n_s_m, self.front_damper_n_s_m, ct3, ct4, e1, e2),
+            K=_coupling(self.rear_spring_n_m, self.front_spring_n_m, kt3, kt4, e1, e2),
             Kt=[[0, 0], [0, 0], [kt3, 0], [0, kt4]],
             Ct=[[0, 0], [0, 0], [ct3, 0], [0, ct4]],
             dof_names=("bounce", "pitch", "rear_axle", "front_axle"),
