@@ -16,8 +16,10 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 from roadfrf.cli import main
+from roadfrf.io import load_frf, read_recording
 
 GEOMETRY = ["--wheelbase", "3.2", "--hump-height", "0.02", "--hump-length", "0.5"]
 OLD = "old output, must survive\n"
@@ -77,14 +79,21 @@ def good(tmp_path_factory) -> SimpleNamespace:
     )
 
 
-def test_good_inputs_run(good, tmp_path, capsys):
-    """The happy path the bad cases spoil: every command exits 0 and writes its files."""
+def test_good_inputs_are_good(good, tmp_path):
+    """What the bad cases spoil is itself valid (the results are checked in test_cli.py)."""
+    recordings = [read_recording(p) for p in good.humps]
+    assert [float(r.speed_m_s[0]) for r in recordings] == [20.0, 11.0]
+    frf = load_frf(good.frf)
+    assert frf.method == "direct" and frf.sensors == ("body", "rear_axle", "front_axle")
+    profile = np.genfromtxt(good.profile, delimiter=",", names=True)
+    assert profile.dtype.names == ("time", "distance", "elevation")
+    assert np.all(np.isfinite(profile["elevation"])) and np.ptp(profile["elevation"]) > 1e-3
     out = tmp_path / "iri.csv"
     assert main(["iri", str(good.profile), "--out", str(out)]) == 0
-    assert out.read_text(encoding="utf-8").count("\n") >= 2
-    capsys.readouterr()
-    assert main(["--help"]) == 0
-    assert "calibrate" in capsys.readouterr().out
+    report = np.genfromtxt(out, delimiter=",", names=True, dtype=None, encoding="utf-8")
+    assert report.dtype.names[:3] == ("start", "end", "iri")
+    assert_allclose(report["start"], [0.0, 100.0], rtol=0, atol=1e-9)  # the 200 m drive
+    assert np.all((report["iri"] > 0.5) & (report["iri"] < 10.0))  # m/km, a class A road
 
 
 # --------------------------------------------------------------------------
