@@ -22,6 +22,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from roadfrf.assess import relative_error
 from roadfrf.cli import main
 from roadfrf.frf import ModalResponse, ModelResponse
 from roadfrf.io import load_frf, read_recording
@@ -109,11 +110,6 @@ def test_calibrated_frf_has_the_paper_cars_poles_and_gains(run):
 
 
 def test_profile_csv_matches_the_truth_in_the_road_band(run):
-    try:
-        from roadfrf.assess import relative_error
-    except ImportError:
-        from roadfrf.estimate import relative_error
-
     estimate = _table(run.root / "profile.csv")
     truth = _table(run.root / "truth.csv")
     assert estimate.dtype.names == ("time", "distance", "elevation")
