@@ -26,7 +26,7 @@ from roadfrf.assess import relative_error
 from roadfrf.cli import main
 from roadfrf.frf import ModalResponse, ModelResponse
 from roadfrf.io import load_frf, read_recording
-from roadfrf.iri import iri
+from roadfrf.roughness import iri
 from roadfrf.vehicle import modes
 
 GEOMETRY = ["--wheelbase", "3.2", "--hump-height", "0.02", "--hump-length", "0.5"]

@@ -29,8 +29,8 @@ from roadfrf.io import (
     write_recording,
     write_table,
 )
-from roadfrf.iri import iri
 from roadfrf.records import Profile, Recording
+from roadfrf.roughness import iri
 from roadfrf.vehicle import HalfCar
 
 # --------------------------------------------------------------------------

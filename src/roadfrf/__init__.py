@@ -16,9 +16,9 @@ from .errors import FileFormatError, InputError, RoadFRFError
 from .frf import FRF, model_frf
 from .identify import calibrate
 from .io import load_frf, read_recording, save_frf
-from .iri import IRIReport, iri
 from .pipeline import estimate
 from .records import Profile, Recording
+from .roughness import IRIReport, iri
 from .vehicle import FullCar, HalfCar, QuarterCar, VehicleMatrices, modes
 
 __version__ = "0.1.0"

@@ -584,7 +584,7 @@ def _cmd_estimate(args) -> int:
     for warning in profile.diagnostics.warnings:
         print(f"{PROG}: warning: {args.drive}: {warning}", file=sys.stderr)
     if report is not None:  # computed before anything is written, so a failure leaves nothing
-        from .iri import iri
+        from .roughness import iri
 
         try:
             table = iri(profile.distance_m, profile.elevation_m, segment_m=args.segment)
@@ -611,7 +611,7 @@ def _cmd_estimate(args) -> int:
 
 def _cmd_iri(args) -> int:
     from .io import read_profile, write_iri
-    from .iri import iri
+    from .roughness import iri
 
     out = _out_folder(args.out)
     _distinct_outputs({"--out": args.out}, {f"profile {args.profile}": args.profile})

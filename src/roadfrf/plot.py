@@ -235,3 +235,31 @@ def plot_profile(profile, ax=None, *, truth=None):
                   **curves}
     _draw_profiles(ax, np.asarray(profile.distance_m), curves)
     return ax
+
+
+def plot_iri(report, ax=None):
+    """Draw an IRI report: each segment's IRI as a step over its extent, and the overall IRI.
+
+    Parameters
+    ----------
+    report : roadfrf.roughness.IRIReport
+        Segments' start and end (m) and IRI (m/km), and the overall IRI.
+    ax : matplotlib.axes.Axes, optional
+        Axes to draw in; a new figure's when omitted.
+
+    Returns
+    -------
+    matplotlib.axes.Axes
+        The axes drawn in.
+    """
+    if ax is None:
+        ax = _figure(10.0, 4.0).add_subplot()
+    edges = np.append(report.start_m, report.end_m[-1:])
+    ax.stairs(report.iri_m_km, edges, label="segments", color="tab:blue", lw=1.2)
+    overall = report.overall_iri_m_km
+    ax.axhline(overall, color="black", lw=0.8, ls="--", label=f"overall {overall:.2f} m/km")
+    ax.set(xlabel="distance (m)", ylabel="IRI (m/km)")
+    ax.set_ylim(bottom=0.0)
+    ax.grid(True, lw=0.3)
+    ax.legend(loc="upper right", fontsize="small")
+    return ax

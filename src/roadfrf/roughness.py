@@ -364,15 +364,18 @@ def _readonly(a) -> np.ndarray:
 class IRIReport:
     """IRI per segment of a profile, with its ISO 8608 class and ride quality.
 
+    What :func:`iri` returns; read-only. ``plot()`` draws it (matplotlib),
+    ``to_pandas()`` gives it as a table with the columns of the IRI CSV.
+
     Attributes
     ----------
     start_m, end_m : ndarray, shape (n_segment,)
-        Extent of the profile steps averaged in each segment (m). Without
-        smoothing (spacing from 1/6 m up, e.g. 0.25 m) these are the nominal
-        boundaries ``x0 + i * segment_m``; the moving average of ``k``
-        samples moves the first start and the last end inwards by
-        ``(k - 1) dx / 2``, and for even ``k`` the interior boundaries by
-        ``dx / 2``.
+        Nominal segment boundaries (m): ``x0 + i * segment_m`` from the first
+        sample ``x0``, the last segment ending at the profile's end. The
+        profile steps averaged in a segment are those whose midpoints fall
+        inside it; with the tyre-footprint moving average of ``k`` samples
+        (spacing below 1/6 m) the first and last segment thus average
+        ``(k - 1) dx / 2`` less profile than their nominal extent.
     iri_m_km : ndarray, shape (n_segment,)
         IRI of each segment (m/km).
     iso_class : tuple of str
@@ -384,9 +387,10 @@ class IRIReport:
     ride_category : tuple of str
         FHWA ride quality of each segment (see :func:`ride_category`).
     overall_iri_m_km : float
-        IRI of the whole profile (m/km): the mean of the segment values
-        weighted by the steps each averages (their nominal lengths, but for
-        the smoothing's half-base at the two ends).
+        IRI of the whole profile (m/km), the mean rectified slope over every
+        step: the mean of the segment values weighted by the number of steps
+        each averages (proportional to ``length_m`` but for the smoothing's
+        half-base at the two ends).
     segment_m : float
         Nominal segment length asked for (m).
     spacing_m : float
@@ -412,10 +416,18 @@ class IRIReport:
         return self.end_m - self.start_m
 
     def __len__(self) -> int:
+        """Number of segments."""
         return self.iri_m_km.size
 
     def rows(self) -> list[dict]:
-        """One dict per segment, keyed like the attributes (for CSV or pandas)."""
+        """One dict per segment, keyed like the attributes.
+
+        Returns
+        -------
+        list of dict
+            ``start_m``, ``end_m``, ``iri_m_km``, ``iso_class``, ``gd_n0_m3``
+            and ``ride_category`` of each segment.
+        """
         return [
             {
                 "start_m": float(self.start_m[i]),
@@ -427,6 +439,57 @@ class IRIReport:
             }
             for i in range(len(self))
         ]
+
+    def plot(self, ax=None):
+        """Draw each segment's IRI (m/km) over its extent, and the overall IRI.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw in; a new figure's when omitted.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn in.
+        """
+        from .plot import plot_iri  # matplotlib only when a plot is asked for
+
+        return plot_iri(self, ax=ax)
+
+    def to_pandas(self):
+        """The report as a :class:`pandas.DataFrame`, one row per segment.
+
+        pandas is optional (the ``field`` extra); it is imported here, when
+        asked for.
+
+        Returns
+        -------
+        pandas.DataFrame
+            The columns of the IRI CSV (method.md section 9): ``start``,
+            ``end`` (m), ``iri`` (m/km), ``iso8608_class``, ``gd_n0`` (m^3)
+            and ``ride``; ``DataFrame.attrs`` holds ``overall_iri_m_km``,
+            ``segment_m``, ``spacing_m`` and ``resampled``.
+        """
+        import pandas as pd  # an optional dependency, imported when asked for
+
+        frame = pd.DataFrame(
+            {
+                "start": np.array(self.start_m),
+                "end": np.array(self.end_m),
+                "iri": np.array(self.iri_m_km),
+                "iso8608_class": list(self.iso_class),
+                "gd_n0": np.array(self.gd_n0_m3),
+                "ride": list(self.ride_category),
+            }
+        )
+        frame.attrs.update(
+            overall_iri_m_km=self.overall_iri_m_km,
+            segment_m=self.segment_m,
+            spacing_m=self.spacing_m,
+            resampled=self.resampled,
+        )
+        return frame
 
 
 def _iso_classes(x, y, start_m, end_m) -> tuple[tuple[str, ...], np.ndarray]:

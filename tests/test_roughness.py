@@ -1,8 +1,9 @@
-"""Tests of roadfrf.iri against published matrices, closed forms and an outside implementation."""
+"""Tests of roadfrf.roughness (IRI) against published matrices, closed forms and outside code."""
 
 from __future__ import annotations
 
-import importlib
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -11,8 +12,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 
+from roadfrf import roughness
 from roadfrf.errors import InputError
-from roadfrf.iri import (
+from roadfrf.roughness import (
     IRIReport,
     iri,
     iri_overall,
@@ -20,9 +22,6 @@ from roadfrf.iri import (
     ride_category,
     transition_matrices,
 )
-
-# roadfrf.iri is also the name of the function the package exports; this is the module.
-iri_mod = importlib.import_module("roadfrf.iri")
 
 DATA = Path(__file__).parent / "data"
 
@@ -125,7 +124,7 @@ def test_fast_filter_equals_literal_recursion():
     for dx in (0.25, 0.05):
         yy = np.interp(np.arange(x[0], x[-1], dx), x, y) if dx != 0.25 else y
         ST, PR = transition_matrices(dx)
-        k = iri_mod._smoothing_count(dx)
+        k = roughness._smoothing_count(dx)
         ys = np.convolve(yy - yy[0], np.full(k, 1.0 / k), mode="valid")
         assert_allclose(rectified_slope(yy, dx), sayers_loop(ys, dx, ST, PR), rtol=0, atol=1e-13)
 
@@ -369,6 +368,69 @@ def test_rows_and_immutability():
         report.iri_m_km[0] = 0.0
     with pytest.raises(AttributeError):
         report.overall_iri_m_km = 0.0
+
+
+def test_to_pandas_has_the_iri_csv_columns(tmp_path):
+    # pandas is in the test extra; the package itself imports it only here.
+    import pandas as pd
+
+    from roadfrf.io import write_iri
+
+    x, y = load_profile_1()
+    report = iri(x, y)
+    frame = report.to_pandas()
+    write_iri(tmp_path / "iri.csv", report)
+    from_csv = pd.read_csv(tmp_path / "iri.csv")  # the IRI CSV, read with pandas' defaults
+    assert list(frame.columns) == list(from_csv.columns)
+    assert list(frame.columns[:3]) == ["start", "end", "iri"]  # method.md section 9
+    for name in ("start", "end", "iri"):  # written with 10 significant digits
+        assert_allclose(frame[name], from_csv[name], rtol=1e-9)
+    assert_allclose(frame["gd_n0"], from_csv["gd_n0"], rtol=5e-6)  # written with 6
+    assert_array_equal(frame["iri"], report.iri_m_km)
+    assert tuple(frame["iso8608_class"]) == report.iso_class
+    assert tuple(frame["ride"]) == report.ride_category
+    assert frame.attrs["overall_iri_m_km"] == report.overall_iri_m_km
+    assert frame.attrs["segment_m"] == 100.0 and frame.attrs["resampled"] is False
+    frame.loc[0, "iri"] = 0.0  # the frame is the caller's copy: the report stays as it was
+    assert report.iri_m_km[0] != 0.0
+
+
+def test_plot_draws_segments_and_overall():
+    pytest.importorskip("matplotlib")
+    from matplotlib.figure import Figure
+
+    x, y = load_profile_1()
+    report = iri(x, y, segment_m=80.0)
+    ax = report.plot()
+    steps = ax.patches[0].get_data()
+    assert_array_equal(steps.values, report.iri_m_km)
+    assert_array_equal(steps.edges, np.append(report.start_m, report.end_m[-1]))
+    assert_allclose(ax.lines[0].get_ydata(), report.overall_iri_m_km)
+    assert ax.get_ylabel() == "IRI (m/km)"
+    given = Figure().add_subplot()
+    assert report.plot(ax=given) is given
+
+
+def test_module_is_roughness_and_the_package_name_is_the_function():
+    # ``roadfrf.iri`` is the function; the module that holds it is roadfrf.roughness.
+    import roadfrf
+
+    assert roadfrf.iri is iri and roadfrf.IRIReport is IRIReport
+    assert roughness.__name__ == "roadfrf.roughness" and roughness.iri is iri
+
+
+def test_core_imports_and_computes_without_pandas_or_matplotlib():
+    # Neither is a dependency of the core: blocked, the package still imports and reports.
+    code = (
+        "import sys\n"
+        "sys.modules['pandas'] = None\n"
+        "sys.modules['matplotlib'] = None\n"
+        "import numpy as np, roadfrf\n"
+        "x = np.arange(0.0, 200.0, 0.25)\n"
+        "report = roadfrf.iri(x, 1e-3 * np.sin(2 * np.pi * x / 7.0))\n"
+        "assert len(report) == 2 and report.rows()\n"
+    )
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
 
 
 def test_ride_category_fhwa_bands():
