@@ -35,7 +35,7 @@ lint: $(VENV)/.stamp-test
 	echo "ruff check src tests benchmarks tools"; \
 	$(BIN)/ruff check src tests benchmarks tools || status=1; \
 	echo "numpydoc lint src/roadfrf"; \
-	$(BIN)/numpydoc lint src/roadfrf/*.py && echo "docstrings match their signatures" || status=1; \
+	$(BIN)/numpydoc lint $$(find src/roadfrf -name "*.py" | sort) && echo "docstrings match their signatures" || status=1; \
 	echo "import cycles in roadfrf"; \
 	$(BIN)/python tools/check_import_cycles.py roadfrf || status=1; \
 	exit $$status

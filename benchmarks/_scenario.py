@@ -57,8 +57,8 @@ def humps(car: HalfCar = PAPER_CAR, seed: int = 1) -> dict:
             car,
             v,
             fs_hz=FS_HZ,
-            height_m=HUMP_H_M,
-            length_m=HUMP_L_M,
+            hump_height_m=HUMP_H_M,
+            hump_length_m=HUMP_L_M,
             noise=NOISE,
             seed=np.random.default_rng(s),
         )
@@ -78,9 +78,11 @@ def drive(
     """A drive with its truth, its clean accelerations and its road series."""
     road_seed, noise_seed = np.random.SeedSequence(seed).spawn(2)
     road = iso8608_road(
-        road_class, length_m=length_m + car.wheelbase_m, seed=np.random.default_rng(road_seed)
+        road_class, road_length_m=length_m + car.wheelbase_m, seed=np.random.default_rng(road_seed)
     )
-    kwargs = dict(length_m=length_m, speed_m_s=speed_m_s, end_speed_m_s=end_speed_m_s, fs_hz=FS_HZ)
+    kwargs = dict(
+        road_length_m=length_m, speed_m_s=speed_m_s, end_speed_m_s=end_speed_m_s, fs_hz=FS_HZ
+    )
     rec, truth = simulate_drive(
         car, road, noise=NOISE, seed=np.random.default_rng(noise_seed), **kwargs
     )

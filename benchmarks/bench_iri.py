@@ -12,8 +12,8 @@ import sys
 
 import numpy as np
 
-from roadfrf.iri import iri
 from roadfrf.pipeline import estimate
+from roadfrf.roughness import iri
 from roadfrf.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])

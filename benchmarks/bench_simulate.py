@@ -30,7 +30,8 @@ import scipy.fft
 import scipy.signal
 
 from roadfrf.frf import output_frf
-from roadfrf.simulate import hump_contacts, newmark_step_by_step, simulate_hump, simulate_response
+from roadfrf.roads import hump_contacts
+from roadfrf.simulate import newmark_step_by_step, simulate_hump, simulate_response
 from roadfrf.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])

@@ -1031,7 +1031,7 @@ def test_every_listed_problem_has_a_case(issue):
 def test_interrupted_write_leaves_old_output_and_no_temporary(
     good, tmp_path, capsys, monkeypatch, error, old_output
 ):
-    import roadfrf.io as rio
+    import roadfrf.files as rio
 
     out = tmp_path / "profile.csv"
     if old_output:
@@ -1060,7 +1060,7 @@ def test_interrupted_write_leaves_old_output_and_no_temporary(
 
 
 def test_failed_rename_leaves_old_frf(good, tmp_path, capsys, monkeypatch):
-    import roadfrf.io as rio
+    import roadfrf.files as rio
 
     out = tmp_path / "car.frf"
     out.write_text(OLD, encoding="utf-8")

@@ -13,11 +13,11 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from roadfrf.errors import FileFormatError, InputError, RoadFRFError
+from roadfrf.files import atomic_write
 from roadfrf.frf import FRF, HermiteResponse, ModalResponse, ModelResponse, TabulatedResponse
 from roadfrf.io import (
     FRF_VERSION,
     TIME_TOLERANCE,
-    atomic_write,
     export_uff,
     frf_to_json,
     load_frf,
@@ -599,7 +599,7 @@ def test_interrupted_write_leaves_old_file_and_no_temporary(tmp_path, error, exi
 @pytest.mark.parametrize("step", ["fsync", "replace"])
 def test_failure_while_committing_leaves_old_file(tmp_path, monkeypatch, step):
     """A crash inside atomic_write itself (fsync, the rename) keeps the old file."""
-    import roadfrf.io as rio
+    import roadfrf.files as rio
 
     path = tmp_path / "profile.csv"
     path.write_text("old\n", encoding="utf-8")

@@ -51,9 +51,9 @@ def frf():
 
 def _drive(length_m: float, seed: int, **kw):
     car = HalfCar.paper()
-    road = iso8608_road("A", length_m=length_m + car.wheelbase_m, seed=seed)
+    road = iso8608_road("A", road_length_m=length_m + car.wheelbase_m, seed=seed)
     return simulate_drive(
-        car, road, length_m=length_m, speed_m_s=SPEED_M_S, fs_hz=FS_HZ, seed=seed + 100, **kw
+        car, road, road_length_m=length_m, speed_m_s=SPEED_M_S, fs_hz=FS_HZ, seed=seed + 100, **kw
     )
 
 

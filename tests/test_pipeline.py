@@ -30,11 +30,11 @@ def exact(car):
 
 
 def _drive(car, speed, noise, length=400.0, end_speed=None, seed=4):
-    road = iso8608_road("B", length_m=length + car.wheelbase_m, seed=seed)
+    road = iso8608_road("B", road_length_m=length + car.wheelbase_m, seed=seed)
     return simulate_drive(
         car,
         road,
-        length_m=length,
+        road_length_m=length,
         speed_m_s=speed,
         end_speed_m_s=end_speed,
         noise=noise,

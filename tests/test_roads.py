@@ -110,12 +110,6 @@ def test_level_ends_window():
     assert_allclose(level_ends(WHEELBASE_M + taper / 2, length, WHEELBASE_M, taper), 0.5)
 
 
-def test_iso8608_road_old_keyword_name_still_accepted():
-    with pytest.warns(DeprecationWarning, match="road_length_m"):
-        old = iso8608_road("B", length_m=300.0, seed=1)
-    assert_array_equal(old.phase_rad, iso8608_road("B", road_length_m=300.0, seed=1).phase_rad)
-
-
 # --------------------------------------------------------------------------
 # ISO 8608 roads (Eq. 30-32)
 

@@ -319,20 +319,6 @@ def test_simulate_hump_noise_and_sensors():
     assert_allclose(body.channels["body"], clean.channels["body"], rtol=1e-12, atol=1e-15)
 
 
-def test_simulate_hump_old_keyword_names_still_accepted():
-    new = simulate_hump(
-        HalfCar.paper(), 11.0, noise=0.0, decay_s=1.0, hump_height_m=0.03, hump_length_m=0.4
-    )
-    with pytest.warns(DeprecationWarning) as caught:
-        old = simulate_hump(
-            HalfCar.paper(), 11.0, noise=0.0, decay_s=1.0, height_m=0.03, length_m=0.4
-        )
-    assert {str(w.message).split("(")[1].split("=")[0] for w in caught} == {"height_m", "length_m"}
-    assert_array_equal(old.matrix(), new.matrix())
-    with pytest.raises(TypeError, match="hump_length_m"):
-        simulate_hump(HalfCar.paper(), 11.0, length_m=0.4, hump_length_m=0.4)
-
-
 def test_simulate_hump_rejects_zero_speed():
     with pytest.raises(InputError):
         simulate_hump(HalfCar.paper(), 0.0)

@@ -184,8 +184,8 @@ def _cmd_simulate_hump(args) -> int:
             car,
             v,
             fs_hz=args.fs,
-            height_m=args.hump_height,
-            length_m=args.hump_length,
+            hump_height_m=args.hump_height,
+            hump_length_m=args.hump_length,
             noise=args.noise,
             seed=np.random.default_rng(s),
             scheme=args.scheme,
@@ -233,13 +233,13 @@ def _cmd_simulate_drive(args) -> int:
     road_seed, noise_seed = np.random.SeedSequence(args.seed).spawn(2)
     road = iso8608_road(
         args.road_class,
-        length_m=args.length + car.wheelbase_m,
+        road_length_m=args.length + car.wheelbase_m,
         seed=np.random.default_rng(road_seed),
     )
     rec, truth = simulate_drive(
         car,
         road,
-        length_m=args.length,
+        road_length_m=args.length,
         speed_m_s=args.speed,
         end_speed_m_s=args.end_speed,
         fs_hz=args.fs,
@@ -253,7 +253,7 @@ def _cmd_simulate_drive(args) -> int:
     )
     write_recording(out, rec, comments=[note])
     if truth_path is not None:
-        write_profile(truth_path, truth, comments=[note, "rear wheel track"])
+        write_profile(truth_path, truth)
     print(out)
     if truth_path is not None:
         print(truth_path)
@@ -590,21 +590,12 @@ def _cmd_estimate(args) -> int:
             table = iri(profile.distance_m, profile.elevation_m, segment_m=args.segment)
         except InputError as exc:
             raise InputError(f"--report {args.report}: {_lower_first(str(exc))}") from None
-    d = profile.diagnostics
-    write_profile(
-        out,
-        profile,
-        comments=[
-            f"roadfrf estimate of {Path(args.drive).name} with {Path(args.frf).name} "
-            f"({d.frf_method} FRF, {d.method} {d.regularization}, "
-            f"sensors {','.join(d.sensors)})",
-        ],
-    )
+    write_profile(out, profile)
     print(out)
     if report is not None:
         from .io import write_iri
 
-        write_iri(report, table, source=Path(args.drive).name)
+        write_iri(report, table)
         print(report)
     return 0
 
@@ -620,7 +611,7 @@ def _cmd_iri(args) -> int:
         table = iri(distance, elevation, segment_m=args.segment)
     except InputError as exc:
         raise InputError(f"{args.profile}: {_lower_first(str(exc))}") from None
-    write_iri(out, table, source=Path(args.profile).name)
+    write_iri(out, table)
     print(out)
     print(f"overall IRI {table.overall_iri_m_km:.3f} m/km over {len(table)} segments")
     return 0
@@ -656,7 +647,9 @@ FLAGS = {
     "hump_height_m": "--hump-height",
     "hump_length_m": "--hump-length",
     "segment_m": "--segment",
-    "noise_level": "--noise",
+    "noise": "--noise",
+    "method": "--method",
+    "recordings": "HUMP.csv",
     "seed": "--seed",
     "fs_hz": "--fs",
 }
@@ -669,12 +662,24 @@ def _in_flags(error: InputError) -> str:
     if flag is None:
         return message
     name = error.parameter
-    message = re.sub(rf"\b{name}=", f"{flag} ", message)
+    message = re.sub(rf"\b{name}\s*=\s*", f"{flag} ", message)
     return re.sub(rf"\b{name}\b", flag, message)
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run ``roadfrf`` with ``argv`` (``sys.argv[1:]`` by default); return the exit status."""
+    """Run ``roadfrf`` with ``argv``; return the exit status.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        The arguments after the program name; ``sys.argv[1:]`` when omitted.
+
+    Returns
+    -------
+    int
+        0 on success, 2 on bad input (one sentence on stderr), 1 on another
+        roadfrf error, 130 when interrupted.
+    """
     argv = sys.argv[1:] if argv is None else list(argv)
     try:
         parser = build_parser()

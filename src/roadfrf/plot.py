@@ -15,7 +15,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .io import atomic_write
+from .files import atomic_write
 from .roads import ISO8608_GD_N0_M3, REFERENCE_CYCLES_M
 
 __all__ = [
@@ -63,7 +63,18 @@ def _save(fig: Figure, path) -> None:
 def spectra(path, curves: dict, *, title: str, ylabel: str, xlim_hz=(0.1, 50.0)) -> None:
     """Amplitude spectra on log-log axes.
 
-    ``curves``: label to ``(freq_hz, amplitude)``; zero amplitudes are not drawn.
+    Parameters
+    ----------
+    path : str or os.PathLike
+        PNG file to write (atomically).
+    curves : dict
+        Label to ``(freq_hz, amplitude)``; zero amplitudes are not drawn.
+    title : str
+        Figure title.
+    ylabel : str
+        Label of the amplitude axis, with its unit.
+    xlim_hz : (float, float)
+        Frequency range shown (Hz).
     """
     fig = _figure(7.0, 4.0)
     ax = fig.add_subplot()
@@ -79,7 +90,16 @@ def spectra(path, curves: dict, *, title: str, ylabel: str, xlim_hz=(0.1, 50.0))
 def frf_amplitudes(path, curves: dict, *, title: str, xlim_hz=(0.1, 50.0)) -> None:
     """``|Hyr|`` of one sensor to the rear and front contact, log-log (paper Figs. 12-16).
 
-    ``curves``: label to ``(freq_hz, H)`` with ``H`` of shape (2, nf), complex, s^-2.
+    Parameters
+    ----------
+    path : str or os.PathLike
+        PNG file to write (atomically).
+    curves : dict
+        Label to ``(freq_hz, H)`` with ``H`` of shape (2, nf), complex, s^-2.
+    title : str
+        Figure title.
+    xlim_hz : (float, float)
+        Frequency range shown (Hz).
     """
     fig = _figure(10.0, 4.2)
     axes = fig.subplots(1, 2, sharey=True)
@@ -126,8 +146,22 @@ def road_with_zoom(
 ) -> None:
     """The road and its estimates over the whole drive and zoomed (paper Fig. 19).
 
-    ``estimates``: label to elevation (m) drawn in both panels; ``zoom_extra``
-    only in the zoom.
+    Parameters
+    ----------
+    path : str or os.PathLike
+        PNG file to write (atomically).
+    distance_m : array_like
+        Distance of each sample (m).
+    truth_m : array_like
+        True elevation (m).
+    estimates : dict
+        Label to elevation (m), drawn in both panels.
+    zoom_m : (float, float)
+        Distance range of the zoom (m).
+    title : str
+        Figure title.
+    zoom_extra : dict, optional
+        Label to elevation (m), drawn in the zoom only.
     """
     fig = _figure(10.0, 6.5)
     top, bottom = fig.subplots(2, 1)
@@ -142,7 +176,19 @@ def road_with_zoom(
 
 
 def error_curves(path, distance_m, errors: dict, *, title: str) -> None:
-    """Estimate minus truth, one panel per curve, common axes (paper Figs. 20, 22-23)."""
+    """Estimate minus truth, one panel per curve, common axes (paper Figs. 20, 22-23).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        PNG file to write (atomically).
+    distance_m : array_like
+        Distance of each sample (m).
+    errors : dict
+        Label to estimate minus truth (m).
+    title : str
+        Figure title.
+    """
     n = len(errors)
     fig = _figure(10.0, 1.6 + 1.5 * n)
     axes = np.atleast_1d(fig.subplots(n, 1, sharex=True, sharey=True))
@@ -170,6 +216,17 @@ def iso_psd(path, psd: dict, *, title: str, band_cycles_m=(0.011, 2.83)) -> None
     ``psd``: label to ``(n_cycles_m, Gd_m3)``. The grey lines are the class
     boundaries ``Gd(n) = b (n / n0)^-2``, ``b`` a factor 2 either side of the
     class means (:data:`roadfrf.roads.ISO8608_GD_N0_M3`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        PNG file to write (atomically).
+    psd : dict
+        Label to ``(n_cycles_m, Gd_m3)``.
+    title : str
+        Figure title.
+    band_cycles_m : (float, float)
+        Spatial-frequency range shown (cycles/m).
     """
     fig = _figure(7.5, 5.0)
     ax = fig.add_subplot()
@@ -203,7 +260,21 @@ def iso_psd(path, psd: dict, *, title: str, band_cycles_m=(0.011, 2.83)) -> None
 
 
 def profiles(path, distance_m, curves: dict, *, title: str, xlim=None) -> None:
-    """Elevation profiles against distance, optionally within ``xlim`` (paper Figs. 24-25)."""
+    """Elevation profiles against distance, optionally within ``xlim`` (paper Figs. 24-25).
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        PNG file to write (atomically).
+    distance_m : array_like
+        Distance of each sample (m).
+    curves : dict
+        Label to elevation (m).
+    title : str
+        Figure title.
+    xlim : (float, float), optional
+        Distance range shown (m).
+    """
     fig = _figure(10.0, 4.0)
     ax = fig.add_subplot()
     _draw_profiles(ax, np.asarray(distance_m), curves, xlim=xlim)
@@ -226,6 +297,7 @@ def plot_profile(profile, ax=None, *, truth=None):
     Returns
     -------
     matplotlib.axes.Axes
+        The axes drawn in.
     """
     if ax is None:
         ax = _figure(10.0, 4.0).add_subplot()

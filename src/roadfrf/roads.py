@@ -22,7 +22,6 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
-from ._compat import renamed_keywords
 from .errors import InputError
 
 __all__ = [
@@ -287,7 +286,6 @@ class RoadSeries:
         return CubicSpline(x_fine, r_fine)(np.arange(n) * spacing_m)
 
 
-@renamed_keywords(length_m="road_length_m")
 def iso8608_road(
     road_class: str = "A",
     *,

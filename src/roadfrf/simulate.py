@@ -32,7 +32,6 @@ import numpy as np
 import scipy.linalg
 import scipy.signal
 
-from ._compat import renamed_keywords
 from .errors import InputError
 from .records import Diagnostics, Profile, Recording
 from .roads import RoadSeries, hump_contacts, hump_duration_s, level_ends
@@ -434,7 +433,6 @@ def _check_speed(speed_m_s: float, what: str = "Speed", parameter: str = "speed_
     return v
 
 
-@renamed_keywords(height_m="hump_height_m", length_m="hump_length_m")
 def simulate_hump(
     vehicle,
     speed_m_s: float,
@@ -499,7 +497,6 @@ def simulate_hump(
     )
 
 
-@renamed_keywords(length_m="road_length_m")
 def simulate_drive(
     vehicle,
     road: RoadSeries,

@@ -37,7 +37,7 @@ import json
 from pathlib import Path
 
 from ..errors import InputError, RoadFRFError
-from ..io import atomic_write
+from ..files import atomic_write
 from .figures import draw_figures
 from .paper import PAPER_EPS, PAPER_HUMP_CASES, PAPER_METHODS, PAPER_NATURAL_FREQ_HZ, SENSOR_CASES
 from .run import Progress, StudyResult, run_study, wiener_bound
