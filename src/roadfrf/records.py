@@ -31,12 +31,20 @@ class Recording:
         Signed vehicle speed (m/s) when the record carries it.
     source : str
         Where it came from (a file name), for messages.
+    distance_m : ndarray, shape (n,), or None
+        Distance along the track since the record's start (m), when a GPS
+        track gave it (``roadfrf import``).
+    lat_deg, lon_deg : ndarray, shape (n,), or None
+        WGS 84 latitude and longitude of each sample (degrees), when known.
     """
 
     time_s: np.ndarray
     channels: dict
     speed_m_s: np.ndarray | None = None
     source: str = "<memory>"
+    distance_m: np.ndarray | None = None
+    lat_deg: np.ndarray | None = None
+    lon_deg: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         t = np.asarray(self.time_s, dtype=float)
@@ -51,6 +59,7 @@ class Recording:
         if self.speed_m_s is not None:
             v = np.broadcast_to(np.asarray(self.speed_m_s, dtype=float), t.shape).copy()
             object.__setattr__(self, "speed_m_s", v)
+        _optional_columns(self, ("distance_m", "lat_deg", "lon_deg"), t.shape, self.source)
 
     @property
     def fs_hz(self) -> float:
@@ -83,6 +92,20 @@ class Recording:
                 f"it has {', '.join(self.sensors)}."
             )
         return np.stack([self.channels[s] for s in names])
+
+
+def _optional_columns(obj, names, shape, source: str) -> None:
+    """Optional per-sample columns (positions, distance): ``None`` or float arrays of ``shape``."""
+    for name in names:
+        value = getattr(obj, name)
+        if value is None:
+            continue
+        a = np.asarray(value, dtype=float)
+        if a.shape != shape:
+            raise InputError(
+                f"{source}: {name} has {a.size} samples but time has {int(np.prod(shape))}."
+            )
+        object.__setattr__(obj, name, a)
 
 
 def travel_m(time_s: np.ndarray, speed_m_s: np.ndarray) -> np.ndarray:
@@ -211,12 +234,17 @@ class Profile:
         Road elevation of the rear wheel track (m).
     diagnostics : Diagnostics or None
         How it was obtained.
+    lat_deg, lon_deg : ndarray, shape (n,), or None
+        WGS 84 latitude and longitude of each sample (degrees), when the
+        recording carried positions.
     """
 
     time_s: np.ndarray
     distance_m: np.ndarray
     elevation_m: np.ndarray
     diagnostics: Diagnostics | None = None
+    lat_deg: np.ndarray | None = None
+    lon_deg: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         arrays = [
@@ -228,6 +256,7 @@ class Profile:
             object.__setattr__(self, name, a)
         if self.diagnostics is not None and not isinstance(self.diagnostics, Diagnostics):
             raise InputError("diagnostics must be a roadfrf.records.Diagnostics or None.")
+        _optional_columns(self, ("lat_deg", "lon_deg"), arrays[0].shape, "profile")
 
     def plot(self, ax=None, *, truth=None):
         """Elevation against distance (matplotlib), the truth beside it when given.
@@ -254,7 +283,8 @@ class Profile:
         Returns
         -------
         pandas.DataFrame
-            ``time``, ``distance`` and ``elevation``; the diagnostics in
+            ``time``, ``distance`` and ``elevation`` (and ``lat``, ``lon`` when
+            known); the diagnostics in
             ``DataFrame.attrs["diagnostics"]``.
         """
         import pandas as pd  # an optional dependency, imported when asked for
@@ -262,6 +292,8 @@ class Profile:
         frame = pd.DataFrame(
             {"time": self.time_s, "distance": self.distance_m, "elevation": self.elevation_m}
         )
+        if self.lat_deg is not None and self.lon_deg is not None:
+            frame["lat"], frame["lon"] = self.lat_deg, self.lon_deg
         if self.diagnostics is not None:
             frame.attrs["diagnostics"] = self.diagnostics.as_dict()
         return frame
