@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import io as _io
 import json
+import re
 import warnings
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -49,6 +50,10 @@ __all__ = [
     "FRF_FORMAT",
     "FRF_VERSION",
     "TIME_TOLERANCE",
+    "RECORDING_COLUMNS",
+    "profile_columns",
+    "iri_columns",
+    "IRI_POSITION_COLUMNS",
 ]
 
 #: The ``format`` field of an FRF file.
@@ -65,6 +70,8 @@ _MALFORMED = (
     np.linalg.LinAlgError,
 )
 
+#: Columns of a recording CSV that are not sensors.
+RECORDING_COLUMNS = ("time", "speed", "distance", "lat", "lon")
 #: Largest allowed deviation of a time step from the mean step, as a
 #: fraction of the mean step (1 % jitter is accepted; more is uneven).
 TIME_TOLERANCE = 0.01
@@ -76,11 +83,14 @@ def write_table(
     *,
     comments: Iterable[str] = (),
     fmt: str = "%.10g",
+    empty: Iterable[str] = (),
 ) -> None:
     """Write named columns as CSV with a header, atomically.
 
     A NaN or infinite value raises :class:`~roadfrf.errors.RoadFRFError` and
-    nothing is written: a result that is not whole is not a result.
+    nothing is written: a result that is not whole is not a result. Only in
+    the columns named by ``empty`` a NaN means "no value here" (a stopped
+    stretch of a profile) and is written as an empty field.
 
     Parameters
     ----------
@@ -94,11 +104,15 @@ def write_table(
         may have them (method.md section 9); outputs open with the header.
     fmt : str, default "%.10g"
         ``printf`` format of every value (ten significant digits).
+    empty : iterable of str, optional
+        Columns whose NaN values are written as empty fields.
     """
     names = list(columns)
     data = np.column_stack([np.asarray(columns[c], dtype=float) for c in names])
-    if not np.all(np.isfinite(data)):
-        bad = names[int(np.argwhere(~np.isfinite(data))[0, 1])]
+    allowed = np.isin(names, list(empty))
+    bad_values = ~np.isfinite(data) & ~(np.isnan(data) & allowed)
+    if np.any(bad_values):
+        bad = names[int(np.argwhere(bad_values)[0, 1])]
         raise RoadFRFError(
             f"{path}: column {bad!r} of the result is not finite; nothing was written."
         )
@@ -106,7 +120,12 @@ def write_table(
     for line in comments:
         buf.write(f"# {line}\n")
     buf.write(",".join(names) + "\n")
-    np.savetxt(buf, data, delimiter=",", fmt=fmt)
+    body = _io.StringIO()
+    np.savetxt(body, data, delimiter=",", fmt=fmt)
+    text = body.getvalue()
+    if np.isnan(data).any():  # only where allowed: an empty field, which CSV readers take as NaN
+        text = re.sub(r"(?m)(?<![^,\n])nan(?=,|$)", "", text)
+    buf.write(text)
     with atomic_write(path) as fh:
         fh.write(buf.getvalue())
 
@@ -266,14 +285,17 @@ def read_recording(path) -> Recording:
         A UTF-8 CSV file: optional ``#`` comment lines, a header, column
         ``time`` (s, uniform within :data:`TIME_TOLERANCE`, strictly
         increasing), one column per sensor (m/s^2), optional ``speed`` (m/s,
-        signed).
+        signed), ``distance`` (m along the track), ``lat`` and ``lon``
+        (degrees, WGS 84), as ``roadfrf import`` writes them.
 
     Returns
     -------
     Recording
-        ``time_s`` (s), ``channels`` (every column but ``time`` and
-        ``speed``, m/s^2), ``speed_m_s`` (m/s, or ``None`` without a
-        ``speed`` column) and ``source``, the file name.
+        ``time_s`` (s), ``channels`` (every column but those of
+        :data:`RECORDING_COLUMNS`, m/s^2), ``speed_m_s`` (m/s, or ``None``
+        without a ``speed`` column), ``distance_m``, ``lat_deg`` and
+        ``lon_deg`` (``None`` without their columns) and ``source``, the
+        file name.
 
     Raises
     ------
@@ -285,31 +307,53 @@ def read_recording(path) -> Recording:
     name, header, data, line_no = _numeric_table(path)
     if "time" not in header:
         raise FileFormatError(f"{name}: no 'time' column; the header has {', '.join(header)}.")
-    sensors = [h for h in header if h not in ("time", "speed")]
+    sensors = [h for h in header if h not in RECORDING_COLUMNS]
     if not sensors:
-        raise FileFormatError(f"{name}: no sensor column besides 'time' and 'speed'.")
+        raise FileFormatError(
+            f"{name}: no sensor column besides {', '.join(map(repr, RECORDING_COLUMNS))}."
+        )
     t = data[:, header.index("time")]
     _check_time(name, t, line_no)
-    speed = data[:, header.index("speed")] if "speed" in header else None
+
+    def _column(key):
+        return data[:, header.index(key)] if key in header else None
+
     channels = {s: data[:, header.index(s)] for s in sensors}
-    return Recording(t, channels, speed, source=name)
+    return Recording(
+        t,
+        channels,
+        _column("speed"),
+        source=name,
+        distance_m=_column("distance"),
+        lat_deg=_column("lat"),
+        lon_deg=_column("lon"),
+    )
 
 
 def write_recording(path, recording: Recording, *, comments: Iterable[str] = ()) -> None:
-    """Write a recording CSV: ``time``, the channels, ``speed`` when known.
+    """Write a recording CSV: ``time``, the channels, ``speed``, ``distance``, ``lat``, ``lon``.
+
+    The last four are written when the recording has them.
 
     Parameters
     ----------
     path : str or os.PathLike
         The CSV file to write, atomically.
     recording : Recording
-        Times (s), accelerations (m/s^2) and the speed (m/s), if any.
+        Times (s), accelerations (m/s^2), the speed (m/s), track distance
+        (m) and positions (degrees), as far as known.
     comments : iterable of str, optional
         Lines written before the header, each as ``# line``.
     """
     cols = {"time": recording.time_s, **recording.channels}
-    if recording.speed_m_s is not None:
-        cols["speed"] = recording.speed_m_s
+    for key, values in (
+        ("speed", recording.speed_m_s),
+        ("distance", recording.distance_m),
+        ("lat", recording.lat_deg),
+        ("lon", recording.lon_deg),
+    ):
+        if values is not None:
+            cols[key] = values
     write_table(path, cols, comments=comments)
 
 
@@ -378,9 +422,12 @@ def read_profile(path) -> tuple[np.ndarray, np.ndarray]:
 
 
 def write_profile(path, profile: Profile, *, comments: Iterable[str] = ()) -> None:
-    """Write a profile CSV: ``time`` (s), ``distance`` (m), ``elevation`` (m).
+    """Write a profile CSV: ``time`` (s), ``distance`` (m), ``elevation`` (m), ``lat``, ``lon``.
 
-    The file opens with its header row (method.md section 9).
+    The file opens with its header row (method.md section 9). ``lat`` and
+    ``lon`` (degrees) are written when the profile has positions; where a
+    stretch of the drive has no estimate (the car stopped), ``elevation`` is
+    an empty field, which pandas and ``numpy.genfromtxt`` read as NaN.
 
     Parameters
     ----------
@@ -400,10 +447,32 @@ def write_profile(path, profile: Profile, *, comments: Iterable[str] = ()) -> No
             DeprecationWarning,
             stacklevel=2,
         )
-    write_table(
-        path,
-        {"time": profile.time_s, "distance": profile.distance_m, "elevation": profile.elevation_m},
-    )
+    write_table(path, profile_columns(profile), empty=("elevation",))
+
+
+def profile_columns(profile: Profile) -> dict[str, np.ndarray]:
+    """The columns of a profile file, in order: method.md section 9.
+
+    Parameters
+    ----------
+    profile : Profile
+        The profile.
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``time`` (s), ``distance`` (m), ``elevation`` (m, NaN where a
+        stretch has no estimate), and ``lat``, ``lon`` (degrees) when the
+        profile has positions.
+    """
+    cols = {
+        "time": profile.time_s,
+        "distance": profile.distance_m,
+        "elevation": profile.elevation_m,
+    }
+    if profile.lat_deg is not None and profile.lon_deg is not None:
+        cols["lat"], cols["lon"] = profile.lat_deg, profile.lon_deg
+    return cols
 
 
 # --------------------------------------------------------------------------
@@ -757,7 +826,7 @@ def export_uff(path, frf: FRF, freq_hz) -> None:
         pyuff.UFF(tmp).write_sets(datasets, mode="overwrite")
 
 
-def write_iri(path, report, *, source: str = "") -> None:
+def write_iri(path, report, *, source: str = "", positions=None) -> None:
     """Write an IRI segment report CSV: ``start``, ``end`` (m), ``iri`` (m/km), class, ride.
 
     Columns beyond method.md's three: ``iso8608_class`` (letter), ``gd_n0``
@@ -775,6 +844,10 @@ def write_iri(path, report, *, source: str = "") -> None:
         Deprecated and not written: a comment line naming the profile would
         come before the header, which the format does not allow. Passing
         one warns.
+    positions : mapping of str to array_like, optional
+        ``start_lat``, ``start_lon``, ``end_lat``, ``end_lon`` of each
+        segment (degrees), written as four more columns after ``ride``
+        (see :func:`roadfrf.gps.segment_positions`).
     """
     if source:
         warnings.warn(
@@ -782,17 +855,54 @@ def write_iri(path, report, *, source: str = "") -> None:
             DeprecationWarning,
             stacklevel=2,
         )
+    cols = iri_columns(report, positions)
+    formats = {"iso8608_class": "{}", "ride": "{}", "gd_n0": "{:.6g}"}
     buf = _io.StringIO()
-    buf.write("start,end,iri,iso8608_class,gd_n0,ride\n")
-    for s, e, v, c, g, r in zip(
-        report.start_m,
-        report.end_m,
-        report.iri_m_km,
-        report.iso_class,
-        report.gd_n0_m3,
-        report.ride_category,
-        strict=True,
-    ):
-        buf.write(f"{s:.10g},{e:.10g},{v:.10g},{c},{g:.6g},{r}\n")
+    buf.write(",".join(cols) + "\n")
+    lines = zip(*cols.values(), strict=True)
+    row_format = ",".join(formats.get(name, "{:.10g}") for name in cols) + "\n"
+    for row in lines:
+        buf.write(row_format.format(*row))
     with atomic_write(path) as fh:
         fh.write(buf.getvalue())
+
+
+#: Position columns an IRI report carries when its profile has positions.
+IRI_POSITION_COLUMNS = ("start_lat", "start_lon", "end_lat", "end_lon")
+
+
+def iri_columns(report, positions: Mapping[str, np.ndarray] | None = None) -> dict[str, list]:
+    """The columns of an IRI report file, in order: method.md section 9.
+
+    Parameters
+    ----------
+    report : roadfrf.roughness.IRIReport
+        The segments.
+    positions : mapping of str to array_like, optional
+        Segment end positions, keyed by :data:`IRI_POSITION_COLUMNS` (degrees).
+
+    Returns
+    -------
+    dict of str to list
+        ``start``, ``end`` (m), ``iri`` (m/km), ``iso8608_class``,
+        ``gd_n0`` (m^3), ``ride``, then the position columns when given.
+    """
+    cols = {
+        "start": [float(x) for x in report.start_m],
+        "end": [float(x) for x in report.end_m],
+        "iri": [float(x) for x in report.iri_m_km],
+        "iso8608_class": list(report.iso_class),
+        "gd_n0": [float(x) for x in report.gd_n0_m3],
+        "ride": list(report.ride_category),
+    }
+    if positions is not None:
+        for key in IRI_POSITION_COLUMNS:
+            values = np.asarray(positions[key], dtype=float)
+            if values.shape != (len(cols["start"]),):
+                raise InputError(
+                    f"positions[{key!r}] has {values.size} values for {len(cols['start'])} "
+                    "segments.",
+                    parameter="positions",
+                )
+            cols[key] = values.tolist()
+    return cols
