@@ -7,14 +7,19 @@ with one sentence on stderr and nothing written, 1 on an unexpected error.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
 import re
+import signal
 import sys
+import warnings
+from io import StringIO
 from pathlib import Path
 
 import numpy as np
 
 from .errors import InputError, RoadFRFError
+from .files import OutputSet, check_folder, check_target, handle_signals, make_folder
 
 __all__ = ["main"]
 
@@ -97,14 +102,9 @@ def _seed(text: str) -> int:
 
 
 def _out_folder(path: str) -> Path:
-    """An output file: its folder must exist and it must not be a folder itself."""
-    p = Path(path)
-    folder = p.parent if str(p.parent) else Path(".")
-    if not folder.is_dir():
-        raise InputError(f"{path}: folder {folder} does not exist; an existing folder is required.")
-    if p.is_dir():
-        raise InputError(f"{path}: is a folder; a file name to write is required.")
-    return p
+    """An output file, checked before any work (see :func:`roadfrf.files.check_target`)."""
+    check_target(path)
+    return Path(path)
 
 
 def _same_file(a, b) -> bool:
@@ -159,17 +159,18 @@ def _check_samples(what: str, duration_s: float, fs_hz: float) -> None:
 
 def _cmd_simulate_hump(args) -> int:
     from .io import write_recording
+    from .limits import HUMP_SPEED_MAX_M_S, check_rate, check_speed
     from .simulate import simulate_hump
     from .vehicle import HalfCar
 
-    out = Path(args.out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"{out}: exists and is not a folder.")
+    out = check_folder(args.out_dir)
     speeds = args.speeds
     if any(v == 0 for v in speeds):
         raise InputError(
             "--speeds: 0 m/s is not a speed a car can cross a hump at; use non-zero values."
         )
+    check_speed(speeds, "--speeds", limit_m_s=HUMP_SPEED_MAX_M_S)
+    check_rate(args.fs, "--fs")
     car = HalfCar.paper()
     for v in speeds:
         _check_samples(
@@ -192,7 +193,7 @@ def _cmd_simulate_hump(args) -> int:
         )
         for v, s in zip(speeds, seeds, strict=True)
     ]
-    out.mkdir(parents=True, exist_ok=True)
+    out = make_folder(out)  # part of the command's outputs: removed again if they are
     for i, (v, rec) in enumerate(zip(speeds, records, strict=True)):
         name = out / f"hump_{i + 1:02d}_{v:+g}ms.csv".replace("+", "p").replace("-", "m")
         write_recording(
@@ -218,6 +219,12 @@ def _cmd_simulate_drive(args) -> int:
     out = _out_folder(args.out)
     truth_path = _out_folder(args.truth) if args.truth else None
     _distinct_outputs({"--out": args.out, "--truth": args.truth}, {})
+    from .limits import check_rate, check_speed
+
+    check_speed(args.speed, "--speed")
+    if args.end_speed is not None:
+        check_speed(args.end_speed, "--end-speed")
+    check_rate(args.fs, "--fs")
     if args.length > MAX_ROAD_M:
         raise InputError(
             f"--length {args.length:g} m: at most {MAX_ROAD_M:g} m of road are simulated."
@@ -627,10 +634,7 @@ def _lower_first(message: str) -> str:
 def _cmd_reproduce(args) -> int:
     from .study import reproduce
 
-    out = Path(args.out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"{out}: exists and is not a folder.")
-    reproduce(out, figures=not args.no_figures)
+    reproduce(check_folder(args.out_dir), figures=not args.no_figures)
     return 0
 
 
@@ -666,8 +670,82 @@ def _in_flags(error: InputError) -> str:
     return re.sub(rf"\b{name}\b", flag, message)
 
 
+def _run(argv: list[str]) -> int:
+    """Parse ``argv`` and run the command it names; its exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # --help printed its text; bad options raise InputError instead
+        return exc.code if isinstance(exc.code, int) else 0
+    if getattr(args, "run", None) is None:
+        if getattr(args, "command", None) == "simulate":
+            raise InputError(
+                "simulate: say what to simulate, hump or drive (see 'roadfrf simulate --help')."
+            )
+        raise InputError(
+            "no command given; use simulate, calibrate, estimate, iri or reproduce "
+            "(see 'roadfrf --help')."
+        )
+    return int(args.run(args) or 0)
+
+
+@contextlib.contextmanager
+def _warnings_kept(caught: list):
+    """Python and numpy warnings of the command collected in ``caught``, none printed."""
+    with (
+        warnings.catch_warnings(record=True) as seen,
+        np.errstate(over="warn", invalid="warn", divide="warn", under="ignore"),
+    ):
+        warnings.simplefilter("always")
+        try:
+            yield
+        finally:
+            caught.extend(seen)
+
+
+def _warning_lines(caught: list) -> list[str]:
+    """One ``roadfrf: warning:`` line per distinct warning; numerical ones in a single line."""
+    numerical, other = [], []
+    for w in caught:
+        text = str(w.message).strip().rstrip(".")
+        kind = numerical if issubclass(w.category, RuntimeWarning) else other
+        if text and text not in kind:
+            kind.append(text)
+    lines = [f"{PROG}: warning: {text}." for text in other]
+    if numerical:
+        lines.append(
+            f"{PROG}: warning: the computation met {'; '.join(numerical[:3])}"
+            f"{' and more' if len(numerical) > 3 else ''}; an input may hold extreme values, "
+            "so check the result."
+        )
+    return lines
+
+
+def _interrupted(exc: KeyboardInterrupt, outputs) -> tuple[str, int]:
+    """The true final message of an interrupted command, and its exit status."""
+    signum = int(getattr(exc, "signum", signal.SIGINT))
+    name = signal.Signals(signum).name
+    if outputs.state == "committed":
+        written = ", ".join(str(p) for p in outputs.written) or "nothing"
+        message = f"interrupted ({name}) after its outputs were written: {written}."
+    else:
+        message = f"interrupted ({name}); nothing was written."
+        if outputs.left_behind:
+            message = (
+                f"interrupted ({name}); nothing was written, but "
+                f"{', '.join(map(str, outputs.left_behind))} could not be removed."
+            )
+    return message, 128 + signum
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run ``roadfrf`` with ``argv``; return the exit status.
+
+    The command runs as one transaction (:class:`roadfrf.files.OutputSet`):
+    its outputs appear together when it succeeds, and none of them (the old
+    files kept) when it fails or is interrupted by SIGINT or SIGTERM. What
+    it prints on stdout is released once its outputs are in place; Python
+    and numpy warnings become ``roadfrf: warning:`` lines on stderr.
 
     Parameters
     ----------
@@ -678,34 +756,49 @@ def main(argv: list[str] | None = None) -> int:
     -------
     int
         0 on success, 2 on bad input (one sentence on stderr), 1 on another
-        roadfrf error, 130 when interrupted.
+        roadfrf error, 128 + the signal's number when interrupted (130 for
+        SIGINT, 143 for SIGTERM).
     """
     argv = sys.argv[1:] if argv is None else list(argv)
+    outputs = OutputSet()
+    stdout = StringIO()
+    caught: list = []
     try:
-        parser = build_parser()
-        try:
-            args = parser.parse_args(argv)
-        except SystemExit as exc:  # --help printed its text; bad options raise InputError instead
-            return exc.code if isinstance(exc.code, int) else 0
-        if getattr(args, "run", None) is None:
-            if getattr(args, "command", None) == "simulate":
-                raise InputError(
-                    "simulate: say what to simulate, hump or drive (see 'roadfrf simulate --help')."
-                )
-            raise InputError(
-                "no command given; use simulate, calibrate, estimate, iri or reproduce "
-                "(see 'roadfrf --help')."
-            )
-        return int(args.run(args) or 0)
+        with handle_signals():
+            with _warnings_kept(caught), outputs, contextlib.redirect_stdout(stdout):
+                status = _run(argv)
     except InputError as exc:
         print(f"{PROG}: error: {_in_flags(exc)}", file=sys.stderr)
         return 2
     except RoadFRFError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print(f"{PROG}: interrupted; nothing was written.", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt as exc:
+        if outputs.state == "committed":
+            sys.stdout.write(stdout.getvalue())
+        message, status = _interrupted(exc, outputs)
+        print(f"{PROG}: {message}", file=sys.stderr)
+        return status
+    except MemoryError:
+        print(f"{PROG}: error: out of memory; nothing was written.", file=sys.stderr)
+        return 1
+    except OSError as exc:  # a system failure no check foresaw: still one sentence
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"{PROG}: error: {where}{exc.strerror or exc}; nothing was written.", file=sys.stderr)
+        return 1
+    except Exception as exc:
+        if os.environ.get("ROADFRF_DEBUG"):
+            raise
+        print(
+            f"{PROG}: error: internal error ({type(exc).__name__}: {exc}); nothing was written; "
+            "please report it (ROADFRF_DEBUG=1 shows the traceback).",
+            file=sys.stderr,
+        )
+        return 1
+    sys.stdout.write(stdout.getvalue())
+    for line in _warning_lines(caught):
+        print(line, file=sys.stderr)
+    return status
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -39,7 +39,16 @@ from pathlib import Path
 
 from .errors import InputError, RoadFRFError
 
-__all__ = ["atomic_path", "atomic_write", "OutputSet", "Interrupted", "handle_signals"]
+__all__ = [
+    "atomic_path",
+    "atomic_write",
+    "check_target",
+    "check_folder",
+    "make_folder",
+    "OutputSet",
+    "Interrupted",
+    "handle_signals",
+]
 
 
 class Interrupted(KeyboardInterrupt):
@@ -192,6 +201,60 @@ def _target(path) -> Path:
     return target
 
 
+def check_target(path) -> Path:
+    """Check, before any work, that ``path`` can be written as an output file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output file.
+
+    Returns
+    -------
+    Path
+        The file that will be replaced or created (a symbolic link resolved).
+
+    Raises
+    ------
+    InputError
+        When its folder does not exist, the name ends in ``/``, or it exists
+        and is a folder, not a regular file, or read-only.
+    """
+    return _target(path)
+
+
+def check_folder(path) -> Path:
+    """Check, before any work, that ``path`` is a folder or can be created as one.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The output folder.
+
+    Returns
+    -------
+    Path
+        The folder.
+
+    Raises
+    ------
+    InputError
+        When ``path`` (or a folder above it) exists and is not a folder, or
+        the nearest existing folder above it cannot be written.
+    """
+    p = _as_path(path, "out_dir")
+    q = p
+    while not q.is_dir():
+        if q.exists() or q.is_symlink():
+            raise InputError(f"{path}: {q} exists and is not a folder; a folder is required.")
+        if q.parent == q:
+            break
+        q = q.parent
+    if q != p and not os.access(q, os.W_OK | os.X_OK):
+        raise InputError(f"{path}: cannot create it, since folder {q} is read-only.")
+    return p
+
+
 def _temporary_beside(target: Path, suffix: str = ".tmp") -> tuple[int, str]:
     """A new temporary file in ``target``'s folder, named after it (hidden)."""
     folder = target.parent
@@ -226,7 +289,9 @@ def _replace(tmp: str, target: Path) -> None:
         _take_over_mode(tmp, target)
         os.replace(tmp, target)
     except OSError as exc:
-        raise InputError(f"{target}: cannot be replaced ({exc.strerror}).") from None
+        raise InputError(
+            f"{target}: cannot be replaced ({exc.strerror}); nothing was written."
+        ) from None
 
 
 def _remove(path) -> bool:
@@ -246,8 +311,7 @@ def _sync(handle, target: Path) -> None:
         os.fsync(handle.fileno())
     except OSError as exc:  # a full or failing disk: not the input's fault
         raise RoadFRFError(
-            f"{target}: cannot be written ({exc.strerror or exc}); "
-            "the old file, if any, is kept."
+            f"{target}: cannot be written ({exc.strerror or exc}); the old file, if any, is kept."
         ) from None
 
 
@@ -380,8 +444,7 @@ class OutputSet:
                     continue
                 except OSError as exc:
                     raise InputError(
-                        f"{path}: cannot create folder {q} ({exc.strerror}); "
-                        "nothing was written."
+                        f"{path}: cannot create folder {q} ({exc.strerror}); nothing was written."
                     ) from None
                 self._folders.append(q)
         return p
@@ -464,6 +527,34 @@ class OutputSet:
                     self.left_behind.append(folder)
             self._folders = []
             self.state = "discarded"
+
+
+def make_folder(path) -> Path:
+    """Create an output folder (with missing parents); inside an :class:`OutputSet`, as part of it.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The folder.
+
+    Returns
+    -------
+    Path
+        The folder, now existing. Inside an open set, the folders created
+        are removed again should the set discard.
+
+    Raises
+    ------
+    InputError
+        When ``path`` exists and is not a folder, or cannot be created.
+    """
+    outputs = _CURRENT.get()
+    if outputs is not None:
+        return outputs.folder(path)
+    scratch = OutputSet()
+    p = scratch.folder(path)
+    scratch.state = "committed"
+    return p
 
 
 def _same(a: Path, b: Path) -> bool:
