@@ -60,9 +60,12 @@ def _frfs() -> dict[str, FRF]:
         wheelbase_m=3.2 + 1e-15,
         quality_freq_hz=f,
         quality=rng.uniform(0, 1, f.size),
-        noise_std_m_s2={"body": 0.01 / 3, "rear_axle": 0.1 / 7},
         info={"speeds_m_s": [20.0, -3.0], "note": "test", "n_fft": 4096},
     )
+    # Random responses carry neutral sensor names: under an axle's name a row
+    # must follow that axle's contact, which load_frf checks.
+    names = {kind: ("s1", "s2") for kind in ("tabulated", "hermite", "modal")}
+    names["model"] = sensors
     models = {
         "tabulated": TabulatedResponse(f, _complex(rng, (2, 2, f.size))),
         "hermite": HermiteResponse(nodes, _complex(rng, (2, 2, 2 * nodes.size))),
@@ -76,7 +79,14 @@ def _frfs() -> dict[str, FRF]:
         "model": (0.0, np.inf),
     }
     return {
-        kind: FRF(sensors=sensors, method=kind, band_hz=bands[kind], model=model, **common)
+        kind: FRF(
+            sensors=names[kind],
+            method=kind,
+            band_hz=bands[kind],
+            model=model,
+            noise_std_m_s2=dict(zip(names[kind], (0.01 / 3, 0.1 / 7), strict=True)),
+            **common,
+        )
         for kind, model in models.items()
     }
 

@@ -24,7 +24,9 @@ from __future__ import annotations
 
 import io as _io
 import json
+import os
 import re
+import stat
 import warnings
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -34,6 +36,7 @@ import numpy as np
 from .errors import FileFormatError, InputError, RoadFRFError
 from .files import atomic_path, atomic_write
 from .frf import FRF, HermiteResponse, ModalResponse, ModelResponse, TabulatedResponse
+from .limits import ACCELERATION_MAX_M_S2, check_rate, check_speed
 from .records import Profile, Recording
 from .vehicle import VehicleMatrices
 
@@ -82,7 +85,7 @@ def write_table(
     columns: Mapping[str, np.ndarray],
     *,
     comments: Iterable[str] = (),
-    fmt: str = "%.10g",
+    fmt: str | None = None,
     empty: Iterable[str] = (),
 ) -> None:
     """Write named columns as CSV with a header, atomically.
@@ -102,8 +105,11 @@ def write_table(
     comments : iterable of str, optional
         Lines written before the header, each as ``# line``. Only recordings
         may have them (method.md section 9); outputs open with the header.
-    fmt : str, default "%.10g"
-        ``printf`` format of every value (ten significant digits).
+    fmt : str, optional
+        ``printf`` format of every value. By default each column gets as
+        many significant digits as it needs to keep neighbouring values
+        apart (:func:`column_format`): ten, and more for a column such as
+        Unix-epoch times, whose values are large against their steps.
     empty : iterable of str, optional
         Columns whose NaN values are written as empty fields.
     """
@@ -121,7 +127,8 @@ def write_table(
         buf.write(f"# {line}\n")
     buf.write(",".join(names) + "\n")
     body = _io.StringIO()
-    np.savetxt(body, data, delimiter=",", fmt=fmt)
+    formats = fmt if fmt is not None else [column_format(data[:, j]) for j in range(len(names))]
+    np.savetxt(body, data, delimiter=",", fmt=formats)
     text = body.getvalue()
     if np.isnan(data).any():  # only where allowed: an empty field, which CSV readers take as NaN
         text = re.sub(r"(?m)(?<![^,\n])nan(?=,|$)", "", text)
@@ -130,16 +137,77 @@ def write_table(
         fh.write(buf.getvalue())
 
 
+def column_format(values) -> str:
+    """The ``printf`` format that writes a column without merging neighbouring values.
+
+    Ten significant digits, or more (up to 17, all a double holds) when the
+    column's values are large against their typical step: ``d = ceil(log10(
+    max|x| / median|step|)) + 4`` keeps a thousandth of a step, so that a
+    Unix-epoch time column (1.7e9 s in steps of 2.5 ms) is written with 16
+    digits instead of coming back as one repeated value.
+
+    Parameters
+    ----------
+    values : array_like, shape (n,)
+        The column (NaN allowed, ignored).
+
+    Returns
+    -------
+    str
+        A format such as ``"%.10g"``.
+    """
+    a = np.asarray(values, dtype=float)
+    a = a[np.isfinite(a)]
+    digits = 10
+    if a.size > 1:
+        steps = np.abs(np.diff(a))
+        steps = steps[steps > 0]
+        largest = float(np.max(np.abs(a)))
+        if steps.size and largest > 0:
+            with np.errstate(over="ignore", divide="ignore"):
+                ratio = largest / float(np.median(steps))
+            if np.isfinite(ratio) and ratio > 1:
+                digits = int(np.clip(np.ceil(np.log10(ratio)) + 4, 10, 17))
+            elif not np.isfinite(ratio):
+                digits = 17
+    return f"%.{digits}g"
+
+
 # --------------------------------------------------------------------------
 # Reading CSV
 
 
-def _read_text(path, kind: str = "a CSV text file") -> tuple[str, str]:
-    """The file's name (for messages) and its text, decoded as UTF-8 (a BOM is dropped)."""
+#: Largest file the readers read (bytes): hours of a multi-channel record
+#: at 400 Hz fit many times over; a larger file is refused before it fills
+#: the memory.
+MAX_FILE_BYTES = 1 << 30
+
+
+def _size(n: int) -> str:
+    return f"{n / 2**30:.3g} GiB" if n >= 2**30 else f"{n / 2**20:.3g} MiB"
+
+
+def _input_path(path) -> Path:
+    """``path`` as a Path, or an InputError naming the parameter."""
+    if isinstance(path, bytes):
+        path = os.fsdecode(path)
+    if not isinstance(path, (str, os.PathLike)):
+        shown = repr(path) if len(repr(path)) <= 40 else repr(path)[:37] + "..."
+        raise InputError(
+            f"path = {shown}; a file name (str or os.PathLike) is required.", parameter="path"
+        )
+    if not os.fspath(path):
+        raise InputError("path is empty; a file name is required.", parameter="path")
+    return Path(path)
+
+
+def _read_bytes(path, kind: str) -> tuple[str, bytes]:
+    """The bytes of a regular file of at most :data:`MAX_FILE_BYTES`; never a device or pipe."""
+    p = _input_path(path)
     name = str(path)
-    p = Path(path)
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0)
     try:
-        raw = p.read_bytes()
+        fd = os.open(p, flags)  # non-blocking: opening a named pipe does not wait for a writer
     except FileNotFoundError:
         raise InputError(f"{name}: no such file.") from None
     except IsADirectoryError:
@@ -149,6 +217,50 @@ def _read_text(path, kind: str = "a CSV text file") -> tuple[str, str]:
             raise InputError(f"{name}: is a folder, not a file.") from None
         reason = getattr(exc, "strerror", None) or str(exc)
         raise InputError(f"{name}: cannot be read ({reason}).") from None
+    st = os.fstat(fd)
+    if stat.S_ISDIR(st.st_mode):
+        os.close(fd)
+        raise InputError(f"{name}: is a folder, not a file.")
+    with os.fdopen(fd, "rb") as fh:
+        if not stat.S_ISREG(st.st_mode):
+            what = next(
+                (
+                    label
+                    for test, label in (
+                        (stat.S_ISCHR, "a character device"),
+                        (stat.S_ISBLK, "a block device"),
+                        (stat.S_ISFIFO, "a named pipe (FIFO)"),
+                        (stat.S_ISSOCK, "a socket"),
+                    )
+                    if test(st.st_mode)
+                ),
+                "not a regular file",
+            )
+            raise InputError(f"{name}: is {what}, not a regular file; {kind} is required.")
+        too_big = (
+            f"{name}: is larger than {_size(MAX_FILE_BYTES)}, the most roadfrf reads; "
+            "split it into shorter files."
+        )
+        if st.st_size > MAX_FILE_BYTES:
+            raise InputError(
+                f"{name}: is {_size(st.st_size)}, more than the {_size(MAX_FILE_BYTES)} "
+                "roadfrf reads; split it into shorter files."
+            )
+        try:
+            raw = fh.read(MAX_FILE_BYTES + 1)
+        except OSError as exc:
+            raise InputError(f"{name}: cannot be read ({exc.strerror or exc}).") from None
+        if len(raw) > MAX_FILE_BYTES:  # it grew while being read
+            raise InputError(too_big)
+    return name, raw
+
+
+def _read_text(path, kind: str = "a CSV text file") -> tuple[str, str]:
+    """The file's name (for messages) and its text, decoded as UTF-8 (a BOM is dropped).
+
+    Only a regular file of at most :data:`MAX_FILE_BYTES` is read.
+    """
+    name, raw = _read_bytes(path, kind)
     try:
         text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
@@ -167,9 +279,15 @@ def _is_comment(line: str) -> bool:
     return not line.strip() or line.lstrip().startswith("#")
 
 
-def _numeric_table(path) -> tuple[str, list[str], np.ndarray, np.ndarray]:
-    """Header names, data (n_rows, n_cols) and the file line number of each data row."""
-    name, lines = _read_lines(path)
+def _numeric_table(
+    path, *, empty: Iterable[str] = (), text: tuple[str, list[str]] | None = None
+) -> tuple[str, list[str], np.ndarray, np.ndarray]:
+    """Header names, data (n_rows, n_cols) and the file line number of each data row.
+
+    An empty field reads as NaN in the columns named by ``empty`` (an error
+    elsewhere); ``text``, the file's name and lines when already read.
+    """
+    name, lines = _read_lines(path) if text is None else text
     i = 0
     while i < len(lines) and _is_comment(lines[i]):
         i += 1
@@ -189,9 +307,12 @@ def _numeric_table(path) -> tuple[str, list[str], np.ndarray, np.ndarray]:
     line_no = np.array([k for k, _ in numbered])
     body = [ln for _, ln in numbered]
     data = _fast_parse(body, len(header))
+    blank = None
     if data is None:
-        data = _careful_parse(name, header, body, line_no)
+        data, blank = _careful_parse(name, header, body, line_no, empty=empty)
     bad = ~np.isfinite(data)
+    if blank is not None:
+        bad &= ~blank  # an empty field where allowed: no value, not a bad one
     if bad.any():
         r, c = np.argwhere(bad)[0]
         raise FileFormatError(
@@ -211,16 +332,25 @@ def _fast_parse(body: list[str], n_cols: int) -> np.ndarray | None:
 
 
 def _careful_parse(
-    name: str, header: list[str], body: list[str], line_no: np.ndarray
-) -> np.ndarray:
-    """Line-by-line parse that names the first bad line and column."""
-    rows = []
+    name: str, header: list[str], body: list[str], line_no: np.ndarray, empty: Iterable[str] = ()
+) -> tuple[np.ndarray, np.ndarray]:
+    """Line-by-line parse that names the first bad line and column.
+
+    Returns the data and where an empty field (allowed in the columns of
+    ``empty``) was read as NaN.
+    """
+    rows, blanks = [], []
+    blank_ok = [h in set(empty) for h in header]
     for k, line in zip(line_no, body, strict=True):
         fields = line.split(",")
         if len(fields) != len(header):
             raise FileFormatError(
                 f"{name}: line {k} has {len(fields)} fields; the header has {len(header)}."
             )
+        blank = [ok and not f.strip() for ok, f in zip(blank_ok, fields, strict=True)]
+        if any(blank):
+            fields = ["nan" if b else f for b, f in zip(blank, fields, strict=True)]
+        blanks.append(blank)
         try:
             rows.append([float(f) for f in fields])
         except ValueError:
@@ -231,7 +361,7 @@ def _careful_parse(
             raise FileFormatError(
                 f"{name}: line {k}, column {col!r} holds {shown!r}; a number is required."
             ) from None
-    return np.array(rows, dtype=float)
+    return np.array(rows, dtype=float), np.array(blanks, dtype=bool).reshape(len(rows), -1)
 
 
 def _is_float(text: str) -> bool:
@@ -314,11 +444,22 @@ def read_recording(path) -> Recording:
         )
     t = data[:, header.index("time")]
     _check_time(name, t, line_no)
+    check_rate((t.size - 1) / (t[-1] - t[0]), name)
 
     def _column(key):
         return data[:, header.index(key)] if key in header else None
 
     channels = {s: data[:, header.index(s)] for s in sensors}
+    for s, values in channels.items():
+        i = int(np.argmax(np.abs(values)))
+        if abs(values[i]) > ACCELERATION_MAX_M_S2:
+            raise FileFormatError(
+                f"{name}: line {line_no[i]}, column {s!r} holds {values[i]:.4g}; an accelerometer "
+                f"in a car reads within +-{ACCELERATION_MAX_M_S2:g} m/s^2 (about 1000 g), "
+                "and sensor columns are in m/s^2."
+            )
+    if "speed" in header:
+        check_speed(_column("speed"), f"{name}, column 'speed'")
     return Recording(
         t,
         channels,
@@ -364,8 +505,11 @@ def read_profile(path) -> tuple[np.ndarray, np.ndarray]:
     ----------
     path : str or os.PathLike
         The profile CSV of method.md section 9 (``distance`` and
-        ``elevation`` columns, m) or plain text with two numeric columns,
-        distance (m) and elevation (m), separated by spaces, tabs or commas;
+        ``elevation`` columns, m; an empty ``elevation`` field where a
+        stretch has no estimate) or plain text with exactly two numeric
+        columns per line, distance (m) and elevation (m), separated by a
+        comma, spaces, tabs or a semicolon; with spaces, tabs or semicolons
+        between them the numbers may use a decimal comma (``12,5 0,003``).
         ``#`` lines are skipped in both.
 
     Returns
@@ -373,24 +517,25 @@ def read_profile(path) -> tuple[np.ndarray, np.ndarray]:
     distance_m : ndarray, shape (n,)
         Distance along the track (m).
     elevation_m : ndarray, shape (n,)
-        Road elevation (m).
+        Road elevation (m); NaN where a profile CSV has an empty field.
 
     Raises
     ------
     InputError
         When the file cannot be read; :class:`~roadfrf.errors.FileFormatError`
-        when it holds no such columns, a value that is not a finite number,
-        or fewer than 2 rows.
+        when it holds no such columns, a line that is not two numbers, a
+        value that is not a finite number, or fewer than 2 rows.
     """
     name, lines = _read_lines(path)
-    body = [ln for ln in lines if not _is_comment(ln)]
+    body = [(k, ln) for k, ln in enumerate(lines, start=1) if not _is_comment(ln)]
     if not body:
         raise FileFormatError(
             f"{name}: the file is empty; a profile needs distance and elevation rows."
         )
-    first = body[0].replace(",", " ").split()
-    if not all(_is_float(f) for f in first):
-        _, header, data, _ = _numeric_table(path)
+    if _text_row(body[0][1]) is None and not all(
+        _is_float(f) for f in re.split(r"[\s,;]+", body[0][1].strip())
+    ):
+        _, header, data, _ = _numeric_table(path, empty=("elevation",), text=(name, lines))
         missing = [c for c in ("distance", "elevation") if c not in header]
         if missing:
             raise FileFormatError(
@@ -399,18 +544,17 @@ def read_profile(path) -> tuple[np.ndarray, np.ndarray]:
         d, z = data[:, header.index("distance")], data[:, header.index("elevation")]
     else:
         rows = []
-        for line_no, ln in enumerate(lines, start=1):
-            if _is_comment(ln):
-                continue
-            fields = ln.replace(",", " ").split()
-            if len(fields) < 2 or not all(_is_float(f) for f in fields[:2]):
+        for line_no, ln in body:
+            row = _text_row(ln)
+            if row is None:
+                shown = ln.strip() if len(ln.strip()) <= 40 else ln.strip()[:37] + "..."
                 raise FileFormatError(
-                    f"{name}: line {line_no} is not two numbers (distance, elevation)."
+                    f"{name}: line {line_no} is not two numbers (distance, elevation); "
+                    f"it holds {shown!r}."
                 )
-            row = [float(fields[0]), float(fields[1])]
             if not np.all(np.isfinite(row)):
                 raise FileFormatError(
-                    f"{name}: line {line_no} holds {fields[0]} {fields[1]}; "
+                    f"{name}: line {line_no} holds {row[0]:g} {row[1]:g}; "
                     "finite numbers are required."
                 )
             rows.append(row)
@@ -419,6 +563,31 @@ def read_profile(path) -> tuple[np.ndarray, np.ndarray]:
     if d.size < 2:
         raise FileFormatError(f"{name}: {d.size} profile row; at least 2 are required.")
     return d, z
+
+
+_DECIMAL_COMMA = re.compile(r"^[+-]?\d*,\d+(?:[eE][+-]?\d+)?$|^[+-]?\d+,?(?:[eE][+-]?\d+)?$")
+
+
+def _text_row(line: str) -> tuple[float, float] | None:
+    """A line of a two-column text profile as (distance, elevation), or ``None``.
+
+    Comma-separated first (``0.5, 0.003``); then separated by spaces, tabs
+    or a semicolon, where a comma inside a number is its decimal mark
+    (``0,5 0,003``, ``0,5;0,003``). Exactly two fields.
+    """
+    fields = [f.strip() for f in line.split(",")]
+    if len(fields) == 2 and all(_is_float(f) for f in fields):
+        return float(fields[0]), float(fields[1])
+    fields = re.split(r"[\s;]+", line.strip())
+    if len(fields) != 2:
+        return None
+    if any("," in f for f in fields):
+        if not all(_DECIMAL_COMMA.match(f) for f in fields):
+            return None
+        fields = [f.replace(",", ".") for f in fields]
+    if not all(_is_float(f) for f in fields):
+        return None
+    return float(fields[0]), float(fields[1])
 
 
 def write_profile(path, profile: Profile, *, comments: Iterable[str] = ()) -> None:
@@ -597,7 +766,13 @@ def frf_to_json(frf: FRF) -> str:
         "model": _model_to_json(frf.model),
         "quality_freq_hz": _real_to_json(frf.quality_freq_hz),
         "quality": _real_to_json(frf.quality),
-        "noise_std_m_s2": {k: float(v) for k, v in frf.noise_std_m_s2.items()},
+        "noise_std_m_s2": {  # in the order of the sensors, which load_frf checks
+            k: float(frf.noise_std_m_s2[k])
+            for k in sorted(
+                frf.noise_std_m_s2,
+                key=lambda s: frf.sensors.index(s) if s in frf.sensors else len(frf.sensors),
+            )
+        },
         "info": frf.info,
     }
     return json.dumps(doc, indent=1, allow_nan=False) + "\n"
@@ -640,38 +815,136 @@ def _finite_float(text: str) -> float:
     return value
 
 
+#: Largest ``|H| / (2 pi f)^2`` an FRF may show: how many times the road's
+#: displacement a sensor moves. A car amplifies it about 10-fold at most
+#: (at resonance); 1000-fold is no car.
+MAX_TRANSMISSIBILITY = 1.0e3
+#: Smallest largest ``|H| / (2 pi f)^2`` over sensors and frequencies: an
+#: FRF under it gives (nearly) no response at all.
+MIN_TRANSMISSIBILITY = 1.0e-3
+
+
 def _check_loaded(name: str, frf: FRF) -> None:
-    """Consistency an FRF file must have beyond its fields' types."""
+    """Consistency an FRF file must have beyond its fields' types, and the physics of a car."""
+    from .limits import WHEELBASE_RANGE_M
+
     problem = None
     lo, hi = frf.band_hz
+    noise = frf.noise_std_m_s2
+    model_sensors = getattr(frf.model, "sensors", None)
     if not frf.sensors:
         problem = "it names no sensors"
     elif len(set(frf.sensors)) != len(frf.sensors):
         problem = "it names a sensor twice"
+    elif not WHEELBASE_RANGE_M[0] <= frf.wheelbase_m <= WHEELBASE_RANGE_M[1]:
+        problem = (
+            f"its wheelbase_m of {frf.wheelbase_m:.4g} m is not a road vehicle's, "
+            f"{WHEELBASE_RANGE_M[0]:g} to {WHEELBASE_RANGE_M[1]:g} m"
+        )
     elif not (0.0 <= lo < hi):
         problem = f"its band {lo:g} to {hi:g} Hz is not 0 <= low < high"
     elif frf.quality.ndim != 1 or frf.quality.shape != frf.quality_freq_hz.shape:
         problem = "its quality and quality frequencies differ in shape"
-    elif any(v < 0 for v in frf.noise_std_m_s2.values()):
+    elif any(v < 0 for v in noise.values()):
         problem = "it holds a negative noise level"
+    elif any(v > ACCELERATION_MAX_M_S2 for v in noise.values()):
+        problem = (
+            f"its noise_std_m_s2 holds {max(noise.values()):.4g} m/s^2, beyond any "
+            f"accelerometer's range of {ACCELERATION_MAX_M_S2:g} m/s^2"
+        )
+    elif noise and set(noise) != set(frf.sensors):
+        problem = (
+            f"its sensors ({', '.join(frf.sensors)}) differ from those of its noise_std_m_s2 "
+            f"({', '.join(noise)})"
+        )
+    elif noise and tuple(noise) != frf.sensors:
+        problem = (
+            f"its sensors are listed as {', '.join(frf.sensors)} but its noise_std_m_s2 as "
+            f"{', '.join(noise)}; the list was reordered"
+        )
+    elif model_sensors is not None and tuple(model_sensors) != frf.sensors:
+        problem = (
+            f"its sensors ({', '.join(frf.sensors)}) differ from its model's "
+            f"({', '.join(map(str, model_sensors))})"
+        )
     if problem is None:
-        try:
-            with np.errstate(all="ignore"):
-                probe = frf.response(np.array([1.0, 0.5 * (lo + min(hi, 2 * lo + 1.0))]))
-        except (InputError, *_MALFORMED):
-            probe = None
-        if (
-            probe is None
-            or probe.shape != (len(frf.sensors), 2, 2)
-            or not np.all(np.isfinite(probe))
-        ):
-            n = len(frf.sensors)
-            problem = (
-                f"its {frf.model.kind} model does not give finite values for the {n} "
-                f"sensor{'s' if n != 1 else ''} it names"
-            )
+        problem = _implausible_response(frf)
     if problem is not None:
         raise FileFormatError(f"{name}: corrupt FRF file ({problem}).")
+
+
+def _implausible_response(frf: FRF) -> str | None:
+    """What makes the FRF's response no car's, or ``None``.
+
+    It must be finite, move each sensor by at most
+    :data:`MAX_TRANSMISSIBILITY` times the road (``|H| / (2 pi f)^2``,
+    0.5 to 30 Hz within its band), respond at all, and an axle sensor
+    (``rear_axle``, ``front_axle``) must follow its own contact more than
+    the other (between 1 and 6 Hz, where the paper's car does so 7 to 35
+    times over): a sensor list reordered against the model's rows fails it.
+    """
+    lo, hi = frf.band_hz
+    n = len(frf.sensors)
+    f = np.unique(np.clip(np.geomspace(0.5, 30.0, 40), lo, hi))
+    f = f[f > 0]
+    if f.size == 0:
+        f = np.array([0.5 * (lo + min(hi, 2 * lo + 1.0))])
+    try:
+        with np.errstate(all="ignore"):
+            H = frf.response(f)
+            gain = np.abs(H) / (2 * np.pi * f) ** 2
+    except (InputError, *_MALFORMED):
+        H = None
+    if H is None or H.shape != (n, 2, f.size) or not np.all(np.isfinite(gain)):
+        return (
+            f"its {frf.model.kind} model does not give finite values for the {n} "
+            f"sensor{'s' if n != 1 else ''} it names"
+        )
+    i, c, k = np.unravel_index(int(np.argmax(gain)), gain.shape)
+    if gain[i, c, k] > MAX_TRANSMISSIBILITY:
+        return (
+            f"its model moves sensor {frf.sensors[i]!r} {gain[i, c, k]:.3g} times the road under "
+            f"the {('rear', 'front')[c]} contact at {f[k]:.3g} Hz, where a car moves at most about "
+            f"10 times, so no more than {MAX_TRANSMISSIBILITY:g} is accepted"
+        )
+    if gain.max() < MIN_TRANSMISSIBILITY:
+        return (
+            f"its model gives no response: at most {gain.max():.3g} times the road's "
+            f"displacement from {f[0]:.3g} to {f[-1]:.3g} Hz"
+        )
+    band = (f >= 1.0) & (f <= 6.0)
+    if band.any():
+        for own, sensor in enumerate(("rear_axle", "front_axle")):
+            if sensor not in frf.sensors:
+                continue
+            j = frf.sensors.index(sensor)
+            with np.errstate(all="ignore"):
+                ratio = float(np.median(gain[j, own, band] / gain[j, 1 - own, band]))
+            if not ratio >= 2.0:
+                return (
+                    f"its row for {sensor!r} follows the {('front', 'rear')[own]} contact as much "
+                    f"as the {('rear', 'front')[own]} one ({ratio:.2g} times, median over 1 to "
+                    "6 Hz, where an axle follows its own contact several times more): the "
+                    "sensors are listed in another order than the model's rows"
+                )
+    return None
+
+
+def _bool_inside(value, where: str = "") -> str | None:
+    """The place of the first true/false in a parsed JSON value, or ``None``."""
+    if isinstance(value, bool):
+        return where or "value"
+    if isinstance(value, dict):
+        items = value.items()
+    elif isinstance(value, list):
+        items = ((f"{i}", v) for i, v in enumerate(value))
+    else:
+        return None
+    for key, v in items:
+        found = _bool_inside(v, f"{where}[{key!r}]" if where else repr(key))
+        if found is not None:
+            return found
+    return None
 
 
 def load_frf(path) -> FRF:
@@ -720,6 +993,18 @@ def load_frf(path) -> FRF:
         raise FileFormatError(
             f"{name}: FRF file version {version} is not valid; "
             f"versions 1 to {FRF_VERSION} are read."
+        )
+    flag = _bool_inside({k: v for k, v in doc.items() if k != "info"})
+    if flag is not None:
+        raise FileFormatError(
+            f"{name}: corrupt FRF file (its {flag} is true or false where a number or a "
+            "name belongs)."
+        )
+    wheelbase = doc.get("wheelbase_m")
+    if not isinstance(wheelbase, (int, float)):
+        raise FileFormatError(
+            f"{name}: corrupt FRF file (its 'wheelbase_m' is {wheelbase!r:.40}; a number of "
+            "metres is required)."
         )
     try:
         band = doc["band_hz"]
@@ -860,11 +1145,19 @@ def write_iri(path, report, *, source: str = "", positions=None) -> None:
     buf = _io.StringIO()
     buf.write(",".join(cols) + "\n")
     lines = zip(*cols.values(), strict=True)
-    row_format = ",".join(formats.get(name, "{:.10g}") for name in cols) + "\n"
+    field_formats = [formats.get(name, "{:.10g}") for name in cols]
     for row in lines:
-        buf.write(row_format.format(*row))
+        # a segment without data: empty fields, which CSV readers take as NaN
+        buf.write(",".join(_field(f, v) for f, v in zip(field_formats, row, strict=True)) + "\n")
     with atomic_write(path) as fh:
         fh.write(buf.getvalue())
+
+
+def _field(fmt: str, value) -> str:
+    """One CSV field: ``value`` formatted, or empty for a NaN."""
+    if isinstance(value, float) and np.isnan(value):
+        return ""
+    return fmt.format(value)
 
 
 #: Position columns an IRI report carries when its profile has positions.
