@@ -152,9 +152,7 @@ def float_array(values, name: str, *, ndim: int | None = 1) -> np.ndarray:
     if not np.all(np.isfinite(a)):
         i = np.unravel_index(int(np.flatnonzero(~np.isfinite(a))[0]), a.shape)
         at = i[0] if len(i) == 1 else tuple(int(k) for k in i)
-        raise InputError(
-            f"{name}[{at}] is {a[i]}; finite numbers are required.", parameter=name
-        )
+        raise InputError(f"{name}[{at}] is {a[i]}; finite numbers are required.", parameter=name)
     return a
 
 
@@ -229,7 +227,7 @@ def check_speed(speed_m_s, where: str, *, limit_m_s: float = SPEED_MAX_M_S) -> N
     as_kmh = fastest / 3.6
     hint = f" (it looks like km/h: {as_kmh:.4g} m/s)" if as_kmh <= limit_m_s else ""
     raise InputError(
-        f"{where}: speed {fastest:.4g} m/s ({fastest * 3.6:.4g} km/h) is faster than the "
+        f"{where}: {fastest:.4g} m/s ({fastest * 3.6:.4g} km/h) is faster than the "
         f"{limit_m_s:g} m/s ({limit_m_s * 3.6:g} km/h) expected{hint}; speeds in m/s are required."
     )
 

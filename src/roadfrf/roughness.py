@@ -62,6 +62,7 @@ import scipy.linalg
 import scipy.signal
 
 from .errors import InputError
+from .limits import float_array, real
 
 __all__ = [
     "GOLDEN_CAR_K1_PER_S2",
@@ -71,6 +72,10 @@ __all__ = [
     "IRI_SPEED_M_S",
     "TYRE_BASE_M",
     "INIT_LENGTH_M",
+    "MAX_GAP_M",
+    "MAX_SPACING_M",
+    "MAX_RMS_SLOPE",
+    "NO_DATA",
     "golden_car_state_space",
     "transition_matrices",
     "rectified_slope",
@@ -95,6 +100,18 @@ TYRE_BASE_M = 0.25
 #: Length of profile whose slope initialises the quarter car (m).
 INIT_LENGTH_M = 11.0
 
+#: Longest step between two profile samples that is bridged by linear
+#: interpolation (m); a longer one is a gap: the report is split there, the
+#: stretch marked "no data", and the quarter car starts afresh after it.
+MAX_GAP_M = 2.0
+#: Largest median sample spacing an IRI is computed from (m). Up to 1 m the
+#: IRI of a measured profile stays within about 10 % of its value at 0.25 m;
+#: coarser sampling misses the waves the golden car responds to.
+MAX_SPACING_M = 1.0
+#: Largest RMS slope of a road profile (m/m, 45 degrees). Elevations written
+#: in millimetres give a thousand times a road's slope.
+MAX_RMS_SLOPE = 1.0
+
 # A distance step within this fraction of the mean step counts as uniform.
 _UNIFORM_RTOL = 1e-4
 
@@ -103,6 +120,8 @@ _UNIFORM_RTOL = 1e-4
 _M_KM_PER_IN_MI = 0.0254 / 1.609344
 _FHWA_GOOD_BELOW_M_KM = 95.0 * _M_KM_PER_IN_MI  # 1.4994 m/km
 _FHWA_POOR_ABOVE_M_KM = 170.0 * _M_KM_PER_IN_MI  # 2.6831 m/km
+#: Ride category of a segment without profile (a gap).
+NO_DATA = "no data"
 
 
 def golden_car_state_space() -> tuple[np.ndarray, np.ndarray]:
@@ -134,9 +153,12 @@ def golden_car_state_space() -> tuple[np.ndarray, np.ndarray]:
 
 
 def _check_spacing(spacing_m) -> float:
-    dx = float(spacing_m)
-    if not (np.isfinite(dx) and dx > 0):
-        raise InputError(f"spacing_m = {spacing_m!r}; a finite sample spacing > 0 m is required.")
+    dx = real(spacing_m, "spacing_m", what="a finite sample spacing > 0 m")
+    if not dx > 0:
+        raise InputError(
+            f"spacing_m = {spacing_m!r}; a finite sample spacing > 0 m is required.",
+            parameter="spacing_m",
+        )
     return dx
 
 
@@ -187,13 +209,7 @@ def _smoothing_count(spacing_m: float) -> int:
 
 
 def _as_profile(name: str, values) -> np.ndarray:
-    a = np.asarray(values, dtype=float)
-    if a.ndim != 1:
-        raise InputError(f"{name} has shape {a.shape}; a one-dimensional array is required.")
-    if not np.all(np.isfinite(a)):
-        i = int(np.flatnonzero(~np.isfinite(a))[0])
-        raise InputError(f"{name}[{i}] is {a[i]}; finite numbers are required.")
-    return a
+    return float_array(values, name)
 
 
 def _init_index(n_smoothed: int, spacing_m: float) -> int:
@@ -276,11 +292,8 @@ def rectified_slope(elevation_m, spacing_m: float) -> np.ndarray:
     return _rectified_slope(y, dx)[0]
 
 
-def _uniform_profile(distance_m, elevation_m) -> tuple[np.ndarray, np.ndarray, float, bool]:
-    """Check, orient and (if needed) resample a profile to uniform spacing.
-
-    Returns ``(x, y, dx, resampled)`` with ``x`` ascending and uniform.
-    """
+def _checked(distance_m, elevation_m) -> tuple[np.ndarray, np.ndarray]:
+    """Profile arrays checked and oriented to ascending distance."""
     x = _as_profile("distance_m", distance_m)
     y = _as_profile("elevation_m", elevation_m)
     if x.size != y.size:
@@ -291,25 +304,123 @@ def _uniform_profile(distance_m, elevation_m) -> tuple[np.ndarray, np.ndarray, f
         raise InputError(
             f"The profile has {x.size} sample; at least 2 samples spanning 11 m are required."
         )
-    step = np.diff(x)
+    with np.errstate(over="ignore", invalid="ignore"):
+        step = np.diff(x)
     if np.all(step < 0):  # recorded in reverse: drive it in ascending distance
         x, y, step = x[::-1], y[::-1], -step[::-1]
     elif not np.all(step > 0):
-        i = int(np.flatnonzero(step <= 0)[0])
+        i = int(np.flatnonzero(~(step > 0))[0])
         raise InputError(
             f"distance_m is not strictly monotonic at sample {i + 1} ({x[i]} m then {x[i + 1]} m); "
             "strictly increasing distances (or strictly decreasing, for a reversed record) "
             "are required."
         )
-    span = x[-1] - x[0]
-    _check_length(span)
-    mean_step = span / (x.size - 1)
-    if np.max(np.abs(step - mean_step)) <= _UNIFORM_RTOL * mean_step:
-        return x, y, mean_step, False
-    dx = min(float(np.median(step)), TYRE_BASE_M)
-    n = int(np.floor(span / dx + 1e-9)) + 1
+    if not np.all(np.isfinite(step)):
+        raise InputError(
+            f"distance_m spans {x[0]:g} to {x[-1]:g} m, beyond what a double holds in steps; "
+            "distances in metres are required."
+        )
+    _check_spacing_and_units(x, y, step)
+    return x, y
+
+
+def _check_spacing_and_units(x: np.ndarray, y: np.ndarray, step: np.ndarray) -> None:
+    """Refuse a profile too coarse for the IRI, and elevations that cannot be metres."""
+    spacing = float(np.median(step))
+    if spacing > MAX_SPACING_M:
+        hint = (
+            f" (or {spacing / 1000:.3g} m, if the distances are in millimetres)"
+            if 20.0 <= spacing <= 1000 * MAX_SPACING_M
+            else ""
+        )
+        raise InputError(
+            f"distance_m has samples {spacing:.4g} m apart (median step){hint}; the IRI needs "
+            f"samples at most {MAX_SPACING_M:g} m apart (0.25 m or closer is usual), so "
+            "a finer profile is required."
+        )
+    bridged = step <= MAX_GAP_M
+    if bridged.any():
+        with np.errstate(over="ignore", invalid="ignore"):
+            slope = np.diff(y)[bridged] / step[bridged]
+            rms = float(np.sqrt(np.mean(slope**2)))
+        if not rms <= MAX_RMS_SLOPE:
+            raise InputError(
+                f"elevation_m rises and falls by {rms:.3g} m per metre (RMS slope), where a road's "
+                f"is far below {MAX_RMS_SLOPE:g} m/m (45 degrees); the elevations look like "
+                "millimetres, and elevations in metres are required."
+            )
+
+
+def _stretches(x: np.ndarray) -> list[tuple[int, int]]:
+    """Index ranges ``[i0, i1)`` between gaps (steps longer than :data:`MAX_GAP_M`)."""
+    cuts = np.flatnonzero(np.diff(x) > MAX_GAP_M) + 1
+    bounds = np.concatenate([[0], cuts, [x.size]])
+    return [(int(i0), int(i1)) for i0, i1 in zip(bounds[:-1], bounds[1:], strict=True)]
+
+
+def _spacing(pieces: list[tuple[np.ndarray, np.ndarray]]) -> tuple[float, bool]:
+    """One spacing for every stretch: their common uniform step, or the median at most 0.25 m."""
+    means = []
+    uniform = True
+    for x, _ in pieces:
+        step = np.diff(x)
+        mean = (x[-1] - x[0]) / (x.size - 1)
+        means.append(mean)
+        uniform &= bool(np.max(np.abs(step - mean)) <= _UNIFORM_RTOL * mean)
+    if uniform and max(means) - min(means) <= _UNIFORM_RTOL * min(means):
+        return float(np.mean(means)) if len(means) > 1 else means[0], False
+    steps = np.concatenate([np.diff(x) for x, _ in pieces])
+    return min(float(np.median(steps)), TYRE_BASE_M), True
+
+
+def _resampled(x: np.ndarray, y: np.ndarray, dx: float, resample: bool):
+    if not resample:
+        return x, y
+    n = int(np.floor((x[-1] - x[0]) / dx + 1e-9)) + 1
     xu = x[0] + dx * np.arange(n)
-    return xu, np.interp(xu, x, y), dx, True
+    return xu, np.interp(xu, x, y)
+
+
+def _usable_stretches(x: np.ndarray, y: np.ndarray):
+    """The stretches between gaps long enough for the IRI, uniform at one spacing.
+
+    Returns the stretches (resampled distance and elevation, and the first
+    and last distance sampled), the spacing, whether they were resampled,
+    and the sentence on the gaps (``""`` when there are none).
+    """
+    ranges = _stretches(x)
+    long_enough = [
+        (x[i0:i1], y[i0:i1])
+        for i0, i1 in ranges
+        if i1 - i0 >= 2 and x[i1 - 1] - x[i0] >= INIT_LENGTH_M * (1 - 1e-9)
+    ]
+    if not long_enough:
+        if len(ranges) == 1:
+            _check_length(x[-1] - x[0])
+        raise InputError(
+            f"distance_m has gaps (steps over {MAX_GAP_M:g} m) and no stretch between them spans "
+            f"the {INIT_LENGTH_M:g} m the quarter car needs; a profile without such gaps is "
+            "required."
+        )
+    note = ""
+    if len(ranges) > 1:
+        gaps = [(x[i0 - 1], x[i0]) for i0, _ in ranges[1:]]
+        widest = max(gaps, key=lambda g: g[1] - g[0])
+        short = len(ranges) - len(long_enough)
+        note = (
+            f"the profile has {len(gaps)} gap{'s' if len(gaps) > 1 else ''} longer than "
+            f"{MAX_GAP_M:g} m (the widest {widest[1] - widest[0]:.4g} m, from {widest[0]:.6g} m)"
+            + (
+                f" and {short} stretch{'es' if short > 1 else ''} shorter than "
+                f"{INIT_LENGTH_M:g} m between them"
+                if short
+                else ""
+            )
+            + "; the report is split there, with no IRI where there is no profile"
+        )
+    dx, resample = _spacing(long_enough)
+    pieces = [(*_resampled(xs, ys, dx, resample), xs[0], xs[-1]) for xs, ys in long_enough]
+    return pieces, dx, resample, note
 
 
 def iri_overall(distance_m, elevation_m) -> float:
@@ -319,15 +430,18 @@ def iri_overall(distance_m, elevation_m) -> float:
     ----------
     distance_m, elevation_m : array_like, shape (n,)
         Distance along the road and elevation (m); see :func:`iri` for
-        ordering and irregular spacing.
+        ordering, irregular spacing and gaps.
 
     Returns
     -------
     iri_m_km : float
-        ``1000 * mean(|Z1 - Z3|)`` over the profile, m/km (= mm/m).
+        ``1000 * mean(|Z1 - Z3|)`` over the profile's steps, m/km (= mm/m);
+        over several stretches when the profile has gaps.
     """
-    _, y, dx, _ = _uniform_profile(distance_m, elevation_m)
-    return float(1000.0 * np.mean(_rectified_slope(y, dx)[0]))
+    x, y = _checked(distance_m, elevation_m)
+    pieces, dx, _, _ = _usable_stretches(x, y)
+    rs = np.concatenate([_rectified_slope(ys, dx)[0] for _, ys, _, _ in pieces])
+    return float(1000.0 * np.mean(rs))
 
 
 def ride_category(iri_m_km) -> tuple[str, ...]:
@@ -345,12 +459,31 @@ def ride_category(iri_m_km) -> tuple[str, ...]:
     Returns
     -------
     categories : tuple of str
-        One per value (flattened).
+        One per value (flattened); ``"no data"`` for a NaN (a segment
+        without profile).
     """
-    v = np.atleast_1d(np.asarray(iri_m_km, dtype=float)).ravel()
+    if isinstance(iri_m_km, (str, bytes)) or iri_m_km is None:
+        raise InputError(
+            f"iri_m_km is {iri_m_km!r:.40}; IRI values (m/km) are required.", parameter="iri_m_km"
+        )
+    try:
+        v = np.atleast_1d(np.asarray(iri_m_km, dtype=float)).ravel()
+    except (TypeError, ValueError):
+        raise InputError(
+            "iri_m_km holds values that are not numbers; IRI values (m/km) are required.",
+            parameter="iri_m_km",
+        ) from None
+    bad = np.isinf(v) | (v < 0)
+    if bad.any():
+        raise InputError(
+            f"iri_m_km holds {v[bad][0]}; IRI values >= 0 m/km (NaN where there is no data) "
+            "are required.",
+            parameter="iri_m_km",
+        )
     labels = np.where(
         v < _FHWA_GOOD_BELOW_M_KM, "good", np.where(v <= _FHWA_POOR_ABOVE_M_KM, "fair", "poor")
     )
+    labels = np.where(np.isnan(v), NO_DATA, labels)
     return tuple(str(s) for s in labels)
 
 
@@ -397,6 +530,13 @@ class IRIReport:
         Uniform spacing the quarter car ran at (m).
     resampled : bool
         Whether the input was irregular and resampled to ``spacing_m``.
+    warnings : tuple of str
+        One sentence for everything the user should know of the report
+        (gaps in the profile, segments without data).
+
+    Segments over a gap of the profile (a step longer than
+    :data:`MAX_GAP_M`) have ``iri_m_km`` and ``gd_n0_m3`` NaN, no class and
+    the ride category :data:`NO_DATA`.
     """
 
     start_m: np.ndarray
@@ -409,6 +549,7 @@ class IRIReport:
     segment_m: float
     spacing_m: float
     resampled: bool
+    warnings: tuple[str, ...] = ()
 
     @property
     def length_m(self) -> np.ndarray:
@@ -510,50 +651,8 @@ def _iso_classes(x, y, start_m, end_m) -> tuple[tuple[str, ...], np.ndarray]:
     return tuple(letters), np.array(gd)
 
 
-def iri(distance_m, elevation_m, *, segment_m: float = 100.0) -> IRIReport:
-    """IRI of a profile in segments, with ISO 8608 class and ride quality.
-
-    The quarter car runs once over the whole profile (continuous across
-    segment boundaries); the IRI of a segment is ``1000 * mean(|Z1 - Z3|)``
-    over the steps whose midpoints fall in it, so the step-weighted mean of
-    the segments equals the IRI of the whole profile.
-
-    Parameters
-    ----------
-    distance_m : array_like, shape (n,)
-        Distance along the road (m). Strictly increasing, or strictly
-        decreasing (a record made in reverse, which is then reversed so the
-        car drives in ascending distance). Steps equal within 0.01 % are
-        taken as uniform; otherwise the profile is resampled by linear
-        interpolation to a uniform spacing equal to the median step, at most
-        0.25 m, starting at the first sample.
-    elevation_m : array_like, shape (n,)
-        Elevation (m), finite. The profile must span at least 11 m.
-    segment_m : float, keyword-only
-        Nominal segment length (m), > 0. Segments start at the first sample.
-        A last partial segment is kept when it is at least half of
-        ``segment_m`` long, otherwise merged into the segment before it (a
-        profile shorter than one segment is one segment).
-
-    Returns
-    -------
-    IRIReport
-        Nominal segment extents (from the first sample, every ``segment_m``,
-        the last ending at the profile's end), IRI (m/km), ISO 8608 class and Gd(n0) from
-        ``roadfrf.roads.profile_psd`` / ``iso8608_class`` of the (uniform)
-        profile within each segment, FHWA ride category, overall IRI.
-
-    Raises
-    ------
-    InputError
-        For NaN, mismatched lengths, non-monotonic distance, a profile
-        shorter than 11 m, or ``segment_m`` not finite and > 0 (or so short
-        that a segment holds no profile step).
-    """
-    seg = float(segment_m)
-    if not (np.isfinite(seg) and seg > 0):
-        raise InputError(f"segment_m = {segment_m!r}; a finite segment length > 0 m is required.")
-    x, y, dx, resampled = _uniform_profile(distance_m, elevation_m)
+def _segments(x: np.ndarray, y: np.ndarray, dx: float, seg: float) -> dict:
+    """IRI per nominal segment of one uniform stretch (see :func:`iri`)."""
     rs, k = _rectified_slope(y, dx)
 
     # Step i runs between smoothed samples i and i + 1, centred at
@@ -571,30 +670,137 @@ def iri(distance_m, elevation_m, *, segment_m: float = 100.0) -> IRIReport:
         raise InputError(
             f"segment_m = {seg:g} m leaves segment {int(np.argmin(count))} without a profile step "
             f"at {dx:g} m spacing; segments of at least the {TYRE_BASE_M:g} m tyre base "
-            "are required."
+            "are required.",
+            parameter="segment_m",
         )
     total = np.bincount(index, weights=rs, minlength=n_segment)
     first = np.searchsorted(index, np.arange(n_segment))  # index is non-decreasing
     x_smooth0 = x[0] + 0.5 * (k - 1) * dx  # position of smoothed sample 0
-    start = x_smooth0 + first * dx
-    end = start + count * dx
-    iri_m_km = 1000.0 * total / count
-
-    iso, gd = _iso_classes(x, y, start, end)
+    iso, gd = _iso_classes(x, y, x_smooth0 + first * dx, x_smooth0 + (first + count) * dx)
     # Reported extents are the nominal segments (x0 + i segment_m, the last
     # one ending with the profile), as road agencies tabulate them; the
     # steps averaged in each are those whose midpoints fall inside it.
     start = x[0] + np.arange(n_segment) * seg
-    end = np.append(start[1:], x[-1])
+    return {
+        "start": start,
+        "end": np.append(start[1:], x[-1]),
+        "iri": 1000.0 * total / count,
+        "iso": list(iso),
+        "gd": gd,
+        "sum": float(np.sum(rs)),
+        "steps": int(n_steps),
+    }
+
+
+def _no_data(start: float, end: float) -> dict:
+    """The report row of a stretch without profile."""
+    return {
+        "start": np.array([start]),
+        "end": np.array([end]),
+        "iri": np.array([np.nan]),
+        "iso": [""],
+        "gd": np.array([np.nan]),
+        "sum": 0.0,
+        "steps": 0,
+    }
+
+
+def iri(distance_m, elevation_m, *, segment_m: float = 100.0) -> IRIReport:
+    """IRI of a profile in segments, with ISO 8608 class and ride quality.
+
+    The quarter car runs once over each stretch of the profile (continuous
+    across segment boundaries); the IRI of a segment is
+    ``1000 * mean(|Z1 - Z3|)`` over the steps whose midpoints fall in it, so
+    the step-weighted mean of the segments equals the IRI of the whole
+    profile.
+
+    A step between samples longer than :data:`MAX_GAP_M` is a gap, never
+    interpolated across: the profile is split there into stretches, each
+    with its own quarter car (started on its first 11 m) and its own
+    segments from its first sample, and the gap is one row of the report
+    with no IRI (NaN), no class and the ride category ``"no data"``; a
+    stretch shorter than 11 m between gaps joins the gap. The report's
+    ``warnings`` say so.
+
+    Parameters
+    ----------
+    distance_m : array_like, shape (n,)
+        Distance along the road (m). Strictly increasing, or strictly
+        decreasing (a record made in reverse, which is then reversed so the
+        car drives in ascending distance); the median step at most
+        :data:`MAX_SPACING_M`. Steps equal within 0.01 % are taken as
+        uniform; otherwise the stretches are resampled by linear
+        interpolation to a uniform spacing equal to the median step, at
+        most 0.25 m, each starting at its first sample.
+    elevation_m : array_like, shape (n,)
+        Elevation (m), finite; its RMS slope below :data:`MAX_RMS_SLOPE`
+        (elevations in millimetres are refused). The profile must span at
+        least 11 m without a gap somewhere.
+    segment_m : float, keyword-only
+        Nominal segment length (m), > 0. Segments start at the first sample
+        of each stretch. A last partial segment is kept when it is at least
+        half of ``segment_m`` long, otherwise merged into the segment
+        before it (a stretch shorter than one segment is one segment).
+
+    Returns
+    -------
+    IRIReport
+        Nominal segment extents, IRI (m/km), ISO 8608 class and Gd(n0) from
+        ``roadfrf.roads.profile_psd`` / ``iso8608_class`` of the (uniform)
+        profile within each segment, FHWA ride category, overall IRI, and
+        warnings.
+
+    Raises
+    ------
+    InputError
+        For values that are not finite numbers, mismatched lengths,
+        non-monotonic distance, samples further apart than
+        :data:`MAX_SPACING_M`, elevations that look like millimetres, no
+        stretch of 11 m, or ``segment_m`` not a finite number > 0 (or so
+        short that a segment holds no profile step); ``parameter`` names the
+        argument.
+    """
+    seg = real(segment_m, "segment_m", what="a finite segment length > 0 m")
+    if not seg > 0:
+        raise InputError(
+            f"segment_m = {segment_m!r}; a finite segment length > 0 m is required.",
+            parameter="segment_m",
+        )
+    x, y = _checked(distance_m, elevation_m)
+    pieces, dx, resampled, note = _usable_stretches(x, y)
+    rows: list[dict] = []
+    position = x[0]
+    for xs, ys, first, last in pieces:
+        if first > position:  # a gap (and any stretch too short) before this stretch
+            rows.append(_no_data(position, first))
+        rows.append(_segments(xs, ys, dx, seg))
+        position = last
+    if x[-1] > position:
+        rows.append(_no_data(position, x[-1]))
+
+    def _cat(key):
+        return np.concatenate([r[key] for r in rows])
+
+    iri_m_km = _cat("iri")
+    warnings = ()
+    if note:
+        empty = int(np.sum(np.isnan(iri_m_km)))
+        warnings = (
+            f"{note[0].upper()}{note[1:]}: {empty} row{'s' if empty != 1 else ''} of "
+            f"{iri_m_km.size} marked {NO_DATA!r}.",
+        )
     return IRIReport(
-        start_m=_readonly(start),
-        end_m=_readonly(end),
+        start_m=_readonly(_cat("start")),
+        end_m=_readonly(_cat("end")),
         iri_m_km=_readonly(iri_m_km),
-        iso_class=iso,
-        gd_n0_m3=_readonly(gd),
+        iso_class=tuple(c for r in rows for c in r["iso"]),
+        gd_n0_m3=_readonly(_cat("gd")),
         ride_category=ride_category(iri_m_km),
-        overall_iri_m_km=float(1000.0 * np.mean(rs)),
+        overall_iri_m_km=float(
+            1000.0 * sum(r["sum"] for r in rows) / sum(r["steps"] for r in rows)
+        ),
         segment_m=seg,
         spacing_m=float(dx),
         resampled=bool(resampled),
+        warnings=warnings,
     )
