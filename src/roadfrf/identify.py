@@ -54,6 +54,18 @@ import scipy.optimize
 
 from .errors import InputError
 from .frf import FRF, HermiteResponse, ModalResponse, TabulatedResponse, hermite_basis
+from .limits import (
+    HUMP_FS_MIN_HZ,
+    HUMP_HEIGHT_RANGE_M,
+    HUMP_LENGTH_RANGE_M,
+    HUMP_SPEED_MAX_M_S,
+    WHEELBASE_RANGE_M,
+    check_acceleration,
+    check_rate,
+    check_speed,
+    dead_channel,
+    real,
+)
 from .records import Recording
 from .roads import hump_contacts
 
@@ -86,6 +98,11 @@ SHAPE_PASSES = 4
 MODAL_BAND_HZ = (0.05, 50.0)
 #: Settling time a hump record must hold after the trailing wheel leaves the hump (s).
 MIN_DECAY_S = 2.0
+#: Largest RMS of a hump record after its settling time, as a fraction of
+#: its RMS while the wheels cross the hump: a single pass settles to the
+#: noise (2 to 10 % measured with 5 to 20 % noise), a drive over a road
+#: keeps moving (over 100 %).
+MAX_SETTLED_RATIO = 0.5
 
 
 @dataclass(frozen=True, eq=False)
@@ -199,22 +216,26 @@ def hump_data(
         changes, the rates differ, a channel is constant, or a record is too
         short or starts after t = 0.
     """
-    if not recordings:
-        raise InputError(
-            "recordings is empty; hump tests at two or more distinct speeds are required.",
-            parameter="recordings",
-        )
-    for name, value in (
-        ("wheelbase_m", wheelbase_m),
-        ("hump_height_m", hump_height_m),
-        ("hump_length_m", hump_length_m),
+    recordings = _recording_list(recordings)
+    for name, value, (low, high) in (
+        ("wheelbase_m", wheelbase_m, WHEELBASE_RANGE_M),
+        ("hump_height_m", hump_height_m, HUMP_HEIGHT_RANGE_M),
+        ("hump_length_m", hump_length_m, HUMP_LENGTH_RANGE_M),
     ):
-        if not (np.isfinite(value) and value > 0):
+        number = real(value, name, what="a finite length > 0 m")
+        if not number > 0:
             raise InputError(
                 f"{name} = {value!r} is not usable; a finite length > 0 m is required.",
                 parameter=name,
             )
-    names = tuple(recordings[0].sensors) if sensors is None else tuple(sensors)
+        if not low <= number <= high:
+            raise InputError(
+                f"{name} = {number:g} m is outside the {low:g} to {high:g} m expected of "
+                f"{'a road vehicle' if name == 'wheelbase_m' else 'a calibration hump'}; "
+                "a length in metres is required.",
+                parameter=name,
+            )
+    names = tuple(recordings[0].sensors) if sensors is None else _sensor_names(sensors)
     if not names:
         raise InputError(
             "sensors is empty; name at least one channel of the recordings.", parameter="sensors"
@@ -236,17 +257,21 @@ def hump_data(
     fs = recordings[0].fs_hz
     speeds = []
     for rec in recordings:
+        check_rate(rec.fs_hz, rec.source, low_hz=HUMP_FS_MIN_HZ)
         if abs(rec.fs_hz - fs) > 1e-6 * fs:
             raise InputError(
                 f"{rec.source}: sampled at {rec.fs_hz:g} Hz, {recordings[0].source} at {fs:g} Hz; "
                 "all hump tests need the same rate."
             )
         v = _constant_speed(rec)
-        dead = [c for c in names if np.ptp(rec.channels[c]) == 0]
-        if dead:
-            raise InputError(
-                f"{rec.source}: channel {dead[0]!r} is constant; a working sensor is required."
-            )
+        check_speed(v, f"{rec.source}, column 'speed'", limit_m_s=HUMP_SPEED_MAX_M_S)
+        for c in names:
+            check_acceleration(rec.channels[c], f"{rec.source}: channel {c!r}")
+            why = dead_channel(rec.channels[c])
+            if why is not None:
+                raise InputError(
+                    f"{rec.source}: channel {c!r} {why}; a working sensor is required."
+                )
         need = (wheelbase_m + hump_length_m) / abs(v) + MIN_DECAY_S
         if rec.time_s[-1] < need:
             raise InputError(
@@ -259,6 +284,7 @@ def hump_data(
                 f"{rec.source}: starts at t = {rec.time_s[0]:g} s; a hump test must start "
                 "by t = 0, when the leading wheel reaches the hump."
             )
+        _check_single_pass(rec, v, names, wheelbase_m, hump_length_m)
         speeds.append(v)
     n_fft = scipy.fft.next_fast_len(max(r.time_s.size for r in recordings), real=True)
     Y = np.stack([scipy.fft.rfft(rec.matrix(names), n=n_fft, axis=-1) for rec in recordings])
@@ -282,6 +308,92 @@ def hump_data(
         fs_hz=fs,
         wheelbase_m=float(wheelbase_m),
     )
+
+
+def _recording_list(recordings) -> list[Recording]:
+    """``recordings`` as a list of Recording, or an InputError naming the parameter."""
+    if isinstance(recordings, Recording):
+        raise InputError(
+            "recordings is one Recording; a list of hump tests at two or more distinct speeds "
+            "is required, such as [hump_20, hump_11].",
+            parameter="recordings",
+        )
+    if isinstance(recordings, (str, bytes, dict)) or not hasattr(recordings, "__iter__"):
+        raise InputError(
+            f"recordings is a {type(recordings).__name__}; a list of Recording (hump tests at "
+            "two or more distinct speeds) is required.",
+            parameter="recordings",
+        )
+    recordings = list(recordings)
+    if not recordings:
+        raise InputError(
+            "recordings is empty; hump tests at two or more distinct speeds are required.",
+            parameter="recordings",
+        )
+    for i, rec in enumerate(recordings):
+        if not isinstance(rec, Recording):
+            raise InputError(
+                f"recordings[{i}] is a {type(rec).__name__}; a Recording (from "
+                "roadfrf.read_recording) is required.",
+                parameter="recordings",
+            )
+    return recordings
+
+
+def _sensor_names(sensors) -> tuple[str, ...]:
+    """``sensors`` as a tuple of names; a single string is refused, not read letter by letter."""
+    if isinstance(sensors, str):
+        raise InputError(
+            f"sensors = {sensors!r} is one string; a list of names such as [{sensors!r}] is "
+            "required.",
+            parameter="sensors",
+        )
+    try:
+        names = tuple(sensors)
+    except TypeError:
+        raise InputError(
+            f"sensors is a {type(sensors).__name__}; a list of channel names is required.",
+            parameter="sensors",
+        ) from None
+    bad = next((n for n in names if not isinstance(n, str)), None)
+    if bad is not None:
+        raise InputError(
+            f"sensors holds {bad!r}; channel names (strings) are required.", parameter="sensors"
+        )
+    return names
+
+
+def _check_single_pass(
+    rec: Recording, v: float, names, wheelbase_m: float, hump_length_m: float
+) -> None:
+    """An error unless the record is one crossing of the hump with the car settling after it.
+
+    The accelerations' RMS after both wheels have left the hump and
+    ``MIN_DECAY_S`` has passed must stay below :data:`MAX_SETTLED_RATIO` of
+    their RMS during the crossing (and 1 s after it), in the median over the
+    channels; a long drive given as a hump test keeps moving.
+    """
+    t = rec.time_s
+    crossed = (wheelbase_m + hump_length_m) / abs(v)
+    during = (t >= 0) & (t <= crossed + 1.0)
+    after = t > crossed + MIN_DECAY_S
+    if after.sum() < 10 or during.sum() < 2:
+        return
+    ratios = []
+    for c in names:
+        a = rec.channels[c] - np.median(rec.channels[c])
+        with np.errstate(all="ignore"):
+            ratios.append(np.sqrt(np.mean(a[after] ** 2) / np.mean(a[during] ** 2)))
+    ratio = float(np.median(ratios))
+    if not ratio <= MAX_SETTLED_RATIO:
+        settled_s = t[-1] - crossed - MIN_DECAY_S
+        raise InputError(
+            f"{rec.source}: not one pass over the hump, since {settled_s:.3g} s "
+            f"after both wheels crossed it at {v:g} m/s and settled (from t = "
+            f"{crossed + MIN_DECAY_S:.3g} s) the accelerations keep {ratio:.0%} of their level "
+            f"during the crossing; a hump test that settles to under {MAX_SETTLED_RATIO:.0%} "
+            "is required (a drive over a road is not one)."
+        )
 
 
 def _need_two_speeds(data: HumpData, method: str) -> None:
@@ -833,7 +945,7 @@ def calibrate(
         recording is unusable (see :func:`hump_data`); ``parameter`` names
         the argument at fault where one is.
     """
-    if method not in METHODS:
+    if not isinstance(method, str) or method not in METHODS:
         raise InputError(
             f"Unknown method {method!r}; allowed: {', '.join(METHODS)}.", parameter="method"
         )
