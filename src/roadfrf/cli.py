@@ -532,13 +532,20 @@ def _check_band(rec, frf, args) -> None:
 
 
 def _check_live(rec, sensors, remedy: str) -> None:
-    """A channel that never changes is a dead or disconnected accelerometer."""
+    """A channel with no real signal is a dead or disconnected accelerometer.
+
+    Constant, stuck on one value in nearly all samples (a few glitches
+    aside), or varying by less than any accelerometer's noise: see
+    :func:`roadfrf.limits.dead_channel`.
+    """
+    from .limits import dead_channel
+
     for s in sensors:
-        values = rec.channels[s]
-        if np.ptp(values) == 0:
+        why = dead_channel(rec.channels[s])
+        if why is not None:
             raise InputError(
-                f"{rec.source}: column {s!r} is constant ({values[0]:g} m/s^2 throughout); "
-                f"a working accelerometer is required ({remedy})."
+                f"{rec.source}: column {s!r} {why}; a working accelerometer is required "
+                f"({remedy})."
             )
 
 
@@ -552,6 +559,10 @@ def _cmd_estimate(args) -> int:
         {"--out": args.out, "--report": args.report},
         {f"drive {args.drive}": args.drive, f"--frf {args.frf}": args.frf},
     )
+    if args.speed is not None:
+        from .limits import check_speed
+
+        check_speed(args.speed, "--speed")
     frf = load_frf(args.frf)
     rec = read_recording(args.drive)
     sensors = None
@@ -609,18 +620,30 @@ def _cmd_estimate(args) -> int:
 
 def _cmd_iri(args) -> int:
     from .io import read_profile, write_iri
-    from .roughness import iri
+    from .roughness import MAX_GAP_M, iri
 
     out = _out_folder(args.out)
     _distinct_outputs({"--out": args.out}, {f"profile {args.profile}": args.profile})
     distance, elevation = read_profile(args.profile)
+    known = np.isfinite(elevation)  # an empty field: no estimate there, left out
+    if not known.all():
+        print(
+            f"{PROG}: warning: {args.profile}: {int(np.sum(~known))} of {known.size} rows have "
+            f"no elevation and are left out; where they span more than {MAX_GAP_M:g} m the "
+            "report has no IRI.",
+            file=sys.stderr,
+        )
+        distance, elevation = distance[known], elevation[known]
     try:
         table = iri(distance, elevation, segment_m=args.segment)
     except InputError as exc:
         raise InputError(f"{args.profile}: {_lower_first(str(exc))}") from None
+    for warning in table.warnings:
+        print(f"{PROG}: warning: {args.profile}: {_lower_first(warning)}", file=sys.stderr)
     write_iri(out, table)
     print(out)
-    print(f"overall IRI {table.overall_iri_m_km:.3f} m/km over {len(table)} segments")
+    with_data = int(np.sum(np.isfinite(table.iri_m_km)))
+    print(f"overall IRI {table.overall_iri_m_km:.3f} m/km over {with_data} segments")
     return 0
 
 
