@@ -37,7 +37,7 @@ import json
 from pathlib import Path
 
 from ..errors import InputError, RoadFRFError
-from ..files import atomic_write
+from ..files import OutputSet, atomic_write, check_folder, check_target
 from .figures import draw_figures
 from .paper import PAPER_EPS, PAPER_HUMP_CASES, PAPER_METHODS, PAPER_NATURAL_FREQ_HZ, SENSOR_CASES
 from .run import Progress, StudyResult, run_study, wiener_bound
@@ -71,13 +71,14 @@ def reproduce(
 
     Writes ``tables.md``, ``tables.json`` (method.md section 9; sorted keys,
     6 significant digits), ``report.md`` and, with ``figures``, the PNG
-    figures; every file atomically. Prints the tables and the report's path
+    figures, all as one transaction. Prints the tables and the report's path
     on stdout; progress on stderr when ``progress``.
 
     Parameters
     ----------
-    out_dir : Path
-        Created when missing.
+    out_dir : str or os.PathLike
+        Created when missing; the files (and the folder, when new) appear
+        together once all are written, or not at all (old files kept).
     figures : bool
         Draw the figures (needs matplotlib).
     progress : bool
@@ -90,30 +91,46 @@ def reproduce(
     dict
         The content of ``tables.json``.
     """
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError(f"{out}: exists and is not a folder.")
+    if not isinstance(figures, bool):
+        raise InputError(f"figures = {figures!r}; True or False is required.", parameter="figures")
+    if not isinstance(progress, bool):
+        raise InputError(
+            f"progress = {progress!r}; True or False is required.", parameter="progress"
+        )
+    if scenario is not None and not isinstance(scenario, Scenario):
+        raise InputError(
+            f"scenario is a {type(scenario).__name__}; a roadfrf.study.Scenario or None is "
+            "required.",
+            parameter="scenario",
+        )
+    out = check_folder(out_dir)
+    if out.is_dir():  # the files it will replace, checked before the long computation
+        for name in ("tables.json", "tables.md", "report.md"):
+            check_target(out / name)
     if figures and importlib.util.find_spec("matplotlib") is None:
         # fail before the long computation, not after it
         raise RoadFRFError(
             "The figures need matplotlib (pip install 'roadfrf[plot]'); "
             "without it, ask for the tables only (roadfrf reproduce --no-figures)."
         )
-    out.mkdir(parents=True, exist_ok=True)
     say = Progress(progress)
     result = run_study(scenario, progress=say)
     tables = tables_json(result)
     md = tables_markdown(result)
-    made: list[tuple[str, str]] = []
-    if figures:
-        say("drawing the figures...")
-        made = draw_figures(result, out)
-    with atomic_write(out / "tables.json") as fh:
-        fh.write(json.dumps(tables, sort_keys=True, indent=2) + "\n")
-    with atomic_write(out / "tables.md") as fh:
-        fh.write(md + "\n")
-    with atomic_write(out / "report.md") as fh:
-        fh.write(report_markdown(md, made))
+    # Every file (and the folder, when new) is one transaction: all appear
+    # together, or none does and old files stay as they were.
+    with OutputSet() as outputs:
+        out = outputs.folder(out)
+        made: list[tuple[str, str]] = []
+        if figures:
+            say("drawing the figures...")
+            made = draw_figures(result, out)
+        with atomic_write(out / "tables.json") as fh:
+            fh.write(json.dumps(tables, sort_keys=True, indent=2) + "\n")
+        with atomic_write(out / "tables.md") as fh:
+            fh.write(md + "\n")
+        with atomic_write(out / "report.md") as fh:
+            fh.write(report_markdown(md, made))
     print(md)
     print(out / "report.md")
     return tables
