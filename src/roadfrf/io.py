@@ -36,7 +36,7 @@ import numpy as np
 from .errors import FileFormatError, InputError, RoadFRFError
 from .files import atomic_path, atomic_write
 from .frf import FRF, HermiteResponse, ModalResponse, ModelResponse, TabulatedResponse
-from .limits import ACCELERATION_MAX_M_S2, check_rate, check_speed
+from .limits import ACCELERATION_MAX_M_S2, check_rate, check_speed, float_array
 from .records import Profile, Recording
 from .vehicle import VehicleMatrices
 
@@ -113,6 +113,12 @@ def write_table(
     empty : iterable of str, optional
         Columns whose NaN values are written as empty fields.
     """
+    if not isinstance(columns, Mapping):
+        raise InputError(
+            f"columns is a {type(columns).__name__}; a mapping of column names to values is "
+            "required.",
+            parameter="columns",
+        )
     names = list(columns)
     data = np.column_stack([np.asarray(columns[c], dtype=float) for c in names])
     allowed = np.isin(names, list(empty))
@@ -372,6 +378,12 @@ def _is_float(text: str) -> bool:
     return True
 
 
+def _require(value, cls, name: str, what: str) -> None:
+    """An InputError naming ``name`` unless ``value`` is a ``cls``."""
+    if not isinstance(value, cls):
+        raise InputError(f"{name} is a {type(value).__name__}; {what} is required.", parameter=name)
+
+
 def _check_time(name: str, t: np.ndarray, line_no: np.ndarray, min_samples: int = 2) -> None:
     if t.size < min_samples:
         raise FileFormatError(
@@ -486,6 +498,7 @@ def write_recording(path, recording: Recording, *, comments: Iterable[str] = ())
     comments : iterable of str, optional
         Lines written before the header, each as ``# line``.
     """
+    _require(recording, Recording, "recording", "a roadfrf.Recording")
     cols = {"time": recording.time_s, **recording.channels}
     for key, values in (
         ("speed", recording.speed_m_s),
@@ -609,6 +622,7 @@ def write_profile(path, profile: Profile, *, comments: Iterable[str] = ()) -> No
         Deprecated and not written: a comment line before the header would
         stop the readers that the format is for. Passing any warns.
     """
+    _require(profile, Profile, "profile", "a roadfrf.Profile")
     comments = list(comments)
     if comments:
         warnings.warn(
@@ -794,6 +808,7 @@ def save_frf(path, frf: FRF) -> None:
         When the FRF cannot be stored (a NaN, or an ``info`` entry JSON
         cannot hold); nothing is written.
     """
+    _require(frf, FRF, "frf", "a roadfrf.FRF")
     try:
         text = frf_to_json(frf)
     except (TypeError, ValueError) as exc:  # a NaN, or an entry of info JSON cannot hold
@@ -1070,7 +1085,8 @@ def export_uff(path, frf: FRF, freq_hz) -> None:
         raise InputError(
             "UFF export needs the optional package pyuff (pip install roadfrf[uff])."
         ) from None
-    f = np.asarray(freq_hz, dtype=float)
+    _require(frf, FRF, "frf", "a roadfrf.FRF")
+    f = float_array(freq_hz, "freq_hz")
     H = frf.response(f)
     if not (np.all(np.isfinite(f)) and np.all(np.isfinite(H))):
         raise RoadFRFError(
@@ -1134,6 +1150,9 @@ def write_iri(path, report, *, source: str = "", positions=None) -> None:
         segment (degrees), written as four more columns after ``ride``
         (see :func:`roadfrf.gps.segment_positions`).
     """
+    from .roughness import IRIReport
+
+    _require(report, IRIReport, "report", "a roadfrf.IRIReport (from roadfrf.iri)")
     if source:
         warnings.warn(
             "write_iri(source=...) is ignored: an IRI CSV opens with its header row.",
