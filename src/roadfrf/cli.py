@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import os
 import re
 import signal
@@ -286,6 +287,7 @@ EXAMPLES = {
     "estimate": "roadfrf estimate drive.csv --frf car.frf --out profile.csv --report iri.csv",
     "iri": "roadfrf iri profile.csv --segment 100 --out iri.csv",
     "reproduce": "roadfrf reproduce --out-dir study",
+    "import": "roadfrf import accel.csv --gps gps.csv --sensor body --out drive.csv",
 }
 
 
@@ -372,6 +374,7 @@ def build_parser() -> argparse.ArgumentParser:
     drive.set_defaults(run=_cmd_simulate_drive)
 
     _add_analysis_commands(sub)
+    _add_import_command(sub)
     return parser
 
 
@@ -447,6 +450,13 @@ def _add_analysis_commands(sub) -> None:
     est.add_argument(
         "--segment", type=_positive, default=100.0, help="report segment length (m, default 100)"
     )
+    est.add_argument(
+        "--format",
+        choices=("csv", "parquet"),
+        default="csv",
+        help="format of the profile and the report (default csv, provenance in a FILE.json "
+        "beside each; parquet needs pyarrow and holds its provenance in its metadata)",
+    )
     est.set_defaults(run=_cmd_estimate)
 
     iri = _sub(sub, "iri", "iri", "IRI (ASTM E1926), ISO 8608 class and ride category per segment.")
@@ -469,6 +479,87 @@ def _add_analysis_commands(sub) -> None:
     )
     rep.add_argument("--no-figures", action="store_true", help="tables only")
     rep.set_defaults(run=_cmd_reproduce)
+
+
+def _add_import_command(sub) -> None:
+    """import: a raw phone or logger log (and a GPS track) into a recording."""
+    imp = _sub(
+        sub,
+        "import",
+        "import",
+        "Turn a raw accelerometer log (phone, logger) and a GPS track into a recording: "
+        "units and time found, samples sorted and resampled, the vertical found from gravity. "
+        "A log with gaps longer than 0.5 s is split there: OUT_1.csv, OUT_2.csv, ... instead "
+        "of OUT.csv.",
+    )
+    imp.add_argument("log", metavar="ACCEL.csv", help="accelerometer log (CSV, TSV, semicolons)")
+    imp.add_argument(
+        "--gps", default=None, metavar="GPS", help="GPS track on the same clock (CSV or GPX)"
+    )
+    imp.add_argument("--sensor", default="body", help="name of the channel written (default body)")
+    imp.add_argument(
+        "--accel-units",
+        choices=("auto", "m/s2", "g"),
+        default="auto",
+        help="unit of the accelerations (default auto: the header, else gravity's magnitude)",
+    )
+    imp.add_argument(
+        "--time-unit",
+        choices=("auto", "s", "ms", "us", "ns"),
+        default="auto",
+        help="unit of numeric times (default auto: the header, else the values)",
+    )
+    imp.add_argument(
+        "--rate",
+        type=_positive,
+        default=None,
+        help="output sampling rate (Hz; default the log's median rate, rounded)",
+    )
+    imp.add_argument("--out", required=True, help="recording CSV to write")
+    imp.set_defaults(run=_cmd_import)
+
+
+def _cmd_import(args) -> int:
+    from .io import write_recording
+    from .rawlog import import_log, output_paths
+
+    _out_folder(args.out)
+    inputs = {f"log {args.log}": args.log}
+    if args.gps is not None:
+        inputs[f"--gps {args.gps}"] = args.gps
+    _distinct_outputs({"--out": args.out}, inputs)
+    result = import_log(
+        args.log,
+        gps_path=args.gps,
+        sensor=args.sensor,
+        accel_units=args.accel_units,
+        time_unit=args.time_unit,
+        rate_hz=args.rate,
+    )
+    for note in result.notes:
+        print(f"{PROG}: {args.log}: {note}.", file=sys.stderr)
+    for warning in result.warnings:
+        print(f"{PROG}: warning: {warning}", file=sys.stderr)
+    paths = output_paths(args.out, len(result.recordings))
+    for path in paths:
+        _out_folder(str(path))
+    _distinct_outputs({f"--out {p}": str(p) for p in paths}, inputs)
+    if len(paths) > 1:
+        print(
+            f"{PROG}: {args.log}: split at gaps into {len(paths)} recordings: "
+            f"{', '.join(map(str, paths))} ({args.out} itself is not written).",
+            file=sys.stderr,
+        )
+    gps = f" and {Path(args.gps).name}" if args.gps else ""
+    header = [
+        f"roadfrf import of {Path(args.log).name}{gps}; time 0 s is {result.origin}",
+        *result.notes,
+    ]
+    for k, (path, rec) in enumerate(zip(paths, result.recordings, strict=True)):
+        part = [f"part {k + 1} of {len(paths)}"] if len(paths) > 1 else []
+        write_recording(path, rec, comments=header + part)
+        print(path)
+    return 0
 
 
 def _cmd_calibrate(args) -> int:
@@ -550,7 +641,7 @@ def _check_live(rec, sensors, remedy: str) -> None:
 
 
 def _cmd_estimate(args) -> int:
-    from .io import load_frf, read_recording, write_profile
+    from .io import load_frf, read_recording
     from .pipeline import estimate
 
     out = _out_folder(args.out)
@@ -565,6 +656,7 @@ def _cmd_estimate(args) -> int:
         check_speed(args.speed, "--speed")
     frf = load_frf(args.frf)
     rec = read_recording(args.drive)
+    _print_plausibility(rec)
     sensors = None
     if args.sensors is not None:
         sensors = [s.strip() for s in args.sensors.split(",") if s.strip()]
@@ -601,21 +693,59 @@ def _cmd_estimate(args) -> int:
     )
     for warning in profile.diagnostics.warnings:
         print(f"{PROG}: warning: {args.drive}: {warning}", file=sys.stderr)
+    if profile.lat_deg is None and rec.lat_deg is not None and rec.lon_deg is not None:
+        profile = dataclasses.replace(profile, lat_deg=rec.lat_deg, lon_deg=rec.lon_deg)
+    table = positions = None
     if report is not None:  # computed before anything is written, so a failure leaves nothing
-        from .roughness import iri
+        from .stretches import stretch_iri
 
         try:
-            table = iri(profile.distance_m, profile.elevation_m, segment_m=args.segment)
+            table = stretch_iri(profile.distance_m, profile.elevation_m, segment_m=args.segment)
         except InputError as exc:
             raise InputError(f"--report {args.report}: {_lower_first(str(exc))}") from None
-    write_profile(out, profile)
+        if profile.lat_deg is not None and profile.lon_deg is not None:
+            from .gps import segment_positions
+
+            positions = segment_positions(
+                profile.distance_m, profile.lat_deg, profile.lon_deg, table.start_m, table.end_m
+            )
+    _write_estimate(args, out, report, profile, table, positions)
+    return 0
+
+
+def _print_plausibility(rec) -> None:
+    """A ``roadfrf: warning:`` line per suspicious feature of a recording: km/h, gravity, rate."""
+    from .plausibility import recording_warnings
+
+    for warning in recording_warnings(rec):
+        print(f"{PROG}: warning: {warning}", file=sys.stderr)
+
+
+def _write_estimate(args, out, report, profile, table, positions) -> None:
+    """The profile and the report in ``--format``, with their provenance."""
+    from .formats import provenance, write_parquet, write_sidecar
+    from .io import iri_columns, profile_columns, write_iri, write_profile
+
+    doc = provenance(
+        command=[PROG, *args.argv],
+        inputs={"drive": args.drive, "frf": args.frf},
+        diagnostics=profile.diagnostics,
+    )
+    if args.format == "parquet":
+        write_parquet(out, profile_columns(profile), metadata={**doc, "content": "profile"})
+        if report is not None:
+            write_parquet(
+                report, iri_columns(table, positions), metadata={**doc, "content": "iri report"}
+            )
+    else:
+        write_profile(out, profile)
+        write_sidecar(out, {**doc, "content": "profile"})
+        if report is not None:
+            write_iri(report, table, positions=positions)
+            write_sidecar(report, {**doc, "content": "iri report"})
     print(out)
     if report is not None:
-        from .io import write_iri
-
-        write_iri(report, table)
         print(report)
-    return 0
 
 
 def _cmd_iri(args) -> int:
@@ -679,6 +809,11 @@ FLAGS = {
     "recordings": "HUMP.csv",
     "seed": "--seed",
     "fs_hz": "--fs",
+    "accel_units": "--accel-units",
+    "time_unit": "--time-unit",
+    "rate_hz": "--rate",
+    "sensor": "--sensor",
+    "gps_path": "--gps",
 }
 
 
@@ -700,13 +835,14 @@ def _run(argv: list[str]) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # --help printed its text; bad options raise InputError instead
         return exc.code if isinstance(exc.code, int) else 0
+    args.argv = list(argv)  # the command line, for the provenance of what it writes
     if getattr(args, "run", None) is None:
         if getattr(args, "command", None) == "simulate":
             raise InputError(
                 "simulate: say what to simulate, hump or drive (see 'roadfrf simulate --help')."
             )
         raise InputError(
-            "no command given; use simulate, calibrate, estimate, iri or reproduce "
+            "no command given; use simulate, import, calibrate, estimate, iri or reproduce "
             "(see 'roadfrf --help')."
         )
     return int(args.run(args) or 0)

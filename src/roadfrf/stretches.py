@@ -253,9 +253,11 @@ def finite_runs(values, *, min_count: int = 2) -> list[slice]:
 def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0):
     """IRI per segment within each stretch of a profile with NaN between stretches.
 
-    Each finite stretch gets its own segments from its own start (the last
-    one shorter or merged as :func:`roadfrf.iri` does), so no segment
-    straddles a stop; stretches shorter than the IRI's 11 m are left out.
+    Each finite stretch gets its own quarter car and its own segments from
+    its own start (:func:`roadfrf.iri`), so no segment straddles a stop;
+    between two stretches the report has one row without IRI (NaN, ride
+    ``"no data"``), as :func:`roadfrf.iri` marks a gap. Stretches shorter
+    than the IRI's 11 m join the rows without data.
 
     Parameters
     ----------
@@ -269,41 +271,64 @@ def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0):
     Returns
     -------
     roadfrf.roughness.IRIReport
-        The stretches' segments in order; ``overall_iri_m_km`` is the mean
-        over the segments weighted by their lengths.
+        The stretches' segments in order with the rows between them;
+        ``overall_iri_m_km`` is the mean over the segments with data,
+        weighted by their lengths.
     """
-    from .roughness import INIT_LENGTH_M, IRIReport, iri
+    from .roughness import INIT_LENGTH_M, IRIReport, iri, ride_category
 
     d = np.asarray(distance_m, dtype=float)
     z = np.asarray(elevation_m, dtype=float)
-    reports = []
-    for sl in finite_runs(z):
-        ds = d[sl]
-        if abs(ds[-1] - ds[0]) < INIT_LENGTH_M:
-            continue
-        reports.append(iri(ds, z[sl], segment_m=segment_m))
-    if not reports:
+    runs = [sl for sl in finite_runs(z) if abs(d[sl][-1] - d[sl][0]) >= INIT_LENGTH_M]
+    if not runs:
         raise InputError(
             f"no stretch of the profile spans the {INIT_LENGTH_M:g} m the IRI needs.",
             parameter="elevation_m",
         )
-    if len(reports) == 1:
-        return reports[0]
+    if len(runs) == 1 and runs[0] == slice(0, z.size):
+        return iri(d, z, segment_m=segment_m)
+    rows, reports, warnings = [], [], []  # rows: (start_m, end_m, iri_m_km, class, gd_n0_m3)
 
-    def _cat(name):
-        return np.concatenate([getattr(r, name) for r in reports])
+    def _no_data(a: float, b: float) -> None:
+        rows.append(([a], [b], [np.nan], [""], [np.nan]))
 
-    lengths = _cat("end_m") - _cat("start_m")
-    values = _cat("iri_m_km")
+    position = d[0]
+    for sl in runs:
+        report = iri(d[sl], z[sl], segment_m=segment_m)
+        first, last = float(min(d[sl][0], d[sl][-1])), float(max(d[sl][0], d[sl][-1]))
+        if first > position:
+            _no_data(position, first)
+        rows.append(
+            (report.start_m, report.end_m, report.iri_m_km, report.iso_class, report.gd_n0_m3)
+        )
+        warnings.extend(w for w in getattr(report, "warnings", ()) if w not in warnings)
+        reports.append(report)
+        position = last
+    if d[-1] > position:
+        _no_data(position, float(d[-1]))
+    starts, ends, values, classes, gd = (list(column) for column in zip(*rows, strict=True))
+    iri_m_km = np.concatenate(values)
+    starts, ends = np.concatenate(starts), np.concatenate(ends)
+    ok = np.isfinite(iri_m_km)
+    lengths = (ends - starts)[ok]
+    fields = {}
+    if "warnings" in IRIReport.__dataclass_fields__:
+        empty = int((~ok).sum())
+        warnings.append(
+            f"the car stopped or crawled between {len(runs)} stretches: {empty} row"
+            f"{'s' if empty != 1 else ''} of {iri_m_km.size} without IRI."
+        )
+        fields["warnings"] = tuple(warnings)
     return IRIReport(
-        start_m=_cat("start_m"),
-        end_m=_cat("end_m"),
-        iri_m_km=values,
-        iso_class=tuple(c for r in reports for c in r.iso_class),
-        gd_n0_m3=_cat("gd_n0_m3"),
-        ride_category=tuple(c for r in reports for c in r.ride_category),
-        overall_iri_m_km=float(np.sum(values * lengths) / np.sum(lengths)),
+        start_m=starts,
+        end_m=ends,
+        iri_m_km=iri_m_km,
+        iso_class=tuple(c for group in classes for c in group),
+        gd_n0_m3=np.concatenate(gd),
+        ride_category=ride_category(iri_m_km),
+        overall_iri_m_km=float(np.sum(iri_m_km[ok] * lengths) / np.sum(lengths)),
         segment_m=float(segment_m),
         spacing_m=float(max(r.spacing_m for r in reports)),
         resampled=any(r.resampled for r in reports),
+        **fields,
     )
