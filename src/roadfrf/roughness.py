@@ -313,12 +313,14 @@ def _checked(distance_m, elevation_m) -> tuple[np.ndarray, np.ndarray]:
         raise InputError(
             f"distance_m is not strictly monotonic at sample {i + 1} ({x[i]} m then {x[i + 1]} m); "
             "strictly increasing distances (or strictly decreasing, for a reversed record) "
-            "are required."
+            "are required.",
+            parameter="distance_m",
         )
     if not np.all(np.isfinite(step)):
         raise InputError(
             f"distance_m spans {x[0]:g} to {x[-1]:g} m, beyond what a double holds in steps; "
-            "distances in metres are required."
+            "distances in metres are required.",
+            parameter="distance_m",
         )
     _check_spacing_and_units(x, y, step)
     return x, y
@@ -336,7 +338,8 @@ def _check_spacing_and_units(x: np.ndarray, y: np.ndarray, step: np.ndarray) -> 
         raise InputError(
             f"distance_m has samples {spacing:.4g} m apart (median step){hint}; the IRI needs "
             f"samples at most {MAX_SPACING_M:g} m apart (0.25 m or closer is usual), so "
-            "a finer profile is required."
+            "a finer profile is required.",
+            parameter="distance_m",
         )
     bridged = step <= MAX_GAP_M
     if bridged.any():
@@ -347,7 +350,8 @@ def _check_spacing_and_units(x: np.ndarray, y: np.ndarray, step: np.ndarray) -> 
             raise InputError(
                 f"elevation_m rises and falls by {rms:.3g} m per metre (RMS slope), where a road's "
                 f"is far below {MAX_RMS_SLOPE:g} m/m (45 degrees); the elevations look like "
-                "millimetres, and elevations in metres are required."
+                "millimetres, and elevations in metres are required.",
+                parameter="elevation_m",
             )
 
 
