@@ -493,7 +493,12 @@ class OutputSet:
                     existed = os.path.exists(target)
                     last = i == len(self._staged) - 1
                     backup = _backup(target) if existed and not last else None
-                    _replace(tmp, target)
+                    try:
+                        _replace(tmp, target)
+                    except BaseException:
+                        if backup is not None:
+                            _remove(backup)
+                        raise
                     done.append((target, existed, backup))
             except BaseException:
                 for target, existed, backup in reversed(done):
