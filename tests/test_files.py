@@ -143,7 +143,7 @@ def test_atomic_path_is_staged_too(tmp_path):
 def test_failure_at_any_step_leaves_every_target_as_it_was(
     tmp_path_factory, monkeypatch_module, n, k, step, error, existing
 ):
-    """A failure or an interruption at the k-th staging, flush, rename or backup: nothing changes."""
+    """A failure or interruption at the k-th staging, flush, rename or backup changes nothing."""
     folder = tmp_path_factory.mktemp("set")
     targets = [folder / f"out{i}.csv" for i in range(n)]
     for target, old in zip(targets, existing, strict=False):
