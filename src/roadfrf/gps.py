@@ -331,7 +331,9 @@ def _read_gps_csv(path, time_unit: str):
         raise FileFormatError(
             f"{name}: no {missing[0]} column in the GPS track's header ({', '.join(table.names)})."
         )
-    t, absolute, note = time_in_seconds(table.columns[tcol], unit=time_unit, name=tcol, source=name)
+    t, absolute, note = time_in_seconds(
+        table.columns[tcol], unit=time_unit, name=tcol, source=name, typical_rate_hz=1.0
+    )
     notes = [f"GPS {note}"]
     speed = None
     scol = _pick(table.names, _SPEED)
@@ -419,7 +421,9 @@ def segment_positions(distance_m, lat_deg, lon_deg, start_m, end_m) -> dict[str,
     lat, lon = np.asarray(lat_deg, dtype=float), np.asarray(lon_deg, dtype=float)
     if d[-1] < d[0]:
         d, lat, lon = d[::-1], lat[::-1], lon[::-1]
-    keep = np.concatenate([[True], np.diff(d) > 0])  # a stop: one position per distance
+    # a stop (distance still, or back and forth by the GPS noise): one position per distance
+    ahead = np.maximum.accumulate(d)
+    keep = np.concatenate([[True], ahead[1:] > ahead[:-1]])
     d, lat, lon = d[keep], lat[keep], lon[keep]
     out = {}
     for key, x in (("start", start_m), ("end", end_m)):

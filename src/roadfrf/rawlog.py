@@ -63,8 +63,8 @@ _SECONDS = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}
 TIME_NAMES = ("time", "timestamp", "t", "seconds_elapsed", "elapsed", "time_s", "ts")
 #: Names of a single vertical acceleration column.
 VERTICAL_NAMES = ("vertical", "acc", "accel", "acceleration", "a", "acc_z", "az", "z")
-#: Sampling rates the "auto" time unit expects of an accelerometer (Hz).
-PLAUSIBLE_RATE_HZ = (0.5, 20_000.0)
+#: Sampling rates the "auto" time unit accepts for epoch times (Hz): GPS to accelerometer.
+PLAUSIBLE_RATE_HZ = (0.05, 20_000.0)
 #: Epoch times (s since 1970) are taken as absolute between these years' starts.
 _EPOCH_RANGE_S = (3.0e8, 4.2e9)  # 1979 to 2103
 
@@ -121,7 +121,8 @@ class RawTable:
             return text.astype(float)
         except ValueError:
             bad = next(i for i, f in enumerate(text) if not _is_number(f))
-            shown = text[bad] if len(text[bad]) <= 40 else text[bad][:37] + "..."
+            field_text = str(text[bad])
+            shown = field_text if len(field_text) <= 40 else field_text[:37] + "..."
             raise FileFormatError(
                 f"{self.source}: line {self.first_line + bad}, column {name!r} holds "
                 f"{shown!r}; a number is required."
@@ -380,7 +381,12 @@ def _unit_from_name(name: str) -> str | None:
 
 
 def time_in_seconds(
-    values, *, unit: TimeUnit = "auto", name: str = "time", source: str = "<memory>"
+    values,
+    *,
+    unit: TimeUnit = "auto",
+    name: str = "time",
+    source: str = "<memory>",
+    typical_rate_hz: float = 100.0,
 ) -> tuple[np.ndarray, bool, str]:
     """Times of a log in seconds, with the unit found and what was concluded.
 
@@ -388,7 +394,9 @@ def time_in_seconds(
     ``[ms]``, ``in ms``, ``_ns``), else from the numbers: epoch times
     (since 1970) are recognised by their size in s, ms, us or ns; other
     times by their median step, the unit that makes the sampling rate
-    closest to 100 Hz on a log scale within 0.5 Hz to 20 kHz.
+    closest to ``typical_rate_hz`` on a log scale (an accelerometer's 100
+    Hz, a GPS receiver's 1 Hz); epoch times need a rate within 0.05 Hz to
+    20 kHz.
 
     Parameters
     ----------
@@ -400,6 +408,8 @@ def time_in_seconds(
         The column's header name (its unit may be there).
     source : str
         File name for messages.
+    typical_rate_hz : float
+        The rate the "auto" unit makes the median step closest to (Hz).
 
     Returns
     -------
@@ -427,7 +437,7 @@ def time_in_seconds(
             t = _clock_seconds(text)
             if t is not None:
                 return t, False, f"column {name!r} read as times of day (HH:MM:SS)"
-            first = text[0] if len(text[0]) <= 40 else text[0][:37] + "..."
+            first = str(text[0]) if len(text[0]) <= 40 else str(text[0])[:37] + "..."
             raise FileFormatError(
                 f"{source}: column {name!r} holds {first!r}; times as numbers (s, ms, us, ns) "
                 "or ISO 8601 date-times are required."
@@ -443,7 +453,7 @@ def time_in_seconds(
         if declared is not None:
             chosen, why = declared, "by its name"
         else:
-            chosen, why = _guess_unit(finite), None
+            chosen, why = _guess_unit(finite, typical_rate_hz), None
         if why is None:
             dt = float(np.median(np.abs(np.diff(np.sort(finite)))))
             step = dt * _SECONDS[chosen]
@@ -465,7 +475,7 @@ def _short(step_s: float) -> str:
     return f"{step_s * 1e6:.3g} us"
 
 
-def _guess_unit(raw: np.ndarray) -> str:
+def _guess_unit(raw: np.ndarray, typical_rate_hz: float = 100.0) -> str:
     steps = np.diff(np.sort(raw))
     steps = steps[steps > 0]
     if steps.size == 0:
@@ -477,7 +487,7 @@ def _guess_unit(raw: np.ndarray) -> str:
         rate = 1.0 / (dt * _SECONDS[u])
         if _EPOCH_RANGE_S[0] < t0 * _SECONDS[u] < _EPOCH_RANGE_S[1] and lo <= rate <= hi:
             return u
-    return min(_SECONDS, key=lambda u: abs(np.log(1.0 / (dt * _SECONDS[u]) / 100.0)))
+    return min(_SECONDS, key=lambda u: abs(np.log(1.0 / (dt * _SECONDS[u]) / typical_rate_hz)))
 
 
 # --------------------------------------------------------------------------
@@ -526,6 +536,18 @@ def _units_from_header(names) -> str | None:
     return found.pop() if len(found) == 1 else None
 
 
+def _gravity_reading(raw: np.ndarray) -> float:
+    """What gravity reads in a log: the median magnitude of the mean over 20 chunks.
+
+    A chunk's mean averages the car's vibration and accelerations away but
+    keeps gravity, even for a sensor that turns slowly; a log without
+    gravity (a "linear acceleration") reads near 0.
+    """
+    chunks = np.array_split(raw, min(20, raw.shape[1]), axis=1)
+    means = np.stack([np.nanmean(c, axis=1) for c in chunks])  # (chunks, k)
+    return float(np.median(np.linalg.norm(means, axis=1)))
+
+
 def _accel_scale(raw: np.ndarray, names, accel_units: AccelUnits, source: str) -> tuple[float, str]:
     """Factor to m/s^2, and the sentence that says why."""
     if accel_units not in ACCEL_UNITS:
@@ -542,9 +564,7 @@ def _accel_scale(raw: np.ndarray, names, accel_units: AccelUnits, source: str) -
         return scale, note
     if declared is not None:
         return (G_M_S2 if declared == "g" else 1.0), f"accelerations in {declared} by the header"
-    magnitude = float(np.nanmedian(np.sqrt(np.nansum(raw**2, axis=0))))
-    if raw.shape[0] == 1:
-        magnitude = abs(float(np.nanmean(raw)))
+    magnitude = _gravity_reading(raw)
     if 0.5 <= magnitude <= 2.0:
         return G_M_S2, f"accelerations taken as g (gravity reads {magnitude:.3g})"
     if 5.0 <= magnitude <= 20.0:
