@@ -38,9 +38,15 @@ NO_GRAVITY_M_S2 = 2.0
 
 
 def _lowpass(x: np.ndarray, fs_hz: float, cutoff_hz: float) -> np.ndarray:
-    """Zero-phase second-order Butterworth low-pass along the last axis."""
+    """Zero-phase second-order Butterworth low-pass along the last axis.
+
+    The ends are padded by their mirror image over three time constants (or
+    the whole record), so that the filter starts at the record's level
+    rather than at its first, noisy sample.
+    """
     sos = scipy.signal.butter(2, cutoff_hz, btype="low", fs=fs_hz, output="sos")
-    return scipy.signal.sosfiltfilt(sos, x, axis=-1)
+    pad = min(x.shape[-1] - 1, int(3 * fs_hz / cutoff_hz))
+    return scipy.signal.sosfiltfilt(sos, x, axis=-1, padtype="even", padlen=pad)
 
 
 def gravity(accel_m_s2, fs_hz: float, *, cutoff_hz: float = GRAVITY_CUTOFF_HZ) -> np.ndarray:

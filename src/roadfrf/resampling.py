@@ -26,6 +26,8 @@ from .errors import InputError
 
 __all__ = ["BRIDGE_STEPS", "bridged_gaps", "nice_rate", "sort_samples", "split_at_gaps", "uniform"]
 
+#: A log at most this fraction faster than the output rate is not filtered (nothing to alias).
+SAME_RATE = 0.02
 #: A step longer than this many median steps (a dropped sample or more) is bridged by a line.
 BRIDGE_STEPS = 2.5
 
@@ -147,7 +149,8 @@ def uniform(time_s, values, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
     The grid starts at the first sample and ends at or before the last. A
     not-a-knot cubic spline through the samples is evaluated on a grid at
     ``m * rate_hz`` with the smallest integer ``m`` that is not slower than
-    the log's median rate; for ``m > 1`` :func:`scipy.signal.resample_poly`
+    the log's median rate (a log up to :data:`SAME_RATE` faster counts as
+    the same rate); for ``m > 1`` :func:`scipy.signal.resample_poly`
     then decimates by ``m`` (its Kaiser-windowed FIR filter takes out what
     would alias, and ``padtype="line"`` keeps the ends from ringing).
 
@@ -178,7 +181,7 @@ def uniform(time_s, values, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
     if not (np.isfinite(rate_hz) and rate_hz > 0):
         raise InputError(f"rate_hz={rate_hz!r}: a rate > 0 Hz is required.", parameter="rate_hz")
     fs_in = 1.0 / float(np.median(np.diff(t)))
-    factor = max(1, int(np.ceil(fs_in / rate_hz * (1 - 1e-6))))
+    factor = max(1, int(np.ceil(fs_in / rate_hz * (1 - SAME_RATE))))
     fine_rate = factor * rate_hz
     n_out = int(np.floor((t[-1] - t[0]) * rate_hz * (1 + 1e-12))) + 1
     n_fine = (n_out - 1) * factor + 1
