@@ -223,7 +223,7 @@ def write_gps_csv(
     path, drive: PhoneDrive, *, speed: str | None = "m/s", time: str = "ms", header=None
 ) -> None:
     """Write the GPS fixes: time, lat, lon and, if asked, the Doppler speed."""
-    names = list(header or ("time", "latitude", "longitude"))
+    names = list(header or ("time", "latitude", "longitude"))[:3]
     cols = [drive.gps_t_ms, drive.gps_lat, drive.gps_lon]
     if time == "ms_relative":
         cols[0] = drive.gps_t_ms - EPOCH_MS
