@@ -686,6 +686,9 @@ def atomic_path(path, suffix: str = ".tmp"):
     os.unlink(tmp)
     try:
         yield tmp
+        if os.path.exists(tmp):  # what the writer left, flushed to the disk like the rest
+            with open(tmp, "rb") as handle:
+                _sync(handle, target)
         if outputs is None:
             _replace(tmp, target)
     except BaseException:
