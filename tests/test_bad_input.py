@@ -744,3 +744,85 @@ def test_library_iri_reports_gaps_and_ride_category_of_no_data():
     assert report.ride_category.count("no data") == 1 and len(report.warnings) == 1
     assert np.isfinite(report.overall_iri_m_km)
     assert roadfrf.roughness.ride_category([np.nan, 1.0]) == ("no data", "good")
+
+
+@pytest.mark.parametrize("reader", ["recording", "profile", "frf"])
+def test_files_over_the_size_limit_are_refused_unread(tmp_path, monkeypatch, reader):
+    import roadfrf.io
+
+    monkeypatch.setattr(roadfrf.io, "MAX_FILE_BYTES", 4096)
+    path = tmp_path / "big.csv"
+    with open(path, "wb") as fh:
+        fh.truncate(2 * 2**20)  # 2 MiB, sparse
+    read = {
+        "recording": roadfrf.io.read_recording,
+        "profile": roadfrf.io.read_profile,
+        "frf": roadfrf.io.load_frf,
+    }[reader]
+    with pytest.raises(InputError, match=r"is 2 MiB, more than the 0.00391 MiB roadfrf reads"):
+        read(path)
+
+
+def test_the_size_limit_is_generous_and_stated():
+    import roadfrf.io
+
+    assert roadfrf.io.MAX_FILE_BYTES == 2**30  # an hour of 4 channels at 400 Hz is ~90 MB
+
+
+#: Issue 12, case by case: the tests above that answer it.
+ISSUE_12 = {
+    "iri fills a 1 km gap": ["test_profile_gap_splits_the_report_and_is_marked_no_data"],
+    "iri of decimal-comma text is 0": ["test_decimal_comma_text_profile_gives_the_right_iri"],
+    "iri on 2 or 3 points, spacing over 22 m": [
+        "iri two points",
+        "iri three points",
+        "iri spacing 25 m",
+    ],
+    "calibrate hump files in ms": ["calibrate hump time in milliseconds"],
+    "calibrate a long road drive": ["calibrate a road drive as a hump test"],
+    "zeros with one 1e-9 sample": [
+        "estimate channel of zeros with one 1e-9 sample",
+        "calibrate channel of zeros with one 1e-9 sample",
+    ],
+    "output times with 10 digits": ["test_unix_epoch_times_survive_the_round_trip"],
+    "FRF fields not cross-checked": [
+        "frf wheelbase true",
+        "frf wheelbase 1e300",
+        "frf sensors reordered, axles swapped",
+        "frf sensors and noise reordered together",
+    ],
+    "library iri at 25 m spacing": ["iri 25 m spacing"],
+    "--out onto a device node": ["estimate --out onto a character device"],
+    "several outputs, one fails": ["test_killed_at_every_write_and_rename"],
+    "interrupted, message untrue": ["test_killed_at_every_write_and_rename"],
+    "SIGTERM leaves a staged file": ["test_signal_while_writing_leaves_nothing"],
+    "mode 600 becomes 644": ["test_existing_output_keeps_its_mode"],
+    "--out newdir/": ["iri --out newdir/"],
+    "/dev/zero as --frf or recording": [
+        "estimate --frf /dev/zero",
+        "estimate drive linked to /dev/zero",
+    ],
+    "iri with a 1e9 m jump": ["test_profile_with_a_1e9_m_jump_is_reported_without_allocating_it"],
+    "--out-dir under a read-only folder": ["test_out_dir_that_cannot_be_created"],
+    "library misuse": [
+        "iri segment_m None",
+        "calibrate one recording",
+        "read_recording None",
+        "calibrate sensors as one string",
+    ],
+    "extreme values print RuntimeWarnings": [
+        "estimate a 1e300 cell",
+        "estimate all channels times 1e300",
+        "test_numerical_warnings_become_one_roadfrf_line",
+    ],
+}
+
+
+@pytest.mark.parametrize("issue", sorted(ISSUE_12))
+def test_every_case_of_the_issue_has_a_test(issue):
+    import test_files
+    import test_interrupted_commands
+
+    known = set(CASES) | set(LIBRARY) | set(globals())
+    known |= set(vars(test_files)) | set(vars(test_interrupted_commands))
+    assert [name for name in ISSUE_12[issue] if name not in known] == []
