@@ -1,4 +1,4 @@
-"""Raw phone and logger logs into recordings (roadfrf.rawlog): formats, units, the import.
+"""Raw phone and logger logs into recordings (roadfrf.rawlog, roadfrf.logimport).
 
 The logs are made by roadfrf's own simulator (tests/phonelog.py): the
 paper's half car on an ISO 8608 class C road, a phone fixed in it tilted by
@@ -38,12 +38,11 @@ from phonelog import (
     write_gpx,
 )
 from roadfrf.errors import FileFormatError, InputError
+from roadfrf.logimport import import_log, output_paths
 from roadfrf.rawlog import (
     G_M_S2,
     accel_columns,
-    import_log,
     normalise,
-    output_paths,
     read_accel_log,
     read_table,
     time_in_seconds,

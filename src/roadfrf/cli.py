@@ -521,7 +521,7 @@ def _add_import_command(sub) -> None:
 
 def _cmd_import(args) -> int:
     from .io import write_recording
-    from .rawlog import import_log, output_paths
+    from .logimport import import_log, output_paths
 
     _out_folder(args.out)
     inputs = {f"log {args.log}": args.log}
