@@ -42,11 +42,14 @@ streaming filter design (:mod:`roadfrf.online`) and the benchmarks' bound
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 import scipy.fft
+import scipy.optimize
+import scipy.signal
 
 from .errors import InputError
 from .frf import FRF, time_shift_frf
@@ -67,7 +70,12 @@ __all__ = [
     "wiener_filter",
     "invert_track",
     "invert_two_track",
+    "moving_ends",
+    "statistics_window",
     "edge_taper",
+    "detrend",
+    "narrowed_band_m",
+    "single_channel_noise",
     "block_noise",
     "invert_block",
 ]
@@ -94,6 +102,20 @@ SNR_MIN_BINS = 16
 SNR_SIGNIFICANCE = 4.0
 #: Width of the road-spectrum smoothing window as a fraction of the frequency.
 SMOOTH_FRACTION = 0.08
+#: Tukey taper (fraction in the cosine ends) of the copy of a record the
+#: noise and the road spectrum are estimated from: cut from a longer drive,
+#: a record holds the car's response to road before it and lacks its
+#: response to road near its end, which the untapered spectrum takes for
+#: noise (24-34 % too much on 140 s cuts) and road.
+STATISTICS_TAPER = 0.25
+#: Degree of the polynomial in time removed from every channel (an offset,
+#: a trend, a slow drift: gravity left in, a sensor's bias).
+DETREND_DEGREE = 2
+#: Highest spatial frequencies (cycles/m) a road's roughness may stop at, for
+#: the single-channel noise fit: waves down to 2 m, 1 m, 0.7 m, 0.35 m, or none.
+SHORTEST_ROAD_CYCLES_M = (0.5, 1.0, 1.4142, 2.83, np.inf)
+#: Fraction of Nyquist a record is used to, where anti-alias filters start.
+USABLE_NYQUIST_FRACTION = 0.4
 #: Points of the log grid the regularisation parameter is chosen on.
 PARAMETER_GRID = 200
 #: Length of the half-cosine taper applied to the accelerations at an end of
@@ -126,6 +148,10 @@ class Inversion:
         threshold on ``g``); ``None`` for the Wiener filter.
     road_psd : ndarray, shape (nf,), or None
         The road spectrum ``S = E |R1|^2`` the Wiener filter used.
+    band_m : (float, float) or None
+        The band of waves inverted (m), narrowed to what the record resolves.
+    top_hz : float or None
+        Highest frequency used (Hz): ``USABLE_NYQUIST_FRACTION`` of the rate.
     """
 
     R1: np.ndarray
@@ -133,6 +159,8 @@ class Inversion:
     noise_std_m_s2: np.ndarray
     parameter: float | None
     road_psd: np.ndarray | None
+    band_m: tuple[float, float] | None = None
+    top_hz: float | None = None
 
 
 def pad_length(n_samples: int, fs_hz: float) -> int:
@@ -436,6 +464,7 @@ def invert_track(
     *,
     regularization: Regularization = "wiener",
     parameter_choice: ParameterChoice = "gcv",
+    road_psd: np.ndarray | None = None,
 ) -> Inversion:
     """Regularised inversion of Eq. 16 at every bin (see the module docstring).
 
@@ -456,6 +485,9 @@ def invert_track(
     parameter_choice : {"gcv", "discrepancy"}
         How Tikhonov's and TSVD's single parameter is chosen; the Wiener
         filter has none.
+    road_psd : ndarray, shape (nf,), optional
+        The Wiener filter's ``S = E |R1|^2`` per bin; estimated from ``Y``
+        by :func:`road_psd_from_data` when omitted.
 
     Returns
     -------
@@ -469,8 +501,11 @@ def invert_track(
     parameter = None
     psd = None
     if regularization == "wiener":
-        psd = np.zeros_like(g)
-        psd[active] = road_psd_from_data(z[active], g[active], n_samples)
+        if road_psd is None:
+            psd = np.zeros_like(g)
+            psd[active] = road_psd_from_data(z[active], g[active], n_samples)
+        else:
+            psd = np.asarray(road_psd, dtype=float)
         R1[active] = wiener_filter(z[active], g[active], psd[active], n_samples)
     else:
         n_data = Y.shape[0] * int(active.sum())
@@ -567,21 +602,83 @@ def edge_taper(accel: np.ndarray, fs_hz: float) -> np.ndarray:
     k = min(int(round(EDGE_TAPER_S * fs_hz)), n // 4)
     if q != 1 or k == 0:
         return w
-    probe = max(1, int(round(0.25 * fs_hz)))
-    rms = np.sqrt(np.mean(accel[0] ** 2))
+    start, end = moving_ends(accel, fs_hz)
     ramp = 0.5 * (1 - np.cos(np.pi * (np.arange(k) + 0.5) / k))
-    if np.sqrt(np.mean(accel[0, :probe] ** 2)) > MOVING_RMS_FRACTION * rms:
+    if start:
         w[:k] = ramp
-    if np.sqrt(np.mean(accel[0, -probe:] ** 2)) > MOVING_RMS_FRACTION * rms:
+    if end:
         w[n - k :] = ramp[::-1]
+    return w
+
+
+def moving_ends(accel: np.ndarray, fs_hz: float) -> tuple[bool, bool]:
+    """Whether the car is moving at the record's start and at its end.
+
+    A car at rest shows sensor noise only; one cut out of a drive shows the
+    road: an end counts as moving when, in some channel, the RMS of its
+    first (last) 0.25 s exceeds ``MOVING_RMS_FRACTION`` of the record's.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2), detrended.
+    fs_hz : float
+        Sampling rate (Hz).
+
+    Returns
+    -------
+    (bool, bool)
+        Moving at the start, moving at the end.
+    """
+    probe = max(1, int(round(0.25 * fs_hz)))
+    rms = np.sqrt(np.mean(accel**2, axis=1))
+    head = np.sqrt(np.mean(accel[:, :probe] ** 2, axis=1))
+    tail = np.sqrt(np.mean(accel[:, -probe:] ** 2, axis=1))
+    return bool(np.any(head > MOVING_RMS_FRACTION * rms)), bool(
+        np.any(tail > MOVING_RMS_FRACTION * rms)
+    )
+
+
+def statistics_window(accel: np.ndarray, fs_hz: float) -> np.ndarray:
+    """Weights of the copy the noise and road spectrum come from: tapered at moving ends only.
+
+    At an end where the car moves, a half-cosine over ``STATISTICS_TAPER / 2``
+    of the record (the end of a Tukey window); at an end where it is at rest,
+    none: a taper mixes neighbouring bins, whose channels point in slightly
+    different directions, and that mixing reads as noise (measured: 5-17 %
+    too much on a 33 s drive from rest, against 1-2 % untapered).
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2), detrended.
+    fs_hz : float
+        Sampling rate (Hz).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Weights in [0, 1].
+    """
+    n = accel.shape[1]
+    start, end = moving_ends(accel, fs_hz)
+    tukey = scipy.signal.windows.tukey(n, STATISTICS_TAPER)
+    w = np.ones(n)
+    half = n // 2
+    if start:
+        w[:half] = tukey[:half]
+    if end:
+        w[half:] = tukey[half:]
     return w
 
 
 @dataclass(frozen=True, eq=False)
 class _BlockSpectra:
-    """A block's spectrum on the bins an inversion needs, and where they lie."""
+    """A block's spectra on the bins an inversion needs, and where they lie."""
 
-    Y: np.ndarray  # (q, n_fft // 2 + 1), the whole rfft
+    Y: np.ndarray  # (q, n_fft // 2 + 1): rfft of the detrended block, for the inversion
+    Yw: np.ndarray  # the same, tapered (Tukey): for the noise and the road spectrum
+    n_eff: float  # sum of the taper's squares: the white noise power per bin of Yw
     freq_hz: np.ndarray  # rfftfreq of the padded length
     n_samples: int
     n_fft: int
@@ -590,6 +687,59 @@ class _BlockSpectra:
     noise: np.ndarray  # of idx: which the noise is estimated on
     Hyr: np.ndarray  # (q, 2, idx.size)
     H1: np.ndarray  # (q, idx.size)
+    band_m: tuple[float, float] | None  # the band of waves inverted, narrowed to the rate
+    top_hz: float  # highest frequency used: USABLE_NYQUIST_FRACTION of the rate
+
+
+def detrend(accel: np.ndarray, degree: int = DETREND_DEGREE) -> np.ndarray:
+    """Each channel less its least-squares polynomial of ``degree`` in time.
+
+    ``y_c - V (V^T V)^-1 V^T y_c`` with ``V`` the Legendre polynomials
+    ``P_0 .. P_degree`` on the record mapped to ``[-1, 1]``: an offset
+    (gravity, a sensor bias), a linear trend or a slow drift is a nuisance
+    with no road in it, and is removed exactly. A road's response has
+    almost no power at periods this long, so little of it goes with them.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2).
+    degree : int
+        Highest polynomial degree removed (0: the mean only).
+
+    Returns
+    -------
+    ndarray, shape (q, n)
+        The detrended accelerations.
+    """
+    n = accel.shape[1]
+    V = np.polynomial.legendre.legvander(np.linspace(-1.0, 1.0, n), degree)  # (n, d + 1)
+    coef, *_ = np.linalg.lstsq(V, accel.T, rcond=None)
+    return accel - (V @ coef).T
+
+
+def narrowed_band_m(
+    band_m: tuple[float, float] | None, speed_m_s: float, top_hz: float
+) -> tuple[float, float] | None:
+    """The band of waves with its short end moved to what ``top_hz`` resolves at this speed.
+
+    Parameters
+    ----------
+    band_m : (float, float) or None
+        Shortest and longest wave wanted (m).
+    speed_m_s : float
+        Signed speed (m/s).
+    top_hz : float
+        Highest usable frequency of the record (Hz).
+
+    Returns
+    -------
+    (float, float) or None
+        ``(max(shortest, |v| / top_hz), longest)``.
+    """
+    if band_m is None:
+        return None
+    return (max(band_m[0], abs(speed_m_s) / top_hz), band_m[1])
 
 
 def _spectra(
@@ -600,32 +750,115 @@ def _spectra(
     sensors: tuple[str, ...],
     band_m: tuple[float, float] | None,
 ) -> _BlockSpectra:
-    """FFT of a block (tapered at moving ends for one channel) and the FRF on its bins."""
+    """Spectra of a detrended block, plain and tapered, and the FRF on the bins used."""
     n = accel.shape[1]
     n_fft = pad_length(n, fs_hz)
     f = scipy.fft.rfftfreq(n_fft, 1.0 / fs_hz)
-    Y = scipy.fft.rfft(accel * edge_taper(accel, fs_hz), n=n_fft, axis=-1)
-    trusted, inband = bands(f, frf, speed_m_s, band_m)
+    y = detrend(accel)
+    w = statistics_window(y, fs_hz)
+    Yw = scipy.fft.rfft(y * w, n=n_fft, axis=-1)
+    Y = scipy.fft.rfft(y * edge_taper(y, fs_hz), n=n_fft, axis=-1)
+    top = USABLE_NYQUIST_FRACTION * fs_hz
+    return _select(Y, Yw, float(np.sum(w**2)), f, n, n_fft, fs_hz, speed_m_s, frf, sensors,
+                   band_m, top)
+
+
+def _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, top):
+    """The bins a block's inversion and noise estimate use, below ``top`` Hz."""
+    band = narrowed_band_m(band_m, speed_m_s, top)
+    trusted, inband = bands(f, frf, speed_m_s, band)
+    trusted &= f <= top
+    inband &= f <= top
     if not np.any(inband):
         raise InputError(
             f"No frequency of the record lies both in the FRF's band {frf.band_hz[0]:g}-"
-            f"{frf.band_hz[1]:g} Hz and in the road's band of waves at {speed_m_s:g} m/s; "
-            "check speed_m_s and the sampling rate."
+            f"{frf.band_hz[1]:g} Hz and in the road's band of waves at {speed_m_s:g} m/s "
+            f"below {top:.3g} Hz, what the record resolves; check speed_m_s and the sampling rate."
         )
     noise_bins = _thin(np.nonzero(trusted)[0])
     idx = np.union1d(np.nonzero(inband)[0], noise_bins)
     Hyr = frf.response(f[idx], sensors)
     H1 = time_shift_frf(Hyr, f[idx], frf.wheelbase_m, speed_m_s)
-    return _BlockSpectra(Y, f, n, n_fft, idx, inband[idx], np.isin(idx, noise_bins), Hyr, H1)
+    return _BlockSpectra(
+        Y, Yw, n_eff, f, n, n_fft, idx, inband[idx], np.isin(idx, noise_bins), Hyr, H1, band, top
+    )
 
 
-def _noise(sp: _BlockSpectra, fs_hz: float) -> np.ndarray:
-    """:func:`noise_from_data` on a block's noise bins (and its white floor for one channel)."""
-    floor = None
-    if sp.Y.shape[0] == 1:
-        floor = sp.Y[:, _thin(np.nonzero(sp.freq_hz > fs_hz / 4)[0])]
+def single_channel_noise(
+    Y: np.ndarray,
+    H1: np.ndarray,
+    freq_hz: np.ndarray,
+    n_samples: float,
+    fs_hz: float,
+    speed_m_s: float,
+) -> float:
+    """Noise of one channel (m/s^2) when no other channel shows what the road explains.
+
+    The periodogram is fitted by Whittle's likelihood with the model
+    ``E |Y_k|^2 / n = sigma^2 + |Hyr1_k|^2 P_k``, the road's power per sample
+    ``P_k = f_s G_d(f_k / |v|) / (2 |v|)`` following an ISO 8608-like power
+    law ``G_d(n) = C (n / n_0)^-w`` (``n_0 = 0.1`` cycle/m): minimise
+    ``sum_k log lambda_k + |Y_k|^2 / (n lambda_k)`` over ``sigma^2``, ``C``,
+    ``w`` in [1, 4] and a cut ``G_d = 0`` above a highest spatial frequency
+    (from :data:`SHORTEST_ROAD_CYCLES_M`). Where the car responds strongly the road dominates,
+    and ``sigma`` is decided where it does not, whatever the sampling rate:
+    nothing assumes a band that holds noise only.
+
+    Parameters
+    ----------
+    Y : ndarray, shape (nf,)
+        Spectrum of the channel on the bins used (unnormalised rfft).
+    H1 : ndarray, shape (nf,)
+        ``Hyr1`` of the channel on the same bins.
+    freq_hz : ndarray, shape (nf,)
+        The bins (Hz), all > 0.
+    n_samples : float
+        White-noise power per bin per unit variance (``sum w^2`` of the taper).
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : float
+        Signed speed (m/s).
+
+    Returns
+    -------
+    float
+        ``sigma`` (m/s^2).
+    """
+    periodogram = np.abs(Y) ** 2 / n_samples
+    v = abs(speed_m_s)
+    n_cycles = freq_hz / v
+    base = np.abs(H1) ** 2 * fs_hz / (2 * v) * (n_cycles / 0.1) ** -2.0  # w = 2, C = 1
+    log_n = np.log(n_cycles / 0.1)
+
+    def _fit(cutoff: float, w0: float):
+        shape = np.where(n_cycles <= cutoff, base, 0.0)
+
+        def _nll(x: np.ndarray) -> float:
+            lam = np.exp(x[0]) + shape * np.exp(x[1] - (x[2] - 2.0) * log_n)
+            return float(np.sum(np.log(lam) + periodogram / lam))
+
+        road = float(np.median(periodogram[shape > 0] / shape[shape > 0])) if np.any(shape) else 1.0
+        x0 = np.array([np.log(max(np.quantile(periodogram, 0.1), 1e-300)), np.log(road), w0])
+        return scipy.optimize.minimize(
+            _nll, x0, method="L-BFGS-B", bounds=[(None, None), (None, None), (1.0, 4.0)]
+        )
+
+    # A road's roughness may end at some shortest wave (a generated road at
+    # its series' last term, a smooth surface): the cut is chosen with the rest.
+    fits = [_fit(cut, w0) for cut in SHORTEST_ROAD_CYCLES_M for w0 in (2.0, 3.0)]
+    best = min(fits, key=lambda r: r.fun)
+    return float(np.exp(0.5 * best.x[0]))
+
+
+def _noise(sp: _BlockSpectra, fs_hz: float, speed_m_s: float) -> np.ndarray:
+    """The block's noise from its tapered spectrum: :func:`noise_from_data`, or Whittle's fit."""
     cols = sp.idx[sp.noise]
-    return noise_from_data(sp.Y[:, cols], sp.H1[:, sp.noise], sp.n_samples, floor_spectrum=floor)
+    if sp.Yw.shape[0] == 1:
+        sigma = single_channel_noise(
+            sp.Yw[0, cols], sp.H1[0, sp.noise], sp.freq_hz[cols], sp.n_eff, fs_hz, speed_m_s
+        )
+        return np.array([sigma])
+    return noise_from_data(sp.Yw[:, cols], sp.H1[:, sp.noise], sp.n_eff)
 
 
 def block_noise(
@@ -659,7 +892,7 @@ def block_noise(
     ndarray, shape (q,)
         ``sigma_c`` (m/s^2).
     """
-    return _noise(_spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m), fs_hz)
+    return _noise(_spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m), fs_hz, speed_m_s)
 
 
 def invert_block(
@@ -713,28 +946,41 @@ def invert_block(
         Its spectrum on the inverted bins and how it was obtained.
     """
     sp = _spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m)
-    sigma = _noise(sp, fs_hz) if noise_std_m_s2 is None else np.asarray(noise_std_m_s2, float)
+    if noise_std_m_s2 is None:
+        sigma = _noise(sp, fs_hz, speed_m_s)
+    else:
+        sigma = np.asarray(noise_std_m_s2, dtype=float)
     cols = sp.idx[sp.inband]
     fb = sp.freq_hz[cols]
+    # The road's spectrum from the tapered block, in the plain block's units:
+    # power per sample P = S_w / n_eff, so S = P n (see the module docstring).
+    z_w, g, _ = weighted_least_squares(sp.Yw[:, cols], sp.H1[:, sp.inband], sigma)
+    road_psd = np.zeros(g.size)
+    active = g > 0
+    road_psd[active] = road_psd_from_data(z_w[active], g[active], sp.n_eff)
+    road_psd *= sp.n_samples / sp.n_eff
+    Y_in = sp.Y[:, cols]
     if form == "two-track":
         R1b, lam = invert_two_track(
-            sp.Y[:, cols],
+            Y_in,
             sp.Hyr[..., sp.inband],
             sigma,
             sp.n_samples,
             parameter_choice=parameter_choice,
         )
-        inv = Inversion(R1b, fb, sigma, lam, None)
+        inv = Inversion(R1b, fb, sigma, lam, None, sp.band_m, sp.top_hz)
     else:
         inv = invert_track(
-            sp.Y[:, cols],
+            Y_in,
             sp.H1[:, sp.inband],
             fb,
             sp.n_samples,
             sigma,
             regularization=regularization,
             parameter_choice=parameter_choice,
+            road_psd=road_psd,
         )
+        inv = dataclasses.replace(inv, band_m=sp.band_m, top_hz=sp.top_hz)
     R1 = np.zeros(sp.freq_hz.size, dtype=complex)
     R1[cols] = inv.R1
     return scipy.fft.irfft(R1, n=sp.n_fft)[: sp.n_samples], inv

@@ -21,6 +21,7 @@ translates them into its flags.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Literal
 
 import numpy as np
@@ -33,11 +34,13 @@ from .inversion import (
     FORMS,
     PARAMETER_CHOICES,
     REGULARIZATIONS,
+    USABLE_NYQUIST_FRACTION,
     Form,
     ParameterChoice,
     Regularization,
     edge_taper,
     invert_block,
+    narrowed_band_m,
 )
 from .online import stream_batch
 from .records import Diagnostics, Profile, Recording, travel_m
@@ -49,6 +52,11 @@ OnlineMethod = Literal["stream", "paper"]
 ONLINE_METHODS: tuple[OnlineMethod, ...] = ("stream", "paper")
 #: Relative speed change above which a drive is inverted window by window.
 SPEED_VARIATION = 0.01
+#: A live accelerometer's samples mostly differ from their median (a dead or
+#: disconnected one repeats one value) and show at least its noise: no real
+#: sensor on a moving car has a standard deviation below 1e-6 m/s^2.
+LIVE_FRACTION = 0.01
+LIVE_STD_M_S2 = 1e-6
 #: Settings the streaming estimator takes (:class:`roadfrf.online.StreamingEstimator`).
 STREAM_SETTINGS = (
     "delay_s",
@@ -165,7 +173,9 @@ def estimate_profile(
     form : {"track", "two-track"}
         Eq. 16 with the time-shift constraint, or Eq. 11.
     band_m : (float, float) or None
-        Road's band of waves the estimate is limited to (m).
+        Road's band of waves the estimate covers (m); by default
+        :data:`roadfrf.inversion.EVALUATION_BAND_M`, narrowed at its short
+        end to what the sampling rate resolves (the diagnostics say so).
     **settings
         Settings of the online estimator: those of
         :class:`roadfrf.online.StreamingEstimator` for the stream,
@@ -197,6 +207,8 @@ def estimate_profile(
             "speed_m_s must be finite, non-zero and of one sign (m/s).", parameter="speed_m_s"
         )
     fs = float((n - 1) / (t[-1] - t[0]))
+    if band_m is not None:
+        _check_rate(fs, float(np.max(np.abs(v))), band_m)
     common = dict(
         sensors=names,
         frf_method=frf.method,
@@ -255,6 +267,7 @@ def estimate_profile(
             **common,
         )
         elevation = win.elevation_m
+        resolved = (win.band_m, win.top_hz)
     elif np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v))):
         win = varying_speed(
             y,
@@ -268,6 +281,7 @@ def estimate_profile(
             band_m=band_m,
         )
         elevation = win.elevation_m
+        resolved = (win.band_m, win.top_hz)
         diag = Diagnostics(
             method="windows",
             noise_std_m_s2=dict(zip(names, win.noise_std_m_s2, strict=True)),
@@ -298,7 +312,51 @@ def estimate_profile(
             warnings=warnings,
             **common,
         )
+        resolved = (inv.band_m, inv.top_hz)
+    if not (online and online_method == "stream") and band_m is not None:
+        diag = _narrowing(diag, band_m, *resolved, fs, float(np.max(np.abs(v))))
     return Profile(t, travel_m(t, v), elevation, diagnostics=diag)
+
+
+#: Shortest wave a record must resolve for an estimate to be made (m): the
+#: golden car of IRI responds most to waves of about 2.4 m and 15 m, so a
+#: profile without waves shorter than this misses much of its IRI.
+LONGEST_SHORTEST_WAVE_M = 2.5
+
+
+def _check_rate(fs_hz: float, top_speed_m_s: float, band_m: tuple[float, float]) -> None:
+    """Refuse a record whose rate resolves no road waves shorter than 2.5 m at its speed."""
+    shortest = narrowed_band_m(band_m, top_speed_m_s, USABLE_NYQUIST_FRACTION * fs_hz)[0]
+    if shortest > LONGEST_SHORTEST_WAVE_M:
+        lowest = top_speed_m_s / (USABLE_NYQUIST_FRACTION * LONGEST_SHORTEST_WAVE_M)
+        full = top_speed_m_s / (USABLE_NYQUIST_FRACTION * band_m[0])
+        raise InputError(
+            f"a sampling rate of {fs_hz:.3g} Hz resolves road waves down to {shortest:.3g} m "
+            f"at {top_speed_m_s:g} m/s; at least {lowest:.3g} Hz is required "
+            f"({full:.3g} Hz for waves down to {band_m[0]:g} m).",
+            parameter="accel",
+        )
+
+
+def _narrowing(
+    diag: Diagnostics,
+    band_m: tuple[float, float],
+    resolved_m: tuple[float, float] | None,
+    top_hz: float | None,
+    fs_hz: float,
+    top_speed_m_s: float,
+) -> Diagnostics:
+    """The diagnostics with the band actually estimated, and a warning when it was narrowed."""
+    if resolved_m is None:
+        return diag
+    warnings = list(diag.warnings)
+    if resolved_m[0] > band_m[0] * (1 + 1e-9):
+        warnings.append(
+            f"at {top_speed_m_s:g} m/s and {fs_hz:.3g} Hz the record resolves road waves down "
+            f"to {resolved_m[0]:.3g} m, not {band_m[0]:g} m; the profile (and its IRI) lacks "
+            "the shorter waves."
+        )
+    return dataclasses.replace(diag, band_m=resolved_m, warnings=tuple(warnings))
 
 
 def estimate(
@@ -346,6 +404,30 @@ def estimate(
         the rear track, with ``diagnostics``.
     """
     _check_options(regularization, parameter_choice, form, online, online_method, {})
+    if not isinstance(recording, Recording):
+        raise InputError(
+            f"recording is a {type(recording).__name__}; a roadfrf.Recording is required "
+            "(roadfrf.read_recording reads one; estimate one recording per call).",
+            parameter="recording",
+        )
+    if not isinstance(frf, FRF):
+        raise InputError(
+            f"frf is a {type(frf).__name__}; a roadfrf.FRF is required "
+            "(roadfrf.load_frf reads a .frf file).",
+            parameter="frf",
+        )
+    if isinstance(sensors, str):
+        raise InputError(
+            f"sensors={sensors!r} is one string; a sequence of sensor names such as "
+            f"({sensors!r},) is required.",
+            parameter="sensors",
+        )
+    if speed_m_s is not None and not isinstance(speed_m_s, int | float | np.number):
+        raise InputError(
+            f"speed_m_s={speed_m_s!r} is a {type(speed_m_s).__name__}; a number (m/s) is "
+            "required.",
+            parameter="speed_m_s",
+        )
     src = recording.source
     if sensors is None:
         names = tuple(s for s in frf.sensors if s in recording.channels)
@@ -389,9 +471,23 @@ def estimate(
             f"{max(10.0, 20 * longest_s):g} s are required."
         )
     accel = recording.matrix(names)
-    dead = [name for name, row in zip(names, accel, strict=True) if np.ptp(row) == 0]
-    if dead:
-        raise InputError(f"{src}: channel {dead[0]!r} is constant; a working sensor is required.")
+    for name, row in zip(names, accel, strict=True):
+        bad = np.nonzero(~np.isfinite(row))[0]
+        if bad.size:
+            raise InputError(
+                f"{src}: channel {name!r} has {bad.size} value(s) that are not finite, the "
+                f"first at t = {t[bad[0]]:g} s; finite accelerations are required."
+            )
+    if np.any(~np.isfinite(v)):
+        raise InputError(f"{src}: column 'speed' has values that are not finite.")
+    for name, row in zip(names, accel, strict=True):
+        changing = np.count_nonzero(row != np.median(row))
+        if changing < LIVE_FRACTION * row.size or np.std(row) < LIVE_STD_M_S2:
+            raise InputError(
+                f"{src}: channel {name!r} shows no signal ({changing} of {row.size} samples "
+                f"differ from its median, std {np.std(row):.3g} m/s^2); a working "
+                "accelerometer is required."
+            )
     return estimate_profile(
         accel,
         t,

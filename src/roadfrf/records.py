@@ -6,6 +6,7 @@ writing them is :mod:`roadfrf.io`'s concern.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from types import MappingProxyType
 from typing import Literal
@@ -15,6 +16,17 @@ import numpy as np
 from .errors import InputError
 
 __all__ = ["Recording", "Profile", "Diagnostics", "travel_m"]
+
+
+def _float_array(value, name: str, source: str) -> np.ndarray:
+    """``value`` as a float array, or an InputError naming it."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(
+            f"{source}: {name} is not numeric ({type(value).__name__}); numbers are required.",
+            parameter=name.split()[0],
+        ) from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -47,9 +59,23 @@ class Recording:
     lon_deg: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        t = np.asarray(self.time_s, dtype=float)
+        t = _float_array(self.time_s, "time_s", self.source)
+        if t.ndim != 1:
+            raise InputError(
+                f"{self.source}: time_s has shape {t.shape}; one time per sample is required.",
+                parameter="time_s",
+            )
         object.__setattr__(self, "time_s", t)
-        chans = {str(k): np.asarray(v, dtype=float) for k, v in self.channels.items()}
+        if not isinstance(self.channels, Mapping):
+            raise InputError(
+                f"{self.source}: channels is a {type(self.channels).__name__}; a mapping of "
+                "sensor name to accelerations (m/s^2) is required.",
+                parameter="channels",
+            )
+        chans = {
+            str(k): _float_array(v, f"channel {k!r}", self.source)
+            for k, v in self.channels.items()
+        }
         for name, v in chans.items():
             if v.shape != t.shape:
                 raise InputError(
@@ -57,7 +83,14 @@ class Recording:
                 )
         object.__setattr__(self, "channels", chans)
         if self.speed_m_s is not None:
-            v = np.broadcast_to(np.asarray(self.speed_m_s, dtype=float), t.shape).copy()
+            v = _float_array(self.speed_m_s, "speed_m_s", self.source)
+            try:
+                v = np.broadcast_to(v, t.shape).copy()
+            except ValueError:
+                raise InputError(
+                    f"{self.source}: speed_m_s has {v.size} values but time has {t.size}.",
+                    parameter="speed_m_s",
+                ) from None
             object.__setattr__(self, "speed_m_s", v)
         _optional_columns(self, ("distance_m", "lat_deg", "lon_deg"), t.shape, self.source)
 

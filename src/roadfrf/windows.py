@@ -83,6 +83,10 @@ class WindowedInversion:
         Mean speed of each window (m/s).
     window_s, context_s : float
         Window length and the context inverted with it on each side (s).
+    band_m : (float, float) or None
+        The band of waves inverted (m): the narrowest of the windows'.
+    top_hz : float or None
+        Highest frequency the windows were found to hold (Hz): the lowest.
     """
 
     elevation_m: np.ndarray
@@ -90,6 +94,15 @@ class WindowedInversion:
     speeds_m_s: tuple[float, ...]
     window_s: float
     context_s: float
+    band_m: tuple[float, float] | None = None
+    top_hz: float | None = None
+
+
+def _narrowest(inversions) -> dict:
+    """The narrowest band and lowest top frequency among the windows' inversions."""
+    bands = [inv.band_m for inv in inversions if inv.band_m is not None]
+    band = (max(b[0] for b in bands), min(b[1] for b in bands)) if bands else None
+    return {"band_m": band, "top_hz": min(inv.top_hz for inv in inversions)}
 
 
 def varying_speed(
@@ -141,7 +154,7 @@ def varying_speed(
     ctx = int(round(SPEED_CONTEXT_S * fs_hz))
     elevation = np.zeros(n)
     weight_sum = np.zeros(n)
-    speeds = []
+    speeds, inversions = [], []
     taper = np.sin(np.pi * (np.arange(win) + 0.5) / win) ** 2
     for start in range(-hop, n, hop):  # loop over windows
         a, b = max(0, start), min(n, start + win)
@@ -150,7 +163,7 @@ def varying_speed(
         lo, hi = max(0, a - ctx), min(n, b + ctx)
         v_window = float(np.mean(v[a:b]))
         speeds.append(v_window)
-        block, _ = invert_block(
+        block, inv = invert_block(
             accel[:, lo:hi],
             fs_hz,
             v_window,
@@ -162,11 +175,14 @@ def varying_speed(
             noise_std_m_s2=noise,
             band_m=band_m,
         )
+        inversions.append(inv)
         w = taper[a - start : b - start]
         elevation[a:b] += w * block[a - lo : b - lo]
         weight_sum[a:b] += w
     elevation /= np.where(weight_sum > 0, weight_sum, 1.0)
-    return WindowedInversion(elevation, noise, tuple(speeds), win / fs_hz, ctx / fs_hz)
+    return WindowedInversion(
+        elevation, noise, tuple(speeds), win / fs_hz, ctx / fs_hz, **_narrowest(inversions)
+    )
 
 
 def paper_windows(
@@ -231,8 +247,10 @@ def paper_windows(
             parameter_choice=parameter_choice,
             band_m=band_m,
         )
+        inversions.append(inv)
         return r, inv.noise_std_m_s2
 
+    inversions = []
     starts = range(0, n - 4 * T + 1, T)
     elevation = np.zeros(n)
     noise, speeds = [], []
@@ -257,5 +275,10 @@ def paper_windows(
         speeds.append(float(np.mean(v[n - 4 * T :])))
         elevation[covered:] = r_last[4 * T - extra :]
     return WindowedInversion(
-        elevation, np.median(noise, axis=0), tuple(speeds), 4 * T / fs_hz, 0.0
+        elevation,
+        np.median(noise, axis=0),
+        tuple(speeds),
+        4 * T / fs_hz,
+        0.0,
+        **_narrowest(inversions),
     )
