@@ -383,3 +383,71 @@ def test_a_lower_rate_is_anti_aliased(tmp_path, drive):
     truth = _truth_at(drive, rec, drive.body_m_s2)
     err = np.linalg.norm(_band(rec.channels["body"] - truth, 40.0, (0.5, 12.0)))
     assert err / np.linalg.norm(_band(truth, 40.0, (0.5, 12.0))) < 0.08
+
+
+# --------------------------------------------------------------------------
+# Files as phone apps write them (header names as those apps use)
+
+
+def _write_rows(path, header, rows, sep=","):
+    path.write_text(
+        sep.join(header) + "\n" + "\n".join(sep.join(r) for r in rows) + "\n", encoding="utf-8"
+    )
+
+
+def test_a_sensor_logger_style_pair_of_files(tmp_path, drive, reference):
+    """Nanosecond epoch ``time`` with ``seconds_elapsed``, axes z, y, x; GPS with -1 speeds."""
+    f = drive.specific_force  # m/s^2 with gravity
+    ns = (drive.phone_t_ms * 1_000_000).astype(np.int64)
+    rows = [
+        [str(n), f"{(n - ns.min()) / 1e9:.3f}", f"{f[2, k]:.5f}", f"{f[1, k]:.5f}",
+         f"{f[0, k]:.5f}"]
+        for k, n in enumerate(ns)
+    ]  # fmt: skip
+    _write_rows(
+        tmp_path / "TotalAcceleration.csv", ["time", "seconds_elapsed", "z", "y", "x"], rows
+    )
+    speed = drive.gps_speed_m_s.copy()
+    speed[::7] = -1.0  # no Doppler fix
+    gps_ns = (drive.gps_t_ms * 1_000_000).astype(np.int64)
+    header = ["time", "seconds_elapsed", "horizontalAccuracy", "speed", "bearing", "altitude",
+              "longitude", "latitude"]  # fmt: skip
+    rows = [
+        [str(n), "0", "3.0", f"{v:.3f}", "0", "500", f"{lo:.8f}", f"{la:.8f}"]
+        for n, v, lo, la in zip(gps_ns, speed, drive.gps_lon, drive.gps_lat, strict=True)
+    ]
+    _write_rows(tmp_path / "Location.csv", header, rows)
+    result = import_log(tmp_path / "TotalAcceleration.csv", gps_path=tmp_path / "Location.csv")
+    (rec,) = result.recordings
+    assert any("taken as ns" in n for n in result.notes)
+    assert any("interpolated" in n for n in result.notes)
+    assert _same(reference, rec) < 0.005
+    assert_allclose(rec.distance_m[-1], reference.distance_m[-1], rtol=0.005)
+
+
+def test_a_phyphox_style_pair_of_files(tmp_path, drive, reference):
+    """Relative seconds, quoted names with units, semicolons and decimal commas."""
+    f = drive.specific_force
+    t = (drive.phone_t_ms - EPOCH_MS) / 1000.0
+    header = ['"Time (s)"', '"Acceleration x (m/s^2)"', '"Acceleration y (m/s^2)"',
+              '"Acceleration z (m/s^2)"', '"Absolute acceleration (m/s^2)"']  # fmt: skip
+    rows = [
+        [f"{t[k]:.4f}".replace(".", ",")]
+        + [f"{x:.5f}".replace(".", ",") for x in (*f[:, k], np.linalg.norm(f[:, k]))]
+        for k in range(t.size)
+    ]
+    _write_rows(tmp_path / "Accelerometer.csv", header, rows, sep=";")
+    tg = (drive.gps_t_ms - EPOCH_MS) / 1000.0
+    header = ['"Time (s)"', '"Latitude (°)"', '"Longitude (°)"', '"Height (m)"',
+              '"Velocity (m/s)"', '"Direction (°)"', '"Horizontal Accuracy (m)"']  # fmt: skip
+    rows = [
+        [f"{a:.3f}", f"{la:.8f}", f"{lo:.8f}", "500", f"{v:.3f}", "0", "3"]
+        for a, la, lo, v in zip(tg, drive.gps_lat, drive.gps_lon, drive.gps_speed_m_s,
+                                strict=True)
+    ]  # fmt: skip
+    _write_rows(tmp_path / "Location.csv", [h.replace('"', "") for h in header], rows)
+    result = import_log(tmp_path / "Accelerometer.csv", gps_path=tmp_path / "Location.csv")
+    (rec,) = result.recordings
+    assert any("by the header" in n for n in result.notes)  # (m/s^2)
+    assert _same(reference, rec) < 0.005
+    assert_allclose(rec.distance_m[-1], reference.distance_m[-1], rtol=1e-3)

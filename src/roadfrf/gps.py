@@ -44,6 +44,8 @@ _GRID_S = 0.1
 _HEADING_M_S = 4.0
 #: The heading is low-passed at this (Hz).
 _HEADING_HZ = 0.1
+#: Above this fraction of fixes without a speed, the speed column is not used.
+_MISSING_SPEED = 0.2
 #: A gap between fixes longer than this is said (s).
 _FIX_GAP_S = 10.0
 _KMH = 1 / 3.6
@@ -332,7 +334,7 @@ def _read_gps_csv(path, time_unit: str):
             f"{name}: no {missing[0]} column in the GPS track's header ({', '.join(table.names)})."
         )
     t, absolute, note = time_in_seconds(
-        table.columns[tcol], unit=time_unit, name=tcol, source=name, typical_rate_hz=1.0
+        table.text(tcol), unit=time_unit, name=tcol, source=name, typical_rate_hz=1.0
     )
     notes = [f"GPS {note}"]
     speed = None
@@ -347,10 +349,18 @@ def _read_gps_csv(path, time_unit: str):
         elif u == "mph" or key.endswith("mph"):
             speed = speed * _MPH
             notes.append(f"GPS speed column {scol!r} in mph by its header")
-        if np.all(~np.isfinite(speed) | (speed < 0)):  # Android's -1: no speed
+        missing = ~np.isfinite(speed) | (speed < 0)  # empty, or Android's -1: no speed
+        if missing.mean() > _MISSING_SPEED:
             speed = None
-        elif np.any(speed < 0):
-            speed = np.where(speed < 0, np.nan, speed)
+            notes.append(
+                f"GPS speed column {scol!r} empty or negative in {missing.mean():.0%} of the "
+                "fixes: speed from the positions instead"
+            )
+        elif missing.any():
+            ok = ~missing & np.isfinite(t)
+            order = np.argsort(t[ok])
+            speed = np.interp(t, t[ok][order], speed[ok][order])
+            notes.append(f"GPS speed missing in {int(missing.sum())} fixes: interpolated")
     return t, table.numbers(lat_col), table.numbers(lon_col), speed, absolute, notes
 
 

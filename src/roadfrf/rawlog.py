@@ -95,6 +95,22 @@ class RawTable:
     decimal_comma: bool
     first_line: int
 
+    def text(self, name: str) -> np.ndarray:
+        """A column's fields, a decimal comma turned into a point.
+
+        Parameters
+        ----------
+        name : str
+            Header name as written.
+
+        Returns
+        -------
+        ndarray of str, shape (n,)
+            The fields.
+        """
+        text = self.columns[name]
+        return np.char.replace(text, ",", ".") if self.decimal_comma else text
+
     def numbers(self, name: str) -> np.ndarray:
         """A column as floats; empty fields are NaN.
 
@@ -604,7 +620,7 @@ def read_accel_log(
     except InputError as exc:
         raise FileFormatError(f"{name}: {exc}") from None
     t, absolute, time_note = time_in_seconds(
-        table.columns[tcol], unit=time_unit, name=tcol, source=name
+        table.text(tcol), unit=time_unit, name=tcol, source=name
     )
     raw = np.stack([table.numbers(c) for c in acols])
     keep = np.isfinite(t) & np.all(np.isfinite(raw), axis=0)
