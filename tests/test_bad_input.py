@@ -618,6 +618,20 @@ def test_out_dir_under_a_read_only_folder(tmp_path, capsys, command):
         ro.chmod(0o755)
 
 
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes into read-only folders")
+def test_report_into_a_read_only_folder_writes_no_profile(good, tmp_path, capsys):
+    ro = tmp_path / "ro"
+    ro.mkdir()
+    ro.chmod(0o555)
+    try:
+        argv = _estimate(good.drive, tmp_path / "p.csv", good.frf, "--report", ro / "r.csv")
+        status, stdout, err = _run(capsys, argv)
+        assert status == 2 and "read-only" in err and err.count("\n") == 1
+        assert sorted(os.listdir(tmp_path)) == ["ro"] and os.listdir(ro) == []
+    finally:
+        ro.chmod(0o755)
+
+
 @pytest.mark.parametrize("command", ["simulate", "reproduce"])
 def test_out_dir_that_cannot_be_created(tmp_path, capsys, monkeypatch, command):
     """Whoever runs it (root too): a folder that cannot be made is one sentence, exit 2."""

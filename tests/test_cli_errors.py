@@ -331,7 +331,8 @@ for _regularization in ("wiener", "tikhonov", "tsvd"):
         drive = _drive(good, tmp_path, _scale_time(2000.0))  # 0.2 Hz sampling
         out = tmp_path / "profile.csv"
         argv = _estimate(drive, out, good.frf, "--regularization", regularization)
-        return argv, [drive, "nothing to invert", "overlap"], [out]
+        # no accelerometer in a car is read at 0.2 Hz: refused as it is read
+        return argv, [drive, "0.2 Hz", "1 Hz", "seconds"], [out]
 
 
 @case("drive of five samples")
@@ -344,7 +345,7 @@ def _(good, tmp_path):
 
     drive = _drive(good, tmp_path, five)
     out = tmp_path / "profile.csv"
-    return _estimate(drive, out, good.frf, "--online"), [drive, "nothing to invert"], [out]
+    return _estimate(drive, out, good.frf, "--online"), [drive, "0.2 Hz", "1 Hz"], [out]
 
 
 @case("frf band outside the drive")
@@ -358,7 +359,7 @@ def _(good, tmp_path):
 def _(good, tmp_path):
     out = tmp_path / "profile.csv"
     argv = _estimate(str(good.drive), out, good.frf, "--speed", "1e6")
-    return argv, [str(good.drive), "nothing to invert"], [out]
+    return argv, ["--speed", "1e+06 m/s", "70 m/s"], [out]
 
 
 @case("sensor not in the drive")
@@ -762,7 +763,7 @@ def _(good, tmp_path):
 @case("simulate drive too few samples")
 def _(good, tmp_path):
     out = tmp_path / "drive.csv"
-    return _drive_sim(out, "--fs", "0.001"), ["--fs", "at least 2"], [out]
+    return _drive_sim(out, "--fs", "0.001"), ["--fs", "0.001 Hz", "1 Hz"], [out]
 
 
 @case("simulate drive --truth is --out")

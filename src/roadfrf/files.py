@@ -180,6 +180,10 @@ def _target(path) -> Path:
     folder = target.parent
     if not folder.is_dir():
         raise InputError(f"{text}: folder {folder} does not exist; an existing folder is required.")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise InputError(
+            f"{text}: folder {folder} is read-only; a folder roadfrf may write in is required."
+        )
     try:
         st = os.stat(target)
     except FileNotFoundError:

@@ -891,26 +891,25 @@ def _check_loaded(name: str, frf: FRF) -> None:
 def _implausible_response(frf: FRF) -> str | None:
     """What makes the FRF's response no car's, or ``None``.
 
-    It must be finite, move each sensor by at most
-    :data:`MAX_TRANSMISSIBILITY` times the road (``|H| / (2 pi f)^2``,
-    0.5 to 30 Hz within its band), respond at all, and an axle sensor
+    It must be finite (0.5 to 30 Hz, and in its band), move each sensor by
+    at most :data:`MAX_TRANSMISSIBILITY` times the road (``|H| / (2 pi
+    f)^2``, 0.5 to 30 Hz), respond at all, and an axle sensor
     (``rear_axle``, ``front_axle``) must follow its own contact more than
     the other (between 1 and 6 Hz, where the paper's car does so 7 to 35
     times over): a sensor list reordered against the model's rows fails it.
     """
     lo, hi = frf.band_hz
     n = len(frf.sensors)
-    f = np.unique(np.clip(np.geomspace(0.5, 30.0, 40), lo, hi))
-    f = f[f > 0]
-    if f.size == 0:
-        f = np.array([0.5 * (lo + min(hi, 2 * lo + 1.0))])
+    f = np.geomspace(0.5, 30.0, 40)  # where every car responds, whatever the band
+    in_band = 0.5 * (lo + min(hi, 2 * lo + 1.0))
     try:
         with np.errstate(all="ignore"):
             H = frf.response(f)
             gain = np.abs(H) / (2 * np.pi * f) ** 2
+            finite = np.all(np.isfinite(frf.response(np.array([in_band]))))
     except (InputError, *_MALFORMED):
-        H = None
-    if H is None or H.shape != (n, 2, f.size) or not np.all(np.isfinite(gain)):
+        H, finite = None, False
+    if H is None or H.shape != (n, 2, f.size) or not (finite and np.all(np.isfinite(gain))):
         return (
             f"its {frf.model.kind} model does not give finite values for the {n} "
             f"sensor{'s' if n != 1 else ''} it names"
