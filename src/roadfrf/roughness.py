@@ -614,7 +614,7 @@ class IRIReport:
             The columns of the IRI CSV (method.md section 9): ``start``,
             ``end`` (m), ``iri`` (m/km), ``iso8608_class``, ``gd_n0`` (m^3)
             and ``ride``; ``DataFrame.attrs`` holds ``overall_iri_m_km``,
-            ``segment_m``, ``spacing_m`` and ``resampled``.
+            ``segment_m``, ``spacing_m``, ``resampled`` and ``warnings``.
         """
         import pandas as pd  # an optional dependency, imported when asked for
 
@@ -633,6 +633,7 @@ class IRIReport:
             segment_m=self.segment_m,
             spacing_m=self.spacing_m,
             resampled=self.resampled,
+            warnings=list(self.warnings),
         )
         return frame
 
