@@ -119,12 +119,12 @@ USABLE_NYQUIST_FRACTION = 0.4
 #: Points of the log grid the regularisation parameter is chosen on.
 PARAMETER_GRID = 200
 #: Length of the half-cosine taper applied to the accelerations at an end of
-#: a record where the car is already moving (s), for single-sensor
-#: estimates: cut from a longer drive, the body channel starts with a step
-#: that reaches the long waves through the inverse filter. Measured on drives
-#: cut from longer ones (band error, case D): 0.189 -> 0.070 and 0.111 ->
-#: 0.078; the same taper made three-sensor estimates slightly worse
-#: (0.049 -> 0.053), so they are left untapered.
+#: a record where the car is already moving (s): cut from a longer drive, the
+#: channels start with a step that reaches the long waves through the inverse
+#: filter. Measured on drives cut from longer ones (band error): one channel
+#: 0.189 -> 0.070 and 0.111 -> 0.078; three channels (benchmarks/bench_cut.py,
+#: ratio to the Wiener bound at 400 Hz) 1.31 -> 0.99 (paper car), 1.73 ->
+#: 0.60 (light car), 1.33 -> 1.10 (e1 != e2), 1.24 -> 0.81 (heavy car).
 EDGE_TAPER_S = 2.0
 #: An end counts as "moving" when the RMS of its first 0.25 s exceeds this
 #: fraction of the record's RMS (a car at rest shows sensor noise only).
@@ -581,7 +581,7 @@ def invert_two_track(
 def edge_taper(accel: np.ndarray, fs_hz: float) -> np.ndarray:
     """Window for the accelerations (q, n): ramps of ``EDGE_TAPER_S`` at moving ends.
 
-    Only for one channel (see :data:`EDGE_TAPER_S`); ones otherwise.
+    See :data:`EDGE_TAPER_S`; ones where the car is at rest.
 
     Parameters
     ----------
@@ -597,10 +597,10 @@ def edge_taper(accel: np.ndarray, fs_hz: float) -> np.ndarray:
         end whose first 0.25 s carry more than ``MOVING_RMS_FRACTION`` of
         the record's RMS.
     """
-    q, n = accel.shape
+    n = accel.shape[1]
     w = np.ones(n)
     k = min(int(round(EDGE_TAPER_S * fs_hz)), n // 4)
-    if q != 1 or k == 0:
+    if k == 0:
         return w
     start, end = moving_ends(accel, fs_hz)
     ramp = 0.5 * (1 - np.cos(np.pi * (np.arange(k) + 0.5) / k))

@@ -38,12 +38,14 @@ from .inversion import (
     Form,
     ParameterChoice,
     Regularization,
+    detrend,
     edge_taper,
     invert_block,
     narrowed_band_m,
 )
 from .online import stream_batch
 from .records import Diagnostics, Profile, Recording, travel_m
+from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
 from .windows import PAPER_STEP_S, paper_windows, varying_speed
 
 __all__ = ["ONLINE_METHODS", "SPEED_VARIATION", "estimate", "estimate_profile"]
@@ -219,9 +221,9 @@ def estimate_profile(
         band_m=band_m,
     )
     warnings = []
-    if q == 1 and not online and np.any(edge_taper(y, fs) < 1):
+    if not online and np.any(edge_taper(detrend(y), fs) < 1):
         warnings.append(
-            f"the record starts or ends in motion; its single channel was tapered over "
+            f"the record starts or ends in motion; its channels were tapered over "
             f"{EDGE_TAPER_S:g} s there."
         )
     if online and online_method == "stream":
@@ -359,6 +361,28 @@ def _narrowing(
     return dataclasses.replace(diag, band_m=resolved_m, warnings=tuple(warnings))
 
 
+def _by_stretches(recording: Recording, frf: FRF, names, **options) -> Profile:
+    """A drive with stops: each moving stretch estimated, all on one distance axis.
+
+    The stretches are where the speed stays above
+    :data:`roadfrf.stretches.MIN_SPEED_M_S` in one direction for long enough
+    for the band (:func:`roadfrf.stretches.moving_stretches`); the profile
+    has no elevation (NaN) where the car stood or crawled.
+    """
+    v = recording.speed_m_s
+    stretches = moving_stretches(recording.time_s, v)
+    if not stretches:
+        raise InputError(
+            f"{recording.source}: column 'speed' is zero or under {MIN_SPEED_M_S:g} m/s, or "
+            "moves too briefly, all along; a moving stretch long enough for the band is required."
+        )
+    profiles = [
+        estimate(sub_recording(recording, piece), frf, sensors=names, **options)
+        for piece in stretches  # loop over stretches of the drive
+    ]
+    return join_profiles(recording, stretches, profiles, speed_m_s=v)
+
+
 def estimate(
     recording: Recording,
     frf: FRF,
@@ -401,7 +425,10 @@ def estimate(
     -------
     Profile
         ``time``, ``distance`` (integral of the speed) and ``elevation`` of
-        the rear track, with ``diagnostics``.
+        the rear track, with ``diagnostics``. A drive with stops (a speed
+        under :data:`roadfrf.stretches.MIN_SPEED_M_S`, or a change of
+        direction) is estimated stretch by moving stretch, on one distance
+        axis, with no elevation (NaN) where the car did not move.
     """
     _check_options(regularization, parameter_choice, form, online, online_method, {})
     if not isinstance(recording, Recording):
@@ -453,10 +480,27 @@ def estimate(
         v = np.full(recording.time_s.size, float(speed_m_s))
     elif recording.speed_m_s is not None:
         v = recording.speed_m_s
-        if np.any(v == 0) or np.any(np.sign(v) != np.sign(v[0])):
+        if np.any(~np.isfinite(v)):
+            raise InputError(f"{src}: column 'speed' has values that are not finite.")
+        slow = np.abs(v) < MIN_SPEED_M_S
+        flips = np.nonzero((np.sign(v[1:]) != np.sign(v[:-1])) & ~slow[1:] & ~slow[:-1])[0]
+        if flips.size:
+            t_flip = recording.time_s[flips[0]]
             raise InputError(
-                f"{src}: column 'speed' is zero or changes sign; the estimate needs a moving car "
-                "(cut the record where it stops)."
+                f"{src}: column 'speed' changes sign at t = {t_flip:g} s without slowing "
+                f"below {MIN_SPEED_M_S:g} m/s; a car reverses through a stop, so the speed "
+                "column is wrong there."
+            )
+        if np.any(slow):
+            return _by_stretches(
+                recording,
+                frf,
+                names,
+                online=online,
+                online_method=online_method,
+                regularization=regularization,
+                parameter_choice=parameter_choice,
+                form=form,
             )
     else:
         raise InputError(
@@ -478,8 +522,6 @@ def estimate(
                 f"{src}: channel {name!r} has {bad.size} value(s) that are not finite, the "
                 f"first at t = {t[bad[0]]:g} s; finite accelerations are required."
             )
-    if np.any(~np.isfinite(v)):
-        raise InputError(f"{src}: column 'speed' has values that are not finite.")
     for name, row in zip(names, accel, strict=True):
         changing = np.count_nonzero(row != np.median(row))
         if changing < LIVE_FRACTION * row.size or np.std(row) < LIVE_STD_M_S2:
