@@ -15,11 +15,10 @@ from numpy.testing import assert_allclose
 
 from roadfrf.inversion import (
     invert_track,
-    noise_from_data,
-    road_psd_from_data,
     weighted_least_squares,
     wiener_filter,
 )
+from roadfrf.noise import noise_from_data, road_psd_from_data
 
 N_SAMPLES = 4000  # samples behind each synthetic FFT: white noise power n sigma^2 per bin
 SIGMA = np.array([0.02, 0.3, 0.5])  # m/s^2, the body quieter than the axles, as on a car

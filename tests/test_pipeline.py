@@ -7,9 +7,9 @@ import pytest
 from numpy.testing import assert_allclose
 
 from roadfrf.assess import EVALUATION_BAND_M, relative_error
+from roadfrf.ends import edge_taper
 from roadfrf.errors import InputError
 from roadfrf.frf import model_frf
-from roadfrf.inversion import edge_taper
 from roadfrf.pipeline import estimate
 from roadfrf.records import Recording
 from roadfrf.roads import iso8608_road

@@ -48,11 +48,11 @@ from typing import Literal
 
 import numpy as np
 import scipy.fft
-import scipy.optimize
-import scipy.signal
 
+from .ends import detrend, edge_taper, statistics_window
 from .errors import InputError
 from .frf import FRF, time_shift_frf
+from .noise import noise_from_data, road_psd_from_data, single_channel_noise
 
 __all__ = [
     "EVALUATION_BAND_M",
@@ -64,18 +64,11 @@ __all__ = [
     "pad_length",
     "bands",
     "weighted_least_squares",
-    "noise_from_data",
-    "road_psd_from_data",
     "wiener_gain",
     "wiener_filter",
     "invert_track",
     "invert_two_track",
-    "moving_ends",
-    "statistics_window",
-    "edge_taper",
-    "detrend",
     "narrowed_band_m",
-    "single_channel_noise",
     "block_noise",
     "invert_block",
 ]
@@ -95,42 +88,10 @@ NOISE_BAND_HZ = 60.0
 #: Most bins the noise estimate looks at: a regular subset keeps its
 #: medians exact to a fraction of a percent at a fixed cost.
 NOISE_MAX_BINS = 32768
-#: Bins averaged at least by the road-spectrum smoother, and the
-#: significance (in standard deviations of the averaged noise power) a local
-#: signal-to-noise ratio needs to count.
-SNR_MIN_BINS = 16
-SNR_SIGNIFICANCE = 4.0
-#: Width of the road-spectrum smoothing window as a fraction of the frequency.
-SMOOTH_FRACTION = 0.08
-#: Tukey taper (fraction in the cosine ends) of the copy of a record the
-#: noise and the road spectrum are estimated from: cut from a longer drive,
-#: a record holds the car's response to road before it and lacks its
-#: response to road near its end, which the untapered spectrum takes for
-#: noise (24-34 % too much on 140 s cuts) and road.
-STATISTICS_TAPER = 0.25
-#: Degree of the polynomial in time removed from every channel (an offset,
-#: a trend, a slow drift: gravity left in, a sensor's bias).
-DETREND_DEGREE = 2
-#: Highest spatial frequencies (cycles/m) a road's roughness may stop at, for
-#: the single-channel noise fit: waves down to 2 m, 1 m, 0.7 m, 0.35 m, or none.
-SHORTEST_ROAD_CYCLES_M = (0.5, 1.0, 1.4142, 2.83, np.inf)
 #: Fraction of Nyquist a record is used to, where anti-alias filters start.
 USABLE_NYQUIST_FRACTION = 0.4
 #: Points of the log grid the regularisation parameter is chosen on.
 PARAMETER_GRID = 200
-#: Length of the half-cosine taper applied to the accelerations at an end of
-#: a record where the car is already moving (s): cut from a longer drive, the
-#: channels start with a step that reaches the long waves through the inverse
-#: filter. Measured on drives cut from longer ones (band error): one channel
-#: 0.189 -> 0.070 and 0.111 -> 0.078; three channels (benchmarks/bench_cut.py,
-#: ratio to the Wiener bound at 400 Hz) 1.31 -> 0.99 (paper car), 1.73 ->
-#: 0.60 (light car), 1.33 -> 1.10 (e1 != e2), 1.24 -> 0.81 (heavy car).
-EDGE_TAPER_S = 2.0
-#: An end counts as "moving" when the RMS of its first 0.25 s exceeds this
-#: fraction of the record's RMS (a car at rest shows sensor noise only).
-MOVING_RMS_FRACTION = 0.3
-
-
 @dataclass(frozen=True, eq=False)
 class Inversion:
     """Spectrum of the estimated rear track on the inverted bins, and how it was obtained.
@@ -254,116 +215,6 @@ def weighted_least_squares(
     z[active] = np.sum(np.conj(h[:, active]) * y[:, active], axis=0) / g[active]
     yperp2 = np.clip(np.sum(np.abs(y) ** 2, axis=0) - g * np.abs(z) ** 2, 0.0, None)
     return z, g, yperp2
-
-
-def _window_sum(values: np.ndarray, fraction: float, min_bins: int) -> np.ndarray:
-    """Sum over ``max(min_bins, fraction * k)`` bins around bin ``k`` (cumulative sums)."""
-    n = values.shape[-1]
-    k = np.arange(n)
-    half = np.maximum(min_bins // 2, np.round(0.5 * fraction * k)).astype(int)
-    lo = np.clip(k - half, 0, n)
-    hi = np.clip(k + half + 1, 0, n)
-    c = np.concatenate([[0.0], np.cumsum(values)])
-    return c[hi] - c[lo]
-
-
-def road_psd_from_data(
-    z: np.ndarray, g: np.ndarray, n_samples: float, n_iter: int = 2
-) -> np.ndarray:
-    """The road's spectrum ``S = E |R1|^2`` per bin, estimated from the drive.
-
-    Each bin gives the unbiased ``s_k = |z_k|^2 - n / g_k`` with variance
-    about ``(S + n / g_k)^2``; ``S`` is smooth in frequency (a road's PSD is a
-    power law), so it is the inverse-variance weighted mean of ``s`` over a
-    window of about 8 % of the frequency, the weights ``1 / (S + n/g)^2``
-    refined from a first pass that assumes noise dominates. Bins where the
-    FRF is tiny get no say. Estimates below ``SNR_SIGNIFICANCE`` times the
-    spread the mean would have without any road are set to zero.
-
-    Parameters
-    ----------
-    z : ndarray, shape (nf,), complex
-        Weighted least-squares estimate (:func:`weighted_least_squares`).
-    g : ndarray, shape (nf,)
-        ``h^H h`` on the same bins, all > 0.
-    n_samples : float
-        Whitened noise power per bin (the recorded samples, or ``sum w^2``
-        for a tapered record).
-    n_iter : int
-        Refinements of the weights.
-
-    Returns
-    -------
-    ndarray, shape (nf,)
-        ``S`` per bin, >= 0.
-    """
-    noise = n_samples / g
-    s = np.abs(z) ** 2 - noise
-    S = np.zeros_like(s)
-    for _ in range(n_iter + 1):  # iterations of the weights, not bins
-        w = 1.0 / (S + noise) ** 2
-        sw = _window_sum(w, SMOOTH_FRACTION, SNR_MIN_BINS)
-        S = _window_sum(w * s, SMOOTH_FRACTION, SNR_MIN_BINS) / sw
-        # Spread of the weighted mean if there were no road (variance noise^2 per bin).
-        null_std = np.sqrt(_window_sum(w**2 * noise**2, SMOOTH_FRACTION, SNR_MIN_BINS)) / sw
-        S = np.where(S > SNR_SIGNIFICANCE * null_std, S, 0.0)
-    return S
-
-
-def noise_from_data(
-    Y: np.ndarray,
-    H1: np.ndarray,
-    n_samples: float,
-    *,
-    floor_spectrum: np.ndarray | None = None,
-    n_iter: int = 8,
-) -> np.ndarray:
-    """Noise standard deviation of each channel (m/s^2) from the drive itself.
-
-    Two or more channels: at each bin the road explains only the direction
-    of ``h``; the rest is noise. Per channel and bin
-    ``|Y_c - Hyr1_c z|^2 / (n (1 - |h_c|^2 / g))`` estimates ``sigma_c^2``;
-    it is exponentially distributed, so the median over bins divided by
-    ``ln 2`` is a robust mean. Iterated because the weights use ``sigma``.
-    One channel: the white floor of its spectrum, ``median |Y|^2 / (n ln 2)``
-    over ``floor_spectrum`` (the bins above ``fs / 4``).
-
-    Parameters
-    ----------
-    Y, H1 : ndarray, shape (q, nf)
-        Measured spectra (unnormalised rfft) and ``Hyr1`` on the same bins.
-    n_samples : float
-        Recorded samples behind the FFT (without the zero padding).
-    floor_spectrum : ndarray, shape (q, n_high), optional
-        Spectra of the bins that hold noise only; required for one channel.
-    n_iter : int
-        Refinements of the weights.
-
-    Returns
-    -------
-    ndarray, shape (q,)
-        ``sigma_c`` (m/s^2).
-    """
-    q = Y.shape[0]
-    if floor_spectrum is not None:
-        var = np.median(np.abs(floor_spectrum) ** 2, axis=1) / (n_samples * np.log(2))
-    elif q == 1:
-        raise InputError("One channel needs the high-frequency spectrum to estimate its noise.")
-    else:
-        var = np.median(np.abs(Y) ** 2, axis=1) / (n_samples * np.log(2))
-    if q == 1:
-        return np.sqrt(var)
-    usable = np.any(H1 != 0, axis=0)
-    Yu, Hu = Y[:, usable], H1[:, usable]
-    for _ in range(n_iter):  # iterations of the weights, not bins
-        h = Hu / np.sqrt(var)[:, None]
-        y = Yu / np.sqrt(var)[:, None]
-        g = np.sum(np.abs(h) ** 2, axis=0)
-        z = np.sum(np.conj(h) * y, axis=0) / g
-        lev = np.abs(h) ** 2 / g
-        e2 = np.abs(Yu - Hu * z) ** 2 / (n_samples * np.clip(1 - lev, 1e-3, None))
-        var = np.median(e2, axis=1) / np.log(2)
-    return np.sqrt(var)  # zero only for a dead channel, which estimate() refuses
 
 
 def wiener_gain(g: np.ndarray, power_per_sample: np.ndarray) -> np.ndarray:
@@ -578,100 +429,6 @@ def invert_two_track(
     return R[:, 0, 0], float(lam)
 
 
-def edge_taper(accel: np.ndarray, fs_hz: float) -> np.ndarray:
-    """Window for the accelerations (q, n): ramps of ``EDGE_TAPER_S`` at moving ends.
-
-    See :data:`EDGE_TAPER_S`; ones where the car is at rest.
-
-    Parameters
-    ----------
-    accel : ndarray, shape (q, n)
-        Accelerations (m/s^2).
-    fs_hz : float
-        Sampling rate (Hz).
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        Weights in [0, 1]: a half-cosine ramp over ``EDGE_TAPER_S`` at each
-        end whose first 0.25 s carry more than ``MOVING_RMS_FRACTION`` of
-        the record's RMS.
-    """
-    n = accel.shape[1]
-    w = np.ones(n)
-    k = min(int(round(EDGE_TAPER_S * fs_hz)), n // 4)
-    if k == 0:
-        return w
-    start, end = moving_ends(accel, fs_hz)
-    ramp = 0.5 * (1 - np.cos(np.pi * (np.arange(k) + 0.5) / k))
-    if start:
-        w[:k] = ramp
-    if end:
-        w[n - k :] = ramp[::-1]
-    return w
-
-
-def moving_ends(accel: np.ndarray, fs_hz: float) -> tuple[bool, bool]:
-    """Whether the car is moving at the record's start and at its end.
-
-    A car at rest shows sensor noise only; one cut out of a drive shows the
-    road: an end counts as moving when, in some channel, the RMS of its
-    first (last) 0.25 s exceeds ``MOVING_RMS_FRACTION`` of the record's.
-
-    Parameters
-    ----------
-    accel : ndarray, shape (q, n)
-        Accelerations (m/s^2), detrended.
-    fs_hz : float
-        Sampling rate (Hz).
-
-    Returns
-    -------
-    (bool, bool)
-        Moving at the start, moving at the end.
-    """
-    probe = max(1, int(round(0.25 * fs_hz)))
-    rms = np.sqrt(np.mean(accel**2, axis=1))
-    head = np.sqrt(np.mean(accel[:, :probe] ** 2, axis=1))
-    tail = np.sqrt(np.mean(accel[:, -probe:] ** 2, axis=1))
-    return bool(np.any(head > MOVING_RMS_FRACTION * rms)), bool(
-        np.any(tail > MOVING_RMS_FRACTION * rms)
-    )
-
-
-def statistics_window(accel: np.ndarray, fs_hz: float) -> np.ndarray:
-    """Weights of the copy the noise and road spectrum come from: tapered at moving ends only.
-
-    At an end where the car moves, a half-cosine over ``STATISTICS_TAPER / 2``
-    of the record (the end of a Tukey window); at an end where it is at rest,
-    none: a taper mixes neighbouring bins, whose channels point in slightly
-    different directions, and that mixing reads as noise (measured: 5-17 %
-    too much on a 33 s drive from rest, against 1-2 % untapered).
-
-    Parameters
-    ----------
-    accel : ndarray, shape (q, n)
-        Accelerations (m/s^2), detrended.
-    fs_hz : float
-        Sampling rate (Hz).
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        Weights in [0, 1].
-    """
-    n = accel.shape[1]
-    start, end = moving_ends(accel, fs_hz)
-    tukey = scipy.signal.windows.tukey(n, STATISTICS_TAPER)
-    w = np.ones(n)
-    half = n // 2
-    if start:
-        w[:half] = tukey[:half]
-    if end:
-        w[half:] = tukey[half:]
-    return w
-
-
 @dataclass(frozen=True, eq=False)
 class _BlockSpectra:
     """A block's spectra on the bins an inversion needs, and where they lie."""
@@ -689,33 +446,6 @@ class _BlockSpectra:
     H1: np.ndarray  # (q, idx.size)
     band_m: tuple[float, float] | None  # the band of waves inverted, narrowed to the rate
     top_hz: float  # highest frequency used: USABLE_NYQUIST_FRACTION of the rate
-
-
-def detrend(accel: np.ndarray, degree: int = DETREND_DEGREE) -> np.ndarray:
-    """Each channel less its least-squares polynomial of ``degree`` in time.
-
-    ``y_c - V (V^T V)^-1 V^T y_c`` with ``V`` the Legendre polynomials
-    ``P_0 .. P_degree`` on the record mapped to ``[-1, 1]``: an offset
-    (gravity, a sensor bias), a linear trend or a slow drift is a nuisance
-    with no road in it, and is removed exactly. A road's response has
-    almost no power at periods this long, so little of it goes with them.
-
-    Parameters
-    ----------
-    accel : ndarray, shape (q, n)
-        Accelerations (m/s^2).
-    degree : int
-        Highest polynomial degree removed (0: the mean only).
-
-    Returns
-    -------
-    ndarray, shape (q, n)
-        The detrended accelerations.
-    """
-    n = accel.shape[1]
-    V = np.polynomial.legendre.legvander(np.linspace(-1.0, 1.0, n), degree)  # (n, d + 1)
-    coef, *_ = np.linalg.lstsq(V, accel.T, rcond=None)
-    return accel - (V @ coef).T
 
 
 def narrowed_band_m(
@@ -782,72 +512,6 @@ def _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, t
     return _BlockSpectra(
         Y, Yw, n_eff, f, n, n_fft, idx, inband[idx], np.isin(idx, noise_bins), Hyr, H1, band, top
     )
-
-
-def single_channel_noise(
-    Y: np.ndarray,
-    H1: np.ndarray,
-    freq_hz: np.ndarray,
-    n_samples: float,
-    fs_hz: float,
-    speed_m_s: float,
-) -> float:
-    """Noise of one channel (m/s^2) when no other channel shows what the road explains.
-
-    The periodogram is fitted by Whittle's likelihood with the model
-    ``E |Y_k|^2 / n = sigma^2 + |Hyr1_k|^2 P_k``, the road's power per sample
-    ``P_k = f_s G_d(f_k / |v|) / (2 |v|)`` following an ISO 8608-like power
-    law ``G_d(n) = C (n / n_0)^-w`` (``n_0 = 0.1`` cycle/m): minimise
-    ``sum_k log lambda_k + |Y_k|^2 / (n lambda_k)`` over ``sigma^2``, ``C``,
-    ``w`` in [1, 4] and a cut ``G_d = 0`` above a highest spatial frequency
-    (from :data:`SHORTEST_ROAD_CYCLES_M`). Where the car responds strongly the road dominates,
-    and ``sigma`` is decided where it does not, whatever the sampling rate:
-    nothing assumes a band that holds noise only.
-
-    Parameters
-    ----------
-    Y : ndarray, shape (nf,)
-        Spectrum of the channel on the bins used (unnormalised rfft).
-    H1 : ndarray, shape (nf,)
-        ``Hyr1`` of the channel on the same bins.
-    freq_hz : ndarray, shape (nf,)
-        The bins (Hz), all > 0.
-    n_samples : float
-        White-noise power per bin per unit variance (``sum w^2`` of the taper).
-    fs_hz : float
-        Sampling rate (Hz).
-    speed_m_s : float
-        Signed speed (m/s).
-
-    Returns
-    -------
-    float
-        ``sigma`` (m/s^2).
-    """
-    periodogram = np.abs(Y) ** 2 / n_samples
-    v = abs(speed_m_s)
-    n_cycles = freq_hz / v
-    base = np.abs(H1) ** 2 * fs_hz / (2 * v) * (n_cycles / 0.1) ** -2.0  # w = 2, C = 1
-    log_n = np.log(n_cycles / 0.1)
-
-    def _fit(cutoff: float, w0: float):
-        shape = np.where(n_cycles <= cutoff, base, 0.0)
-
-        def _nll(x: np.ndarray) -> float:
-            lam = np.exp(x[0]) + shape * np.exp(x[1] - (x[2] - 2.0) * log_n)
-            return float(np.sum(np.log(lam) + periodogram / lam))
-
-        road = float(np.median(periodogram[shape > 0] / shape[shape > 0])) if np.any(shape) else 1.0
-        x0 = np.array([np.log(max(np.quantile(periodogram, 0.1), 1e-300)), np.log(road), w0])
-        return scipy.optimize.minimize(
-            _nll, x0, method="L-BFGS-B", bounds=[(None, None), (None, None), (1.0, 4.0)]
-        )
-
-    # A road's roughness may end at some shortest wave (a generated road at
-    # its series' last term, a smooth surface): the cut is chosen with the rest.
-    fits = [_fit(cut, w0) for cut in SHORTEST_ROAD_CYCLES_M for w0 in (2.0, 3.0)]
-    best = min(fits, key=lambda r: r.fun)
-    return float(np.exp(0.5 * best.x[0]))
 
 
 def _noise(sp: _BlockSpectra, fs_hz: float, speed_m_s: float) -> np.ndarray:

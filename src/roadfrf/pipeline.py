@@ -26,10 +26,10 @@ from typing import Literal
 
 import numpy as np
 
+from .ends import EDGE_TAPER_S, detrend, edge_taper
 from .errors import InputError
 from .frf import FRF
 from .inversion import (
-    EDGE_TAPER_S,
     EVALUATION_BAND_M,
     FORMS,
     PARAMETER_CHOICES,
@@ -38,8 +38,6 @@ from .inversion import (
     Form,
     ParameterChoice,
     Regularization,
-    detrend,
-    edge_taper,
     invert_block,
     narrowed_band_m,
 )

@@ -16,21 +16,19 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
+from ..ends import STATISTICS_TAPER
 from ..errors import InputError
 from ..frf import FRF
 from ..inversion import (
     EVALUATION_BAND_M,
     bands,
-    noise_from_data,
     pad_length,
-    road_psd_from_data,
     weighted_least_squares,
 )
+from ..noise import noise_from_data, road_psd_from_data
 
 __all__ = ["STATISTICS_TAPER", "RoadStatistics", "road_statistics"]
 
-#: Tukey taper of the stretches the statistics come from (fraction in the cosine ends).
-STATISTICS_TAPER = 0.25
 
 
 @dataclass(frozen=True, eq=False)

@@ -1,0 +1,171 @@
+"""The ends of a record cut from a longer drive, and what does not belong to the road.
+
+A record rarely starts and stops with the car at rest: cut from a drive,
+it starts with the car already responding to road before it and stops
+while it still responds to road inside it, and a phone's or logger's
+channel carries an offset (gravity), a bias or a slow drift. This module
+finds the moving ends (:func:`moving_ends`), removes a polynomial drift
+(:func:`detrend`), and gives the tapers the kernel applies: at moving ends
+to the data it inverts (:func:`edge_taper`) and, longer, to the copy its
+noise and road spectrum come from (:func:`statistics_window`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.signal
+
+__all__ = [
+    "STATISTICS_TAPER",
+    "DETREND_DEGREE",
+    "EDGE_TAPER_S",
+    "MOVING_RMS_FRACTION",
+    "detrend",
+    "moving_ends",
+    "statistics_window",
+    "edge_taper",
+]
+
+#: Tukey taper (fraction in the cosine ends) of the copy of a record the
+#: noise and the road spectrum are estimated from: cut from a longer drive,
+#: a record holds the car's response to road before it and lacks its
+#: response to road near its end, which the untapered spectrum takes for
+#: noise (24-34 % too much on 140 s cuts) and road.
+STATISTICS_TAPER = 0.25
+#: Degree of the polynomial in time removed from every channel (an offset,
+#: a trend, a slow drift: gravity left in, a sensor's bias).
+DETREND_DEGREE = 2
+#: Length of the half-cosine taper applied to the accelerations at an end of
+#: a record where the car is already moving (s): cut from a longer drive, the
+#: channels start with a step that reaches the long waves through the inverse
+#: filter. Measured on drives cut from longer ones (band error): one channel
+#: 0.189 -> 0.070 and 0.111 -> 0.078; three channels (benchmarks/bench_cut.py,
+#: ratio to the Wiener bound at 400 Hz) 1.31 -> 0.99 (paper car), 1.73 ->
+#: 0.60 (light car), 1.33 -> 1.10 (e1 != e2), 1.24 -> 0.81 (heavy car).
+EDGE_TAPER_S = 2.0
+#: An end counts as "moving" when the RMS of its first 0.25 s exceeds this
+#: fraction of the record's RMS (a car at rest shows sensor noise only).
+MOVING_RMS_FRACTION = 0.3
+
+
+
+
+def detrend(accel: np.ndarray, degree: int = DETREND_DEGREE) -> np.ndarray:
+    """Each channel less its least-squares polynomial of ``degree`` in time.
+
+    ``y_c - V (V^T V)^-1 V^T y_c`` with ``V`` the Legendre polynomials
+    ``P_0 .. P_degree`` on the record mapped to ``[-1, 1]``: an offset
+    (gravity, a sensor bias), a linear trend or a slow drift is a nuisance
+    with no road in it, and is removed exactly. A road's response has
+    almost no power at periods this long, so little of it goes with them.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2).
+    degree : int
+        Highest polynomial degree removed (0: the mean only).
+
+    Returns
+    -------
+    ndarray, shape (q, n)
+        The detrended accelerations.
+    """
+    n = accel.shape[1]
+    V = np.polynomial.legendre.legvander(np.linspace(-1.0, 1.0, n), degree)  # (n, d + 1)
+    coef, *_ = np.linalg.lstsq(V, accel.T, rcond=None)
+    return accel - (V @ coef).T
+
+
+def edge_taper(accel: np.ndarray, fs_hz: float) -> np.ndarray:
+    """Window for the accelerations (q, n): ramps of ``EDGE_TAPER_S`` at moving ends.
+
+    See :data:`EDGE_TAPER_S`; ones where the car is at rest.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2).
+    fs_hz : float
+        Sampling rate (Hz).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Weights in [0, 1]: a half-cosine ramp over ``EDGE_TAPER_S`` at each
+        end whose first 0.25 s carry more than ``MOVING_RMS_FRACTION`` of
+        the record's RMS.
+    """
+    n = accel.shape[1]
+    w = np.ones(n)
+    k = min(int(round(EDGE_TAPER_S * fs_hz)), n // 4)
+    if k == 0:
+        return w
+    start, end = moving_ends(accel, fs_hz)
+    ramp = 0.5 * (1 - np.cos(np.pi * (np.arange(k) + 0.5) / k))
+    if start:
+        w[:k] = ramp
+    if end:
+        w[n - k :] = ramp[::-1]
+    return w
+
+
+def moving_ends(accel: np.ndarray, fs_hz: float) -> tuple[bool, bool]:
+    """Whether the car is moving at the record's start and at its end.
+
+    A car at rest shows sensor noise only; one cut out of a drive shows the
+    road: an end counts as moving when, in some channel, the RMS of its
+    first (last) 0.25 s exceeds ``MOVING_RMS_FRACTION`` of the record's.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2), detrended.
+    fs_hz : float
+        Sampling rate (Hz).
+
+    Returns
+    -------
+    (bool, bool)
+        Moving at the start, moving at the end.
+    """
+    probe = max(1, int(round(0.25 * fs_hz)))
+    rms = np.sqrt(np.mean(accel**2, axis=1))
+    head = np.sqrt(np.mean(accel[:, :probe] ** 2, axis=1))
+    tail = np.sqrt(np.mean(accel[:, -probe:] ** 2, axis=1))
+    return bool(np.any(head > MOVING_RMS_FRACTION * rms)), bool(
+        np.any(tail > MOVING_RMS_FRACTION * rms)
+    )
+
+
+def statistics_window(accel: np.ndarray, fs_hz: float) -> np.ndarray:
+    """Weights of the copy the noise and road spectrum come from: tapered at moving ends only.
+
+    At an end where the car moves, a half-cosine over ``STATISTICS_TAPER / 2``
+    of the record (the end of a Tukey window); at an end where it is at rest,
+    none: a taper mixes neighbouring bins, whose channels point in slightly
+    different directions, and that mixing reads as noise (measured: 5-17 %
+    too much on a 33 s drive from rest, against 1-2 % untapered).
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2), detrended.
+    fs_hz : float
+        Sampling rate (Hz).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Weights in [0, 1].
+    """
+    n = accel.shape[1]
+    start, end = moving_ends(accel, fs_hz)
+    tukey = scipy.signal.windows.tukey(n, STATISTICS_TAPER)
+    w = np.ones(n)
+    half = n // 2
+    if start:
+        w[:half] = tukey[:half]
+    if end:
+        w[half:] = tukey[half:]
+    return w

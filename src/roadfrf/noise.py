@@ -1,0 +1,216 @@
+"""What a drive says of its own noise and of its road's spectrum.
+
+Estimates taken from the data themselves (empirical Bayes), for the kernel
+(:mod:`roadfrf.inversion`) and the streaming filter's statistics:
+
+- :func:`noise_from_data`: each channel's noise from what no road can
+  explain (two or more channels);
+- :func:`single_channel_noise`: one channel's noise from Whittle's fit of
+  its periodogram to noise plus a power-law road through the car;
+- :func:`road_psd_from_data`: the road's spectrum ``S = E |R1|^2`` per bin,
+  smoothed in frequency by inverse-variance weights.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.optimize
+
+from .errors import InputError
+
+__all__ = [
+    "SNR_MIN_BINS",
+    "SNR_SIGNIFICANCE",
+    "SMOOTH_FRACTION",
+    "SHORTEST_ROAD_CYCLES_M",
+    "road_psd_from_data",
+    "noise_from_data",
+    "single_channel_noise",
+]
+
+#: Bins averaged at least by the road-spectrum smoother, and the
+#: significance (in standard deviations of the averaged noise power) a local
+#: signal-to-noise ratio needs to count.
+SNR_MIN_BINS = 16
+SNR_SIGNIFICANCE = 4.0
+#: Width of the road-spectrum smoothing window as a fraction of the frequency.
+SMOOTH_FRACTION = 0.08
+#: Highest spatial frequencies (cycles/m) a road's roughness may stop at, for
+#: the single-channel noise fit: waves down to 2 m, 1 m, 0.7 m, 0.35 m, or none.
+SHORTEST_ROAD_CYCLES_M = (0.5, 1.0, 1.4142, 2.83, np.inf)
+
+
+def _window_sum(values: np.ndarray, fraction: float, min_bins: int) -> np.ndarray:
+    """Sum over ``max(min_bins, fraction * k)`` bins around bin ``k`` (cumulative sums)."""
+    n = values.shape[-1]
+    k = np.arange(n)
+    half = np.maximum(min_bins // 2, np.round(0.5 * fraction * k)).astype(int)
+    lo = np.clip(k - half, 0, n)
+    hi = np.clip(k + half + 1, 0, n)
+    c = np.concatenate([[0.0], np.cumsum(values)])
+    return c[hi] - c[lo]
+
+
+def road_psd_from_data(
+    z: np.ndarray, g: np.ndarray, n_samples: float, n_iter: int = 2
+) -> np.ndarray:
+    """The road's spectrum ``S = E |R1|^2`` per bin, estimated from the drive.
+
+    Each bin gives the unbiased ``s_k = |z_k|^2 - n / g_k`` with variance
+    about ``(S + n / g_k)^2``; ``S`` is smooth in frequency (a road's PSD is a
+    power law), so it is the inverse-variance weighted mean of ``s`` over a
+    window of about 8 % of the frequency, the weights ``1 / (S + n/g)^2``
+    refined from a first pass that assumes noise dominates. Bins where the
+    FRF is tiny get no say. Estimates below ``SNR_SIGNIFICANCE`` times the
+    spread the mean would have without any road are set to zero.
+
+    Parameters
+    ----------
+    z : ndarray, shape (nf,), complex
+        Weighted least-squares estimate (:func:`weighted_least_squares`).
+    g : ndarray, shape (nf,)
+        ``h^H h`` on the same bins, all > 0.
+    n_samples : float
+        Whitened noise power per bin (the recorded samples, or ``sum w^2``
+        for a tapered record).
+    n_iter : int
+        Refinements of the weights.
+
+    Returns
+    -------
+    ndarray, shape (nf,)
+        ``S`` per bin, >= 0.
+    """
+    noise = n_samples / g
+    s = np.abs(z) ** 2 - noise
+    S = np.zeros_like(s)
+    for _ in range(n_iter + 1):  # iterations of the weights, not bins
+        w = 1.0 / (S + noise) ** 2
+        sw = _window_sum(w, SMOOTH_FRACTION, SNR_MIN_BINS)
+        S = _window_sum(w * s, SMOOTH_FRACTION, SNR_MIN_BINS) / sw
+        # Spread of the weighted mean if there were no road (variance noise^2 per bin).
+        null_std = np.sqrt(_window_sum(w**2 * noise**2, SMOOTH_FRACTION, SNR_MIN_BINS)) / sw
+        S = np.where(S > SNR_SIGNIFICANCE * null_std, S, 0.0)
+    return S
+
+
+def noise_from_data(
+    Y: np.ndarray,
+    H1: np.ndarray,
+    n_samples: float,
+    *,
+    floor_spectrum: np.ndarray | None = None,
+    n_iter: int = 8,
+) -> np.ndarray:
+    """Noise standard deviation of each channel (m/s^2) from the drive itself.
+
+    Two or more channels: at each bin the road explains only the direction
+    of ``h``; the rest is noise. Per channel and bin
+    ``|Y_c - Hyr1_c z|^2 / (n (1 - |h_c|^2 / g))`` estimates ``sigma_c^2``;
+    it is exponentially distributed, so the median over bins divided by
+    ``ln 2`` is a robust mean. Iterated because the weights use ``sigma``.
+    One channel: the white floor of its spectrum, ``median |Y|^2 / (n ln 2)``
+    over ``floor_spectrum`` (the bins above ``fs / 4``).
+
+    Parameters
+    ----------
+    Y, H1 : ndarray, shape (q, nf)
+        Measured spectra (unnormalised rfft) and ``Hyr1`` on the same bins.
+    n_samples : float
+        Recorded samples behind the FFT (without the zero padding).
+    floor_spectrum : ndarray, shape (q, n_high), optional
+        Spectra of the bins that hold noise only; required for one channel.
+    n_iter : int
+        Refinements of the weights.
+
+    Returns
+    -------
+    ndarray, shape (q,)
+        ``sigma_c`` (m/s^2).
+    """
+    q = Y.shape[0]
+    if floor_spectrum is not None:
+        var = np.median(np.abs(floor_spectrum) ** 2, axis=1) / (n_samples * np.log(2))
+    elif q == 1:
+        raise InputError("One channel needs the high-frequency spectrum to estimate its noise.")
+    else:
+        var = np.median(np.abs(Y) ** 2, axis=1) / (n_samples * np.log(2))
+    if q == 1:
+        return np.sqrt(var)
+    usable = np.any(H1 != 0, axis=0)
+    Yu, Hu = Y[:, usable], H1[:, usable]
+    for _ in range(n_iter):  # iterations of the weights, not bins
+        h = Hu / np.sqrt(var)[:, None]
+        y = Yu / np.sqrt(var)[:, None]
+        g = np.sum(np.abs(h) ** 2, axis=0)
+        z = np.sum(np.conj(h) * y, axis=0) / g
+        lev = np.abs(h) ** 2 / g
+        e2 = np.abs(Yu - Hu * z) ** 2 / (n_samples * np.clip(1 - lev, 1e-3, None))
+        var = np.median(e2, axis=1) / np.log(2)
+    return np.sqrt(var)  # zero only for a dead channel, which estimate() refuses
+
+
+def single_channel_noise(
+    Y: np.ndarray,
+    H1: np.ndarray,
+    freq_hz: np.ndarray,
+    n_samples: float,
+    fs_hz: float,
+    speed_m_s: float,
+) -> float:
+    """Noise of one channel (m/s^2) when no other channel shows what the road explains.
+
+    The periodogram is fitted by Whittle's likelihood with the model
+    ``E |Y_k|^2 / n = sigma^2 + |Hyr1_k|^2 P_k``, the road's power per sample
+    ``P_k = f_s G_d(f_k / |v|) / (2 |v|)`` following an ISO 8608-like power
+    law ``G_d(n) = C (n / n_0)^-w`` (``n_0 = 0.1`` cycle/m): minimise
+    ``sum_k log lambda_k + |Y_k|^2 / (n lambda_k)`` over ``sigma^2``, ``C``,
+    ``w`` in [1, 4] and a cut ``G_d = 0`` above a highest spatial frequency
+    (from :data:`SHORTEST_ROAD_CYCLES_M`). Where the car responds strongly the road dominates,
+    and ``sigma`` is decided where it does not, whatever the sampling rate:
+    nothing assumes a band that holds noise only.
+
+    Parameters
+    ----------
+    Y : ndarray, shape (nf,)
+        Spectrum of the channel on the bins used (unnormalised rfft).
+    H1 : ndarray, shape (nf,)
+        ``Hyr1`` of the channel on the same bins.
+    freq_hz : ndarray, shape (nf,)
+        The bins (Hz), all > 0.
+    n_samples : float
+        White-noise power per bin per unit variance (``sum w^2`` of the taper).
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : float
+        Signed speed (m/s).
+
+    Returns
+    -------
+    float
+        ``sigma`` (m/s^2).
+    """
+    periodogram = np.abs(Y) ** 2 / n_samples
+    v = abs(speed_m_s)
+    n_cycles = freq_hz / v
+    base = np.abs(H1) ** 2 * fs_hz / (2 * v) * (n_cycles / 0.1) ** -2.0  # w = 2, C = 1
+    log_n = np.log(n_cycles / 0.1)
+
+    def _fit(cutoff: float, w0: float):
+        shape = np.where(n_cycles <= cutoff, base, 0.0)
+
+        def _nll(x: np.ndarray) -> float:
+            lam = np.exp(x[0]) + shape * np.exp(x[1] - (x[2] - 2.0) * log_n)
+            return float(np.sum(np.log(lam) + periodogram / lam))
+
+        road = float(np.median(periodogram[shape > 0] / shape[shape > 0])) if np.any(shape) else 1.0
+        x0 = np.array([np.log(max(np.quantile(periodogram, 0.1), 1e-300)), np.log(road), w0])
+        return scipy.optimize.minimize(
+            _nll, x0, method="L-BFGS-B", bounds=[(None, None), (None, None), (1.0, 4.0)]
+        )
+
+    # A road's roughness may end at some shortest wave (a generated road at
+    # its series' last term, a smooth surface): the cut is chosen with the rest.
+    fits = [_fit(cut, w0) for cut in SHORTEST_ROAD_CYCLES_M for w0 in (2.0, 3.0)]
+    best = min(fits, key=lambda r: r.fun)
+    return float(np.exp(0.5 * best.x[0]))
