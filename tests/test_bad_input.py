@@ -762,25 +762,27 @@ def test_library_iri_reports_gaps_and_ride_category_of_no_data():
 
 @pytest.mark.parametrize("reader", ["recording", "profile", "frf"])
 def test_files_over_the_size_limit_are_refused_unread(tmp_path, monkeypatch, reader):
+    import roadfrf.frffile
     import roadfrf.io
+    import roadfrf.textfiles
 
-    monkeypatch.setattr(roadfrf.io, "MAX_FILE_BYTES", 4096)
+    monkeypatch.setattr(roadfrf.textfiles, "MAX_FILE_BYTES", 4096)
     path = tmp_path / "big.csv"
     with open(path, "wb") as fh:
         fh.truncate(2 * 2**20)  # 2 MiB, sparse
     read = {
         "recording": roadfrf.io.read_recording,
         "profile": roadfrf.io.read_profile,
-        "frf": roadfrf.io.load_frf,
+        "frf": roadfrf.frffile.load_frf,
     }[reader]
     with pytest.raises(InputError, match=r"is 2 MiB, more than the 0.00391 MiB roadfrf reads"):
         read(path)
 
 
 def test_the_size_limit_is_generous_and_stated():
-    import roadfrf.io
+    import roadfrf.textfiles
 
-    assert roadfrf.io.MAX_FILE_BYTES == 2**30  # an hour of 4 channels at 400 Hz is ~90 MB
+    assert roadfrf.textfiles.MAX_FILE_BYTES == 2**30  # an hour of 4 channels at 400 Hz is ~90 MB
 
 
 #: Issue 12, case by case: the tests above that answer it.

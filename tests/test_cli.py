@@ -25,7 +25,8 @@ from numpy.testing import assert_allclose
 from roadfrf.assess import relative_error
 from roadfrf.cli import main
 from roadfrf.frf import ModalResponse, ModelResponse
-from roadfrf.io import load_frf, read_recording
+from roadfrf.frffile import load_frf
+from roadfrf.io import read_recording
 from roadfrf.roughness import iri
 from roadfrf.vehicle import modes
 

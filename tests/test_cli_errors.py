@@ -19,7 +19,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 from roadfrf.cli import main
-from roadfrf.io import load_frf, read_recording
+from roadfrf.frffile import load_frf
+from roadfrf.io import read_recording
 
 GEOMETRY = ["--wheelbase", "3.2", "--hump-height", "0.02", "--hump-length", "0.5"]
 OLD = "old output, must survive\n"

@@ -10,8 +10,8 @@ from numpy.testing import assert_allclose
 
 from roadfrf.errors import InputError
 from roadfrf.frf import hermite_basis, output_frf
+from roadfrf.frffile import load_frf, save_frf
 from roadfrf.identify import ModalFit, calibrate, direct_frf, fit_modal, hump_data, shape_update
-from roadfrf.io import load_frf, save_frf
 from roadfrf.simulate import simulate_hump
 from roadfrf.vehicle import HalfCar
 

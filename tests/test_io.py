@@ -1,4 +1,4 @@
-"""Files: recording and profile CSVs, FRF files, UFF export, atomic writes (roadfrf.io)."""
+"""Files: recording and profile CSVs, FRF files, UFF export, atomic writes (io, frffile)."""
 
 from __future__ import annotations
 
@@ -15,15 +15,11 @@ from numpy.testing import assert_allclose
 from roadfrf.errors import FileFormatError, InputError, RoadFRFError
 from roadfrf.files import atomic_write
 from roadfrf.frf import FRF, HermiteResponse, ModalResponse, ModelResponse, TabulatedResponse
+from roadfrf.frffile import FRF_VERSION, export_uff, frf_to_json, load_frf, save_frf
 from roadfrf.io import (
-    FRF_VERSION,
     TIME_TOLERANCE,
-    export_uff,
-    frf_to_json,
-    load_frf,
     read_profile,
     read_recording,
-    save_frf,
     write_iri,
     write_profile,
     write_recording,

@@ -14,8 +14,9 @@ what road engineers use (IRI, ISO 8608 class).
 
 from .errors import FileFormatError, InputError, RoadFRFError
 from .frf import FRF, model_frf
+from .frffile import load_frf, save_frf
 from .identify import calibrate
-from .io import load_frf, read_recording, save_frf
+from .io import read_recording
 from .pipeline import estimate
 from .records import Profile, Recording
 from .roughness import IRIReport, iri

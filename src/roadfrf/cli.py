@@ -563,8 +563,9 @@ def _cmd_import(args) -> int:
 
 
 def _cmd_calibrate(args) -> int:
+    from .frffile import export_uff, save_frf
     from .identify import calibrate
-    from .io import export_uff, read_recording, save_frf
+    from .io import read_recording
 
     out = _out_folder(args.out)
     uff = _out_folder(args.uff) if args.uff else None
@@ -641,7 +642,8 @@ def _check_live(rec, sensors, remedy: str) -> None:
 
 
 def _cmd_estimate(args) -> int:
-    from .io import load_frf, read_recording
+    from .frffile import load_frf
+    from .io import read_recording
     from .pipeline import estimate
 
     out = _out_folder(args.out)

@@ -226,7 +226,7 @@ def read_gps(path, *, time_unit: str = "auto", origin_s: float = 0.0) -> GPSTrac
     GPSTrack
         Fixes sorted by time, repeated times dropped, with the speed in m/s.
     """
-    from .io import _read_text
+    from .textfiles import _read_text
 
     name, text = _read_text(path, "a GPS track (CSV or GPX)")
     if _is_gpx(path, text):

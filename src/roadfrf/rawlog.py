@@ -176,7 +176,7 @@ def read_table(path, *, what: str = "a raw log") -> RawTable:
     RawTable
         The header and the fields of each column.
     """
-    from .io import _read_text  # the one reader of text files, with its checks
+    from .textfiles import _read_text  # the one reader of text files, with its checks
 
     name, text = _read_text(path, f"{what} (delimited text)")
     lines = text.splitlines()
