@@ -114,8 +114,10 @@ def moving_ends(accel: np.ndarray, fs_hz: float) -> tuple[bool, bool]:
     """Whether the car is moving at the record's start and at its end.
 
     A car at rest shows sensor noise only; one cut out of a drive shows the
-    road: an end counts as moving when, in some channel, the RMS of its
-    first (last) 0.25 s exceeds ``MOVING_RMS_FRACTION`` of the record's.
+    road: an end counts as moving when the RMS of its first (last) 0.25 s
+    exceeds ``MOVING_RMS_FRACTION`` of the record's, in the median over
+    channels (measured: at most 0.18 at the ends of drives from rest and to
+    a stop, in the median of three channels, at least 0.74 at cuts).
 
     Parameters
     ----------
@@ -133,8 +135,8 @@ def moving_ends(accel: np.ndarray, fs_hz: float) -> tuple[bool, bool]:
     rms = np.sqrt(np.mean(accel**2, axis=1))
     head = np.sqrt(np.mean(accel[:, :probe] ** 2, axis=1))
     tail = np.sqrt(np.mean(accel[:, -probe:] ** 2, axis=1))
-    return bool(np.any(head > MOVING_RMS_FRACTION * rms)), bool(
-        np.any(tail > MOVING_RMS_FRACTION * rms)
+    return bool(np.median(head / rms) > MOVING_RMS_FRACTION), bool(
+        np.median(tail / rms) > MOVING_RMS_FRACTION
     )
 
 
