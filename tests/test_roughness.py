@@ -12,16 +12,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 
-from roadfrf import roughness
+from roadfrf import golden_car, roughness
 from roadfrf.errors import InputError
-from roadfrf.roughness import (
-    IRIReport,
-    iri,
-    iri_overall,
-    rectified_slope,
-    ride_category,
-    transition_matrices,
-)
+from roadfrf.golden_car import rectified_slope, transition_matrices
+from roadfrf.roughness import IRIReport, iri, iri_overall, ride_category
 
 DATA = Path(__file__).parent / "data"
 
@@ -124,7 +118,7 @@ def test_fast_filter_equals_literal_recursion():
     for dx in (0.25, 0.05):
         yy = np.interp(np.arange(x[0], x[-1], dx), x, y) if dx != 0.25 else y
         ST, PR = transition_matrices(dx)
-        k = roughness._smoothing_count(dx)
+        k = golden_car._smoothing_count(dx)
         ys = np.convolve(yy - yy[0], np.full(k, 1.0 / k), mode="valid")
         assert_allclose(rectified_slope(yy, dx), sayers_loop(ys, dx, ST, PR), rtol=0, atol=1e-13)
 

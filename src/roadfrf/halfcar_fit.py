@@ -125,7 +125,7 @@ def fit_halfcar(
 
     Parameters
     ----------
-    data : roadfrf.identify.HumpData
+    data : roadfrf.humps.HumpData
         The hump tests on one frequency grid; its sensors must be among
         :data:`HALF_CAR_SENSORS`.
     band : ndarray of bool, shape (nf,)

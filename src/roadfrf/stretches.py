@@ -275,7 +275,8 @@ def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0):
         ``overall_iri_m_km`` is the mean over the segments with data,
         weighted by their lengths.
     """
-    from .roughness import INIT_LENGTH_M, IRIReport, iri, ride_category
+    from .golden_car import INIT_LENGTH_M
+    from .roughness import IRIReport, iri, ride_category
 
     d = np.asarray(distance_m, dtype=float)
     z = np.asarray(elevation_m, dtype=float)

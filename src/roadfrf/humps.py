@@ -1,0 +1,351 @@
+"""Hump tests checked and brought to one frequency grid (method.md sections 4 and 5).
+
+Every identification method (:mod:`roadfrf.identify`) works on the hump
+tests zero-padded to one common FFT length (each record starts at rest and
+ends settled, so padding adds nothing), so tests of different durations
+share one frequency grid. The hump under each contact is rebuilt from the
+speed, wheelbase and hump shape (:func:`roadfrf.roads.hump_contacts`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.fft
+
+from .errors import InputError
+from .limits import (
+    HUMP_FS_MIN_HZ,
+    HUMP_HEIGHT_RANGE_M,
+    HUMP_LENGTH_RANGE_M,
+    HUMP_SPEED_MAX_M_S,
+    WHEELBASE_RANGE_M,
+    check_acceleration,
+    check_rate,
+    check_speed,
+    dead_channel,
+    real,
+)
+from .records import Recording
+from .roads import hump_contacts
+
+__all__ = ["MIN_DECAY_S", "MAX_SETTLED_RATIO", "HumpData", "hump_data"]
+
+#: Settling time a hump record must hold after the trailing wheel leaves the hump (s).
+MIN_DECAY_S = 2.0
+#: Largest RMS of a hump record after its settling time, as a fraction of
+#: its RMS while the wheels cross the hump: a single pass settles to the
+#: noise (2 to 10 % measured with 5 to 20 % noise), a drive over a road
+#: keeps moving (over 100 %).
+MAX_SETTLED_RATIO = 0.5
+
+
+@dataclass(frozen=True, eq=False)
+class HumpData:
+    """Hump tests on one frequency grid, as :func:`hump_data` makes them.
+
+    Spectra are unnormalised real FFTs of the records zero-padded to
+    ``n_fft`` samples, ``X[m] = sum_n x[n] exp(-2 pi j m n / n_fft)``
+    (numpy's sign convention), so that ``Y = H R`` bin by bin for an FRF
+    ``H`` in s^-2.
+
+    Attributes
+    ----------
+    freq_hz : ndarray, shape (nf,)
+        Frequencies of the bins (Hz), ``m fs_hz / n_fft`` for
+        ``m = 0 .. n_fft // 2``.
+    Y : ndarray, shape (k, q, nf), complex
+        Spectra of the measured accelerations (m/s^2 summed over samples),
+        test by test, sensor by sensor in the order of ``sensors``.
+    R : ndarray, shape (k, 2, nf), complex
+        Spectra of the hump under the rear and front contact (m summed over
+        samples), rebuilt from the speed, wheelbase and hump shape.
+    speeds_m_s : ndarray, shape (k,)
+        Speed of each test (m/s, signed: negative when reversing).
+    sensors : tuple of str
+        Names of the ``q`` sensors.
+    n_fft : int
+        Common FFT length (samples), at least the longest record.
+    fs_hz : float
+        Sampling rate (Hz), the same for every test.
+    wheelbase_m : float
+        Distance between the rear and front contacts (m).
+    """
+
+    freq_hz: np.ndarray
+    Y: np.ndarray
+    R: np.ndarray
+    speeds_m_s: np.ndarray
+    sensors: tuple[str, ...]
+    n_fft: int
+    fs_hz: float
+    wheelbase_m: float
+
+
+def _constant_speed(rec: Recording) -> float:
+    """The recording's one speed (m/s, signed); an error unless it is constant and non-zero."""
+    if rec.speed_m_s is None:
+        raise InputError(f"{rec.source}: no 'speed' column; every hump test needs its speed.")
+    v = rec.speed_m_s
+    if np.any(v == 0):
+        raise InputError(f"{rec.source}: column 'speed' is 0; a hump test needs a non-zero speed.")
+    if np.ptp(v) > 1e-6 * np.abs(v).max():
+        raise InputError(
+            f"{rec.source}: column 'speed' changes; a hump test needs a constant speed."
+        )
+    return float(v[0])
+
+
+def hump_data(
+    recordings: list[Recording],
+    *,
+    wheelbase_m: float,
+    hump_height_m: float,
+    hump_length_m: float,
+    sensors: Sequence[str] | None = None,
+) -> HumpData:
+    """Check hump recordings and bring them to one frequency grid.
+
+    The hump under each contact is rebuilt from the speed, wheelbase and
+    hump shape at the recording's own time stamps (t = 0 when the leading
+    wheel reaches the hump, method.md section 4): the contact that meets
+    the hump at distance ``z`` from its start sees (Eq. 18)
+
+    .. math::
+
+        r(z) = \\frac{h}{2} \\left(1 - \\cos \\frac{2 \\pi z}{l}\\right),
+        \\qquad 0 \\le z \\le l,
+
+    zero elsewhere, with ``z = |v| t`` for the leading contact and
+    ``z = |v| t - L`` for the trailing one.
+
+    Parameters
+    ----------
+    recordings : list of Recording
+        Hump tests, each at a constant non-zero speed (its ``speed``
+        column, m/s), starting by t = 0 (s) and running on for the hump to
+        pass both contacts plus ``MIN_DECAY_S`` (s) of settling, all at one
+        sampling rate (Hz).
+    wheelbase_m : float
+        Distance between the rear and front contacts ``L`` (m), > 0.
+    hump_height_m : float
+        Height of the hump ``h`` (m), > 0.
+    hump_length_m : float
+        Length of the hump along the road ``l`` (m), > 0.
+    sensors : sequence of str, optional
+        Channels to use, in this order; every recording must have them. By
+        default all channels of the first recording, which every other
+        recording must have too (no more, no fewer).
+
+    Returns
+    -------
+    HumpData
+        The spectra of the accelerations and of the hump under each contact
+        on the common grid.
+
+    Raises
+    ------
+    InputError
+        When a geometry value is not finite and > 0 (its ``parameter`` names
+        it), a recording lacks a sensor or its speed, a speed is zero or
+        changes, the rates differ, a channel is constant, or a record is too
+        short or starts after t = 0.
+    """
+    recordings = _recording_list(recordings)
+    for name, value, (low, high) in (
+        ("wheelbase_m", wheelbase_m, WHEELBASE_RANGE_M),
+        ("hump_height_m", hump_height_m, HUMP_HEIGHT_RANGE_M),
+        ("hump_length_m", hump_length_m, HUMP_LENGTH_RANGE_M),
+    ):
+        number = real(value, name, what="a finite length > 0 m")
+        if not number > 0:
+            raise InputError(
+                f"{name} = {value!r} is not usable; a finite length > 0 m is required.",
+                parameter=name,
+            )
+        if not low <= number <= high:
+            raise InputError(
+                f"{name} = {number:g} m is outside the {low:g} to {high:g} m expected of "
+                f"{'a road vehicle' if name == 'wheelbase_m' else 'a calibration hump'}; "
+                "a length in metres is required.",
+                parameter=name,
+            )
+    names = tuple(recordings[0].sensors) if sensors is None else _sensor_names(sensors)
+    if not names:
+        raise InputError(
+            "sensors is empty; name at least one channel of the recordings.", parameter="sensors"
+        )
+    for rec in recordings:
+        if sensors is None and set(rec.sensors) != set(names):
+            raise InputError(
+                f"{rec.source}: sensors {', '.join(rec.sensors)} differ from "
+                f"{recordings[0].source}'s {', '.join(names)}; "
+                "all hump tests need the same sensors."
+            )
+        missing = [c for c in names if c not in rec.channels]
+        if missing:
+            raise InputError(
+                f"{rec.source}: no channel {missing[0]!r}; sensors may name only channels "
+                f"every hump test has ({', '.join(rec.sensors)} here).",
+                parameter="sensors",
+            )
+    fs = recordings[0].fs_hz
+    speeds = []
+    for rec in recordings:
+        check_rate(rec.fs_hz, rec.source, low_hz=HUMP_FS_MIN_HZ)
+        if abs(rec.fs_hz - fs) > 1e-6 * fs:
+            raise InputError(
+                f"{rec.source}: sampled at {rec.fs_hz:g} Hz, {recordings[0].source} at {fs:g} Hz; "
+                "all hump tests need the same rate."
+            )
+        v = _constant_speed(rec)
+        check_speed(v, f"{rec.source}, column 'speed'", limit_m_s=HUMP_SPEED_MAX_M_S)
+        for c in names:
+            check_acceleration(rec.channels[c], f"{rec.source}: channel {c!r}")
+            why = dead_channel(rec.channels[c])
+            if why is not None:
+                raise InputError(
+                    f"{rec.source}: channel {c!r} {why}; a working sensor is required."
+                )
+        need = (wheelbase_m + hump_length_m) / abs(v) + MIN_DECAY_S
+        if rec.time_s[-1] < need:
+            raise InputError(
+                f"{rec.source}: ends at t = {rec.time_s[-1]:g} s; at {v:g} m/s it must run "
+                f"to at least {need:g} s to hold the hump and {MIN_DECAY_S:g} s of settling "
+                "after it."
+            )
+        if rec.time_s[0] > 0:
+            raise InputError(
+                f"{rec.source}: starts at t = {rec.time_s[0]:g} s; a hump test must start "
+                "by t = 0, when the leading wheel reaches the hump."
+            )
+        _check_single_pass(rec, v, names, wheelbase_m, hump_length_m)
+        speeds.append(v)
+    n_fft = scipy.fft.next_fast_len(max(r.time_s.size for r in recordings), real=True)
+    Y = np.stack([scipy.fft.rfft(rec.matrix(names), n=n_fft, axis=-1) for rec in recordings])
+    R = np.stack(
+        [
+            scipy.fft.rfft(
+                hump_contacts(rec.time_s, v, wheelbase_m, hump_height_m, hump_length_m),
+                n=n_fft,
+                axis=-1,
+            )
+            for rec, v in zip(recordings, speeds, strict=True)
+        ]
+    )
+    return HumpData(
+        freq_hz=scipy.fft.rfftfreq(n_fft, 1.0 / fs),
+        Y=Y,
+        R=R,
+        speeds_m_s=np.array(speeds),
+        sensors=names,
+        n_fft=n_fft,
+        fs_hz=fs,
+        wheelbase_m=float(wheelbase_m),
+    )
+
+
+def _recording_list(recordings) -> list[Recording]:
+    """``recordings`` as a list of Recording, or an InputError naming the parameter."""
+    if isinstance(recordings, Recording):
+        raise InputError(
+            "recordings is one Recording; a list of hump tests at two or more distinct speeds "
+            "is required, such as [hump_20, hump_11].",
+            parameter="recordings",
+        )
+    if isinstance(recordings, (str, bytes, dict)) or not hasattr(recordings, "__iter__"):
+        raise InputError(
+            f"recordings is a {type(recordings).__name__}; a list of Recording (hump tests at "
+            "two or more distinct speeds) is required.",
+            parameter="recordings",
+        )
+    recordings = list(recordings)
+    if not recordings:
+        raise InputError(
+            "recordings is empty; hump tests at two or more distinct speeds are required.",
+            parameter="recordings",
+        )
+    for i, rec in enumerate(recordings):
+        if not isinstance(rec, Recording):
+            raise InputError(
+                f"recordings[{i}] is a {type(rec).__name__}; a Recording (from "
+                "roadfrf.read_recording) is required.",
+                parameter="recordings",
+            )
+    return recordings
+
+
+def _sensor_names(sensors) -> tuple[str, ...]:
+    """``sensors`` as a tuple of names; a single string is refused, not read letter by letter."""
+    if isinstance(sensors, str):
+        raise InputError(
+            f"sensors = {sensors!r} is one string; a list of names such as [{sensors!r}] is "
+            "required.",
+            parameter="sensors",
+        )
+    try:
+        names = tuple(sensors)
+    except TypeError:
+        raise InputError(
+            f"sensors is a {type(sensors).__name__}; a list of channel names is required.",
+            parameter="sensors",
+        ) from None
+    bad = next((n for n in names if not isinstance(n, str)), None)
+    if bad is not None:
+        raise InputError(
+            f"sensors holds {bad!r}; channel names (strings) are required.", parameter="sensors"
+        )
+    return names
+
+
+def _check_single_pass(
+    rec: Recording, v: float, names, wheelbase_m: float, hump_length_m: float
+) -> None:
+    """An error unless the record is one crossing of the hump with the car settling after it.
+
+    The accelerations' RMS after both wheels have left the hump and
+    ``MIN_DECAY_S`` has passed must stay below :data:`MAX_SETTLED_RATIO` of
+    their RMS during the crossing (and 1 s after it), in the median over the
+    channels; a long drive given as a hump test keeps moving.
+    """
+    t = rec.time_s
+    crossed = (wheelbase_m + hump_length_m) / abs(v)
+    during = (t >= 0) & (t <= crossed + 1.0)
+    after = t > crossed + MIN_DECAY_S
+    if after.sum() < 10 or during.sum() < 2:
+        return
+    ratios = []
+    for c in names:
+        a = rec.channels[c] - np.median(rec.channels[c])
+        with np.errstate(all="ignore"):
+            ratios.append(np.sqrt(np.mean(a[after] ** 2) / np.mean(a[during] ** 2)))
+    ratio = float(np.median(ratios))
+    if not ratio <= MAX_SETTLED_RATIO:
+        settled_s = t[-1] - crossed - MIN_DECAY_S
+        raise InputError(
+            f"{rec.source}: not one pass over the hump, since {settled_s:.3g} s "
+            f"after both wheels crossed it at {v:g} m/s and settled (from t = "
+            f"{crossed + MIN_DECAY_S:.3g} s) the accelerations keep {ratio:.0%} of their level "
+            f"during the crossing; a hump test that settles to under {MAX_SETTLED_RATIO:.0%} "
+            "is required (a drive over a road is not one)."
+        )
+
+
+def _fit_coherence(data: HumpData, H: np.ndarray) -> np.ndarray:
+    """Per-frequency fit quality ``1 - sum|Y - H R|^2 / sum|Y|^2`` over sensors and tests."""
+    pred = np.einsum("qcf,kcf->kqf", H, data.R)
+    num = np.sum(np.abs(data.Y - pred) ** 2, axis=(0, 1))
+    den = np.sum(np.abs(data.Y) ** 2, axis=(0, 1))
+    return 1.0 - num / np.where(den > 0, den, 1.0)
+
+
+def _noise_std(data: HumpData, H: np.ndarray, band: np.ndarray) -> np.ndarray:
+    """Per-sensor noise standard deviation (m/s^2) from the fit residuals in ``band``.
+
+    For white noise of variance ``s^2`` an unnormalised rfft bin has
+    ``E |N|^2 = n_fft s^2``.
+    """
+    resid = data.Y[..., band] - np.einsum("qcf,kcf->kqf", H[..., band], data.R[..., band])
+    return np.sqrt(np.mean(np.abs(resid) ** 2, axis=(0, 2)) / data.n_fft)
