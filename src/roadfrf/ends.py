@@ -73,8 +73,10 @@ def detrend(accel: np.ndarray, degree: int = DETREND_DEGREE) -> np.ndarray:
     """
     n = accel.shape[1]
     V = np.polynomial.legendre.legvander(np.linspace(-1.0, 1.0, n), degree)  # (n, d + 1)
-    coef, *_ = np.linalg.lstsq(V, accel.T, rcond=None)
-    return accel - (V @ coef).T
+    # Normal equations: Legendre polynomials on [-1, 1] are nearly orthogonal, so
+    # V^T V is well conditioned and (d + 1) x (d + 1); far faster than an SVD of V.
+    coef = np.linalg.solve(V.T @ V, V.T @ accel.T)
+    return accel - coef.T @ V.T
 
 
 def edge_taper(accel: np.ndarray, fs_hz: float) -> np.ndarray:

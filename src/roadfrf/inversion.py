@@ -486,8 +486,10 @@ def _spectra(
     f = scipy.fft.rfftfreq(n_fft, 1.0 / fs_hz)
     y = detrend(accel)
     w = statistics_window(y, fs_hz)
-    Yw = scipy.fft.rfft(y * w, n=n_fft, axis=-1)
-    Y = scipy.fft.rfft(y * edge_taper(y, fs_hz), n=n_fft, axis=-1)
+    taper = edge_taper(y, fs_hz)
+    Y = scipy.fft.rfft(y if np.all(taper == 1) else y * taper, n=n_fft, axis=-1)
+    # At rest at both ends neither copy is tapered: one transform serves both.
+    Yw = Y if np.all(w == 1) and np.all(taper == 1) else scipy.fft.rfft(y * w, n=n_fft, axis=-1)
     top = USABLE_NYQUIST_FRACTION * fs_hz
     return _select(Y, Yw, float(np.sum(w**2)), f, n, n_fft, fs_hz, speed_m_s, frf, sensors,
                    band_m, top)
