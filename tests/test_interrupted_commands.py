@@ -188,10 +188,10 @@ def test_sigterm_at_random_moments_leaves_old_or_complete(tmp_path):
     rng = np.random.default_rng(12)
     folder = tmp_path / "humps"
     folder.mkdir()
-    for name in NAMES:
-        (folder / name).write_text(OLD, encoding="utf-8")
     outcomes = set()
     for delay in rng.uniform(0.5, 7.0, 4):
+        for name in NAMES:  # every run starts from the old files, whatever the last one did
+            (folder / name).write_text(OLD, encoding="utf-8")
         proc = _roadfrf(*HUMPS, "--out-dir", folder)
         time.sleep(delay)
         proc.send_signal(signal.SIGTERM)
@@ -213,6 +213,4 @@ def test_sigterm_at_random_moments_leaves_old_or_complete(tmp_path):
             else:  # the signal came during the last renames: held back until they were done
                 assert "after its outputs were written" in stderr and not any(old)
                 outcomes.add("complete")
-            for name in NAMES:
-                (folder / name).write_text(OLD, encoding="utf-8")
     assert outcomes

@@ -94,11 +94,15 @@ def _hold_signals():
     try:
         yield
     finally:
-        _held.depth -= 1
-        pending = getattr(_held, "pending", None)
-        if not _held.depth and pending is not None:
-            _held.pending = None
-            raise Interrupted(pending)
+        if _held.depth > 1:  # an inner hold: the outermost one raises what arrived
+            _held.depth -= 1
+        else:
+            # take what is pending while still holding, so that nothing arriving
+            # now is left pending for a later hold to raise out of place
+            pending, _held.pending = getattr(_held, "pending", None), None
+            _held.depth = 0
+            if pending is not None:
+                raise Interrupted(pending)
 
 
 @contextlib.contextmanager
@@ -122,8 +126,18 @@ def handle_signals():
     for sig in (signal.SIGINT, signal.SIGTERM):
         with contextlib.suppress(ValueError, OSError):
             old[sig] = signal.signal(sig, _on_signal)
+    outer = _CURRENT.get()
     try:
         yield
+    except BaseException:
+        # a set opened in the block and still open: the interruption came as it
+        # was closing, before it could discard; its staged files go now
+        current = _CURRENT.get()
+        if current is not None and current is not outer:
+            with _hold_signals():
+                _CURRENT.set(outer)
+                current.discard()
+        raise
     finally:
         for sig, handler in old.items():
             with contextlib.suppress(ValueError, OSError, TypeError):
@@ -399,11 +413,17 @@ class OutputSet:
         """
         if self._outer is not None:
             return False
-        _CURRENT.reset(self._token)
-        if exc_type is None:
-            self.commit()
-        else:
-            self.discard()
+        try:
+            with _hold_signals():  # a signal now waits until the set is committed or discarded
+                _CURRENT.reset(self._token)
+                if exc_type is None:
+                    self.commit()
+                else:
+                    self.discard()
+        except BaseException:
+            if self.state == "open":  # interrupted before the renames began
+                self.discard()
+            raise
         return False
 
     # -- staging
