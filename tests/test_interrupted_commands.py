@@ -199,9 +199,11 @@ def test_sigterm_at_random_moments_leaves_old_or_complete(tmp_path):
         texts = {p.name: p.read_bytes() for p in folder.iterdir()}
         assert sorted(texts) == NAMES  # nothing staged is left
         old = [t == OLD.encode() for t in texts.values()]
-        if proc.returncode == -signal.SIGTERM:  # before main() set its handler: Python's default
-            assert all(old) and stderr == ""
-            outcomes.add("old")
+        if proc.returncode == -signal.SIGTERM:
+            # Python's default handler: before main() set its own, or after main() gave it
+            # back (the outputs then complete). Nothing is said, so either is true.
+            assert (all(old) or not any(old)) and stderr == ""
+            outcomes.add("old" if all(old) else "complete")
         elif proc.returncode == 0:
             assert not any(old) and stdout.split() == [str(folder / n) for n in NAMES]
             outcomes.add("complete")
