@@ -479,14 +479,15 @@ def _spectra(
     frf: FRF,
     sensors: tuple[str, ...],
     band_m: tuple[float, float] | None,
+    taper_ends: bool = True,
 ) -> _BlockSpectra:
     """Spectra of a detrended block, plain and tapered, and the FRF on the bins used."""
     n = accel.shape[1]
     n_fft = pad_length(n, fs_hz)
     f = scipy.fft.rfftfreq(n_fft, 1.0 / fs_hz)
     y = detrend(accel)
-    w = statistics_window(y, fs_hz)
-    taper = edge_taper(y, fs_hz)
+    w = statistics_window(y, fs_hz) if taper_ends else np.ones(n)
+    taper = edge_taper(y, fs_hz) if taper_ends else np.ones(n)
     Y = scipy.fft.rfft(y if np.all(taper == 1) else y * taper, n=n_fft, axis=-1)
     # At rest at both ends neither copy is tapered: one transform serves both.
     Yw = Y if np.all(w == 1) and np.all(taper == 1) else scipy.fft.rfft(y * w, n=n_fft, axis=-1)
@@ -573,6 +574,7 @@ def invert_block(
     form: Form = "track",
     noise_std_m_s2: np.ndarray | None = None,
     band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+    taper_ends: bool = True,
 ) -> tuple[np.ndarray, Inversion]:
     """Rear-track elevation (m) of one constant-speed block of accelerations.
 
@@ -603,6 +605,9 @@ def invert_block(
         Known noise (m/s^2); estimated from the block when omitted.
     band_m : (float, float) or None
         Road's band of waves (m); ``None``: the FRF's band only.
+    taper_ends : bool
+        Taper the block where the car moves at an end (:mod:`roadfrf.ends`);
+        ``False`` for the paper's untapered windows (Eq. 28).
 
     Returns
     -------
@@ -611,7 +616,7 @@ def invert_block(
     inversion : Inversion
         Its spectrum on the inverted bins and how it was obtained.
     """
-    sp = _spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m)
+    sp = _spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m, taper_ends)
     if noise_std_m_s2 is None:
         sigma = _noise(sp, fs_hz, speed_m_s)
     else:

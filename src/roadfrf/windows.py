@@ -246,6 +246,7 @@ def paper_windows(
             regularization=regularization,
             parameter_choice=parameter_choice,
             band_m=band_m,
+            taper_ends=False,  # the paper's windows are untapered
         )
         inversions.append(inv)
         return r, inv.noise_std_m_s2
