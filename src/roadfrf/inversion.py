@@ -111,8 +111,6 @@ class Inversion:
         The road spectrum ``S = E |R1|^2`` the Wiener filter used.
     band_m : (float, float) or None
         The band of waves inverted (m), narrowed to what the record resolves.
-    top_hz : float or None
-        Highest frequency used (Hz): ``USABLE_NYQUIST_FRACTION`` of the rate.
     """
 
     R1: np.ndarray
@@ -121,7 +119,6 @@ class Inversion:
     parameter: float | None
     road_psd: np.ndarray | None
     band_m: tuple[float, float] | None = None
-    top_hz: float | None = None
 
 
 def pad_length(n_samples: int, fs_hz: float) -> int:
@@ -445,7 +442,6 @@ class _BlockSpectra:
     Hyr: np.ndarray  # (q, 2, idx.size)
     H1: np.ndarray  # (q, idx.size)
     band_m: tuple[float, float] | None  # the band of waves inverted, narrowed to the rate
-    top_hz: float  # highest frequency used: USABLE_NYQUIST_FRACTION of the rate
 
 
 def narrowed_band_m(
@@ -513,7 +509,7 @@ def _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, t
     Hyr = frf.response(f[idx], sensors)
     H1 = time_shift_frf(Hyr, f[idx], frf.wheelbase_m, speed_m_s)
     return _BlockSpectra(
-        Y, Yw, n_eff, f, n, n_fft, idx, inband[idx], np.isin(idx, noise_bins), Hyr, H1, band, top
+        Y, Yw, n_eff, f, n, n_fft, idx, inband[idx], np.isin(idx, noise_bins), Hyr, H1, band
     )
 
 
@@ -623,13 +619,6 @@ def invert_block(
         sigma = np.asarray(noise_std_m_s2, dtype=float)
     cols = sp.idx[sp.inband]
     fb = sp.freq_hz[cols]
-    # The road's spectrum from the tapered block, in the plain block's units:
-    # power per sample P = S_w / n_eff, so S = P n (see the module docstring).
-    z_w, g, _ = weighted_least_squares(sp.Yw[:, cols], sp.H1[:, sp.inband], sigma)
-    road_psd = np.zeros(g.size)
-    active = g > 0
-    road_psd[active] = road_psd_from_data(z_w[active], g[active], sp.n_eff)
-    road_psd *= sp.n_samples / sp.n_eff
     Y_in = sp.Y[:, cols]
     if form == "two-track":
         R1b, lam = invert_two_track(
@@ -639,8 +628,17 @@ def invert_block(
             sp.n_samples,
             parameter_choice=parameter_choice,
         )
-        inv = Inversion(R1b, fb, sigma, lam, None, sp.band_m, sp.top_hz)
+        inv = Inversion(R1b, fb, sigma, lam, None, sp.band_m)
     else:
+        road_psd = None
+        if regularization == "wiener":
+            # The road's spectrum from the tapered block, in the plain block's units:
+            # power per sample P = S_w / n_eff, so S = P n (see the module docstring).
+            z_w, g, _ = weighted_least_squares(sp.Yw[:, cols], sp.H1[:, sp.inband], sigma)
+            road_psd = np.zeros(g.size)
+            active = g > 0
+            road_psd[active] = road_psd_from_data(z_w[active], g[active], sp.n_eff)
+            road_psd *= sp.n_samples / sp.n_eff
         inv = invert_track(
             Y_in,
             sp.H1[:, sp.inband],
@@ -651,7 +649,7 @@ def invert_block(
             parameter_choice=parameter_choice,
             road_psd=road_psd,
         )
-        inv = dataclasses.replace(inv, band_m=sp.band_m, top_hz=sp.top_hz)
+        inv = dataclasses.replace(inv, band_m=sp.band_m)
     R1 = np.zeros(sp.freq_hz.size, dtype=complex)
     R1[cols] = inv.R1
     return scipy.fft.irfft(R1, n=sp.n_fft)[: sp.n_samples], inv

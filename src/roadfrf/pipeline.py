@@ -267,7 +267,7 @@ def estimate_profile(
             **common,
         )
         elevation = win.elevation_m
-        resolved = (win.band_m, win.top_hz)
+        resolved = win.band_m
     elif np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v))):
         win = varying_speed(
             y,
@@ -281,7 +281,7 @@ def estimate_profile(
             band_m=band_m,
         )
         elevation = win.elevation_m
-        resolved = (win.band_m, win.top_hz)
+        resolved = win.band_m
         diag = Diagnostics(
             method="windows",
             noise_std_m_s2=dict(zip(names, win.noise_std_m_s2, strict=True)),
@@ -312,9 +312,9 @@ def estimate_profile(
             warnings=warnings,
             **common,
         )
-        resolved = (inv.band_m, inv.top_hz)
+        resolved = inv.band_m
     if not (online and online_method == "stream") and band_m is not None:
-        diag = _narrowing(diag, band_m, *resolved, fs, float(np.max(np.abs(v))))
+        diag = _narrowing(diag, band_m, resolved, fs, float(np.max(np.abs(v))))
     return Profile(t, travel_m(t, v), elevation, diagnostics=diag)
 
 
@@ -342,7 +342,6 @@ def _narrowing(
     diag: Diagnostics,
     band_m: tuple[float, float],
     resolved_m: tuple[float, float] | None,
-    top_hz: float | None,
     fs_hz: float,
     top_speed_m_s: float,
 ) -> Diagnostics:

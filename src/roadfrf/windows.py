@@ -85,8 +85,6 @@ class WindowedInversion:
         Window length and the context inverted with it on each side (s).
     band_m : (float, float) or None
         The band of waves inverted (m): the narrowest of the windows'.
-    top_hz : float or None
-        Highest frequency the windows were found to hold (Hz): the lowest.
     """
 
     elevation_m: np.ndarray
@@ -95,14 +93,13 @@ class WindowedInversion:
     window_s: float
     context_s: float
     band_m: tuple[float, float] | None = None
-    top_hz: float | None = None
 
 
 def _narrowest(inversions) -> dict:
-    """The narrowest band and lowest top frequency among the windows' inversions."""
+    """The narrowest band among the windows' inversions."""
     bands = [inv.band_m for inv in inversions if inv.band_m is not None]
     band = (max(b[0] for b in bands), min(b[1] for b in bands)) if bands else None
-    return {"band_m": band, "top_hz": min(inv.top_hz for inv in inversions)}
+    return {"band_m": band}
 
 
 def varying_speed(
