@@ -223,6 +223,8 @@ def test_full_car_structure():
     assert np.linalg.eigvalsh(mat.K).min() > 0
     assert set(mat.sensors) == {
         "body",
+        "body_left",
+        "body_right",
         "rear_left_axle",
         "rear_right_axle",
         "front_left_axle",

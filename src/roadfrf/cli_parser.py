@@ -18,9 +18,8 @@ from .cli_commands import (
     _cmd_import,
     _cmd_iri,
     _cmd_reproduce,
-    _cmd_simulate_drive,
-    _cmd_simulate_hump,
 )
+from .cli_fullcar import cmd_simulate_drive, cmd_simulate_hump
 from .errors import InputError
 
 __all__ = ["build_parser"]
@@ -101,6 +100,34 @@ def _seed(text: str) -> int:
     return value
 
 
+def _fraction(text: str) -> float:
+    value = _finite(text)
+    if not 0 <= value <= 1:
+        raise argparse.ArgumentTypeError(f"{text!r} must lie between 0 and 1")
+    return value
+
+
+def _hump_under(text: str) -> tuple[str, ...]:
+    from .simulate_fullcar import HUMP_UNDER
+
+    values = tuple(x.strip().lower() for x in text.split(",") if x.strip())
+    bad = next((x for x in values if x not in HUMP_UNDER), None)
+    if not values or bad is not None:
+        raise argparse.ArgumentTypeError(
+            f"{bad or text!r} is not a wheel path; allowed: {', '.join(HUMP_UNDER)}"
+        )
+    return values
+
+
+def _add_car_option(parser) -> None:
+    parser.add_argument(
+        "--car",
+        choices=("half", "full"),
+        default="half",
+        help="the paper's half car (default) or a full car on two wheel paths",
+    )
+
+
 # --------------------------------------------------------------------------
 # the parser
 
@@ -168,7 +195,15 @@ def build_parser() -> argparse.ArgumentParser:
         default="foh",
         help="integration scheme (default foh, exact for a linear input between samples)",
     )
-    hump.set_defaults(run=_cmd_simulate_hump)
+    _add_car_option(hump)
+    hump.add_argument(
+        "--under",
+        type=_hump_under,
+        default=None,
+        help="with --car full: wheel paths the hump lies under, comma-separated from both, "
+        "left, right (default both); one file per speed and entry",
+    )
+    hump.set_defaults(run=cmd_simulate_hump)
 
     drive = _sub(
         sim_sub, "drive", "simulate drive", "Simulate a drive over an ISO 8608 random road."
@@ -204,7 +239,15 @@ def build_parser() -> argparse.ArgumentParser:
     drive.add_argument(
         "--truth", default=None, help="profile CSV of the true rear-track road to write"
     )
-    drive.set_defaults(run=_cmd_simulate_drive)
+    _add_car_option(drive)
+    drive.add_argument(
+        "--coherence",
+        type=_fraction,
+        default=None,
+        help="with --car full: magnitude-squared coherence of the left and right wheel paths "
+        "(0 to 1, default 0: independent)",
+    )
+    drive.set_defaults(run=cmd_simulate_drive)
 
     _add_analysis_commands(sub)
     _add_import_command(sub)

@@ -300,7 +300,8 @@ def write_profile(path, profile: Profile, *, comments: Iterable[str] = ()) -> No
             DeprecationWarning,
             stacklevel=2,
         )
-    write_table(path, profile_columns(profile), empty=("elevation",))
+    empty = ("left", "right") if profile.is_two_track else ("elevation",)
+    write_table(path, profile_columns(profile), empty=empty)
 
 
 def profile_columns(profile: Profile) -> dict[str, np.ndarray]:
@@ -316,13 +317,14 @@ def profile_columns(profile: Profile) -> dict[str, np.ndarray]:
     dict of str to ndarray
         ``time`` (s), ``distance`` (m), ``elevation`` (m, NaN where a
         stretch has no estimate), and ``lat``, ``lon`` (degrees) when the
-        profile has positions.
+        profile has positions; a two-track profile has ``left`` and
+        ``right`` (m) instead of ``elevation``.
     """
-    cols = {
-        "time": profile.time_s,
-        "distance": profile.distance_m,
-        "elevation": profile.elevation_m,
-    }
+    cols = {"time": profile.time_s, "distance": profile.distance_m}
+    if profile.is_two_track:
+        cols["left"], cols["right"] = profile.left_m, profile.right_m
+    else:
+        cols["elevation"] = profile.elevation_m
     if profile.lat_deg is not None and profile.lon_deg is not None:
         cols["lat"], cols["lon"] = profile.lat_deg, profile.lon_deg
     return cols

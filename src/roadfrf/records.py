@@ -270,6 +270,12 @@ class Profile:
     lat_deg, lon_deg : ndarray, shape (n,), or None
         WGS 84 latitude and longitude of each sample (degrees), when the
         recording carried positions.
+    left_m, right_m : ndarray, shape (n,), or None
+        The left and right rear wheel paths (m) of a two-track (full-car)
+        estimate; ``None`` for one track. With two tracks ``elevation_m`` is
+        their mean, the road under the middle of the rear axle (what a half
+        car's single track stands for); the profile file holds ``left`` and
+        ``right`` instead (method.md section 9).
     """
 
     time_s: np.ndarray
@@ -278,6 +284,8 @@ class Profile:
     diagnostics: Diagnostics | None = None
     lat_deg: np.ndarray | None = None
     lon_deg: np.ndarray | None = None
+    left_m: np.ndarray | None = None
+    right_m: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         arrays = [
@@ -290,6 +298,36 @@ class Profile:
         if self.diagnostics is not None and not isinstance(self.diagnostics, Diagnostics):
             raise InputError("diagnostics must be a roadfrf.records.Diagnostics or None.")
         _optional_columns(self, ("lat_deg", "lon_deg"), arrays[0].shape, "profile")
+        if (self.left_m is None) != (self.right_m is None):
+            raise InputError("A two-track profile needs both left_m and right_m.")
+        _optional_columns(self, ("left_m", "right_m"), arrays[0].shape, "profile")
+
+    @classmethod
+    def two_track(cls, time_s, distance_m, left_m, right_m, **fields) -> Profile:
+        """A two-track profile; its ``elevation_m`` is the mean of the two paths.
+
+        Parameters
+        ----------
+        time_s, distance_m : array_like, shape (n,)
+            Sample times (s) and the rear wheels' distance travelled (m).
+        left_m, right_m : array_like, shape (n,)
+            Left and right rear wheel paths (m).
+        **fields
+            ``diagnostics``, ``lat_deg``, ``lon_deg``.
+
+        Returns
+        -------
+        Profile
+            With ``elevation_m = (left_m + right_m) / 2``.
+        """
+        left = np.asarray(left_m, dtype=float)
+        right = np.asarray(right_m, dtype=float)
+        return cls(time_s, distance_m, 0.5 * (left + right), left_m=left, right_m=right, **fields)
+
+    @property
+    def is_two_track(self) -> bool:
+        """Whether the profile holds a left and a right wheel path."""
+        return self.left_m is not None
 
     def plot(self, ax=None, *, truth=None):
         """Elevation against distance (matplotlib), the truth beside it when given.
@@ -316,14 +354,21 @@ class Profile:
         Returns
         -------
         pandas.DataFrame
-            ``time``, ``distance`` and ``elevation`` (and ``lat``, ``lon`` when
-            known); the diagnostics in
+            ``time``, ``distance`` and ``elevation`` (``left`` and ``right``
+            instead for two tracks; ``lat``, ``lon`` when known); the diagnostics in
             ``DataFrame.attrs["diagnostics"]``.
         """
         import pandas as pd  # an optional dependency, imported when asked for
 
         frame = pd.DataFrame(
             {"time": self.time_s, "distance": self.distance_m, "elevation": self.elevation_m}
+            if not self.is_two_track
+            else {
+                "time": self.time_s,
+                "distance": self.distance_m,
+                "left": self.left_m,
+                "right": self.right_m,
+            }
         )
         if self.lat_deg is not None and self.lon_deg is not None:
             frame["lat"], frame["lon"] = self.lat_deg, self.lon_deg

@@ -485,7 +485,9 @@ class FullCar:
     point moves ``u1 + e1 u2``); roll is positive when the right side rises:
     a point at lateral offset ``y`` (left negative) moves ``... + y u3``.
     ``track_m`` is the distance between left and right wheels. Sensors:
-    ``body`` at the centre of mass and one per axle.
+    ``body`` at the centre of mass, ``body_left`` and ``body_right`` on the
+    body over the left and right wheel paths abreast of the centre of mass
+    (``u1 -/+ (track / 2) u3``), and one per axle.
     """
 
     body_mass_kg: float = 1200.0
@@ -551,7 +553,12 @@ class FullCar:
             Ct=Ct,
             dof_names=("bounce", "pitch", "roll") + axles,
             contact_names=("rear_left", "rear_right", "front_left", "front_right"),
-            sensors={"body": eye[0], **{name: eye[3 + i] for i, name in enumerate(axles)}},
+            sensors={
+                "body": eye[0],
+                "body_left": eye[0] - half * eye[2],
+                "body_right": eye[0] + half * eye[2],
+                **{name: eye[3 + i] for i, name in enumerate(axles)},
+            },
         )
 
 
