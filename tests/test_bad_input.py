@@ -182,11 +182,11 @@ def _(good, tmp_path):
     return ["iri", p, "--out", tmp_path / "iri.csv"], ["line 1", "two numbers"], ["iri.csv"]
 
 
-@case("iri stretches all shorter than 11 m")
+@case("iri stretches all shorter than 5 m")
 def _(good, tmp_path):
-    x = np.concatenate([np.arange(0.0, 8.0, 0.25), np.arange(100.0, 108.0, 0.25)])
+    x = np.concatenate([np.arange(0.0, 4.0, 0.25), np.arange(100.0, 104.0, 0.25)])
     p = _text_profile(tmp_path, "p.txt", x, _road(x))
-    return ["iri", p, "--out", tmp_path / "iri.csv"], ["gaps", "11 m"], ["iri.csv"]
+    return ["iri", p, "--out", tmp_path / "iri.csv"], ["gaps", "5 m"], ["iri.csv"]
 
 
 @case("iri a fifo")

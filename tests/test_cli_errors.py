@@ -846,7 +846,7 @@ _iri_case(
 _iri_case(
     "infinite distance", lambda p: _profile(p, np.where(_X == 20.0, np.inf, _X), 0 * _X), ["finite"]
 )
-_iri_case("too short", lambda p: _profile(p, _X[:40], 0 * _X[:40]), ["9.75 m", "11 m"])
+_iri_case("too short", lambda p: _profile(p, _X[:20], 0 * _X[:20]), ["4.75 m", "5 m"])
 _iri_case(
     "distance not monotonic",
     lambda p: _profile(p, np.where(_X == 20.0, 19.0, _X), 0 * _X),

@@ -283,32 +283,30 @@ def test_spacing_independence():
     assert_allclose(value[0.25], value[0.05], rtol=0.02)
 
 
-def test_irregular_spacing_is_resampled_to_the_median_step():
+def test_irregular_spacing_is_integrated_not_resampled():
+    # Exact integration through the actual steps (tests/test_iri_exact.py
+    # holds the reference); here: nothing resampled, the median step reported,
+    # and the same road sampled uniformly within 0.5 % per segment.
     road = smooth_road(1, 1.0)
     rng = np.random.default_rng(3)
     x = np.arange(0.0, 500.0 + 0.025, 0.05)
     xj = x + rng.uniform(-0.015, 0.015, x.size)
     xj[0], xj[-1] = 0.0, 500.0
     irregular = iri(xj, road(xj))
-    assert irregular.resampled
+    assert not irregular.resampled
     assert irregular.spacing_m == pytest.approx(np.median(np.diff(xj)), rel=1e-12)
-    # Exactly the documented rule: linear interpolation onto a uniform grid
-    # from the first sample at the median step.
-    grid = xj[0] + irregular.spacing_m * np.arange(int(500.0 / irregular.spacing_m + 1e-9) + 1)
-    by_hand = iri(grid, np.interp(grid, xj, road(xj)))
-    assert not by_hand.resampled
-    assert_allclose(irregular.iri_m_km, by_hand.iri_m_km, rtol=1e-12)
-    # And close to the same road sampled uniformly: measured 0.22 % per segment.
-    uniform = iri(x, road(x))
-    assert_allclose(irregular.iri_m_km, uniform.iri_m_km, rtol=5e-3)
+    assert_allclose(irregular.iri_m_km, iri(x, road(x)).iri_m_km, rtol=5e-3)
 
 
-def test_sparse_irregular_profile_resampled_at_most_025():
+def test_sparse_irregular_profile_is_not_resampled():
     rng = np.random.default_rng(5)
     x = np.concatenate([[0.0], np.sort(rng.uniform(0.0, 200.0, 300)), [200.0]])
     y = 1e-3 * np.sin(2 * np.pi * x / 7.0)
     report = iri(x, y)
-    assert report.resampled and report.spacing_m == 0.25
+    assert not report.resampled
+    # Some of these random steps exceed 2 m: gaps, reported without IRI.
+    has_data = np.isfinite(report.iri_m_km)
+    assert has_data.any() and np.all(report.iri_m_km[has_data] > 0)
 
 
 def test_reversed_record_equals_sorted():
@@ -490,7 +488,8 @@ def replaced(values, index, value):
     [
         (X80, replaced(np.zeros(80), 40, np.nan), {}),  # NaN elevation
         (replaced(X80, 40, np.nan), np.zeros(80), {}),  # NaN distance
-        (X80[:42], np.zeros(42), {}),  # 10.25 m < 11 m
+        (X80[:20], np.zeros(20), {}),  # 4.75 m < 5 m
+        (X80, np.zeros(80), {"last_segment": "split"}),
         (replaced(X80, 40, 9.75), np.zeros(80), {}),  # repeated distance
         (replaced(X80, 40, 5.0), np.zeros(80), {}),  # unsorted distance
         (X80, np.zeros(79), {}),  # mismatched lengths
@@ -510,7 +509,7 @@ def test_bad_input_raises_input_error(distance, elevation, kwargs):
 
 def test_bad_input_lower_level():
     with pytest.raises(InputError):
-        rectified_slope(np.zeros(40), 0.25)  # 9.75 m
+        rectified_slope(np.zeros(20), 0.25)  # 4.75 m
     with pytest.raises(InputError):
         rectified_slope(np.zeros(100), 0.0)
     with pytest.raises(InputError):
@@ -518,4 +517,4 @@ def test_bad_input_lower_level():
     with pytest.raises(InputError):
         transition_matrices(-0.25)
     with pytest.raises(InputError):
-        iri_overall(np.arange(10.0), np.zeros(10))
+        iri_overall(np.arange(5.0), np.zeros(5))  # 4 m

@@ -370,7 +370,12 @@ def _cmd_estimate(args) -> int:
         from .stretches import stretch_iri
 
         try:
-            table = stretch_iri(profile.distance_m, profile.elevation_m, segment_m=args.segment)
+            table = stretch_iri(
+                profile.distance_m,
+                profile.elevation_m,
+                segment_m=args.segment,
+                last_segment=args.last_segment,
+            )
         except InputError as exc:
             raise InputError(f"--report {args.report}: {_lower_first(str(exc))}") from None
         if profile.lat_deg is not None and profile.lon_deg is not None:
@@ -435,7 +440,7 @@ def _cmd_iri(args) -> int:
         )
         distance, elevation = distance[known], elevation[known]
     try:
-        table = iri(distance, elevation, segment_m=args.segment)
+        table = iri(distance, elevation, segment_m=args.segment, last_segment=args.last_segment)
     except InputError as exc:
         raise InputError(f"{args.profile}: {_lower_first(str(exc))}") from None
     for warning in table.warnings:
@@ -455,7 +460,12 @@ def _lower_first(message: str) -> str:
 
 
 def _cmd_reproduce(args) -> int:
-    from .study import reproduce
+    from .study import reproduce, reproduce_readings
 
+    if args.readings:
+        reproduce_readings(check_folder(args.out_dir), readings=args.reading, cases=args.case)
+        return 0
+    if args.reading or args.case:
+        raise InputError("--reading and --case need --readings.", parameter="reading")
     reproduce(check_folder(args.out_dir), figures=not args.no_figures)
     return 0

@@ -254,6 +254,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+_LAST_SEGMENT_HELP = (
+    "a stretch's last partial segment: merge (default; joins the segment before when "
+    "shorter than half a segment, else stands alone), keep (always its own short segment) "
+    "or drop (whole segments only)"
+)
+
+
 def _add_analysis_commands(sub) -> None:
     """calibrate, estimate, iri and reproduce."""
     cal = _sub(
@@ -327,6 +334,12 @@ def _add_analysis_commands(sub) -> None:
         "--segment", type=_positive, default=100.0, help="report segment length (m, default 100)"
     )
     est.add_argument(
+        "--last-segment",
+        choices=("merge", "keep", "drop"),
+        default="merge",
+        help=_LAST_SEGMENT_HELP,
+    )
+    est.add_argument(
         "--format",
         choices=("csv", "parquet"),
         default="csv",
@@ -344,6 +357,12 @@ def _add_analysis_commands(sub) -> None:
     iri.add_argument(
         "--segment", type=_positive, default=100.0, help="segment length (m, default 100)"
     )
+    iri.add_argument(
+        "--last-segment",
+        choices=("merge", "keep", "drop"),
+        default="merge",
+        help=_LAST_SEGMENT_HELP,
+    )
     iri.add_argument("--out", required=True, help="IRI CSV to write")
     iri.set_defaults(run=_cmd_iri)
 
@@ -354,6 +373,24 @@ def _add_analysis_commands(sub) -> None:
         "--out-dir", required=True, help="folder for tables.md, tables.json, report.md, figures"
     )
     rep.add_argument("--no-figures", action="store_true", help="tables only")
+    rep.add_argument(
+        "--readings",
+        action="store_true",
+        help="instead of the study: the paper's direct and shape-updated FRFs under each "
+        "reading of what the paper leaves open (readings.md, readings.json)",
+    )
+    rep.add_argument(
+        "--reading",
+        action="append",
+        metavar="NAME",
+        help="with --readings: only this reading (repeatable; default all)",
+    )
+    rep.add_argument(
+        "--case",
+        action="append",
+        metavar="NAME",
+        help="with --readings: only this hump case, such as 'Case 1' (repeatable)",
+    )
     rep.set_defaults(run=_cmd_reproduce)
 
 

@@ -32,9 +32,21 @@ Before the quarter car, the profile is smoothed with a moving average of
 250 mm (the tyre footprint; ``0.25 / dx`` samples, so none from about 0.17 m
 spacing up, as in Sayers' program), and the car starts with both masses on
 the profile, moving with the slope of its first 11 m, ``Z0 = [s0, 0, s0, 0]``
-with ``s0 = (y(11 m) - y(0)) / 11 m``, as the standard prescribes. The
-recursion is linear, so it runs as four first-order ``lfilter`` passes in the
-eigenbasis of ``S`` rather than a Python loop over samples.
+with ``s0 = (y(11 m) - y(0)) / 11 m``, as the standard prescribes; a profile
+shorter than 11 m starts with the slope over what exists,
+``s0 = (y(L) - y(0)) / L`` (TP46 tabulates the IRI of its test profile from
+5 m on; :data:`MIN_LENGTH_M`). The recursion is linear, so it runs as four
+first-order ``lfilter`` passes in the eigenbasis of ``S`` rather than a Python
+loop over samples.
+
+An irregularly spaced profile is stepped exactly too, each step with its own
+``S_i = e^{A dx_i / v}`` and ``P_i = A^{-1} (S_i - I) B``: in the eigenbasis of
+``A = V diag(lambda) V^-1`` the modes decouple into
+``w_{i+1} = e^{lambda dt_i} w_i + (e^{lambda dt_i} - 1) / lambda * q s_i``, a
+first-order recursion with varying coefficients solved in closed form by
+cumulative sums (:func:`rectified_slope_irregular`). The rectified slope of a
+step then counts with the step's length, ``IRI = sum |Z1 - Z3|_i dx_i / sum
+dx_i``, as in the exact integration of Sroubek, Sorel and Zak (2021).
 
 :func:`rectified_slope` is the car's response to a uniform profile; the IRI
 of a profile in segments, with its gaps, is :func:`roadfrf.roughness.iri`.
@@ -50,6 +62,11 @@ and calibrating road roughness measurements", World Bank Technical Paper 46
 
 ASTM E1926, "Standard practice for computing International Roughness Index of
 roads from longitudinal profile measurements".
+
+F. Sroubek, M. Sorel, J. Zak, "Precise International Roughness Index
+calculation", Int. J. Pavement Res. Technol. (2021),
+doi 10.1007/s42947-021-00097-z: the exact solution for a profile linear
+between irregularly spaced samples.
 """
 
 from __future__ import annotations
@@ -69,9 +86,11 @@ __all__ = [
     "IRI_SPEED_M_S",
     "TYRE_BASE_M",
     "INIT_LENGTH_M",
+    "MIN_LENGTH_M",
     "golden_car_state_space",
     "transition_matrices",
     "rectified_slope",
+    "rectified_slope_irregular",
 ]
 
 #: Golden car tyre stiffness over sprung mass, k1 (s^-2).
@@ -88,6 +107,10 @@ IRI_SPEED_M_S = 80.0 / 3.6
 TYRE_BASE_M = 0.25
 #: Length of profile whose slope initialises the quarter car (m).
 INIT_LENGTH_M = 11.0
+#: Shortest profile an IRI is computed from (m): the shortest length of
+#: TP46's test table; below 11 m the car starts with the slope of the whole
+#: profile.
+MIN_LENGTH_M = 5.0
 
 
 def golden_car_state_space() -> tuple[np.ndarray, np.ndarray]:
@@ -221,10 +244,10 @@ def _rectified_slope(y: np.ndarray, dx: float) -> tuple[np.ndarray, int]:
 
 
 def _check_length(span_m: float) -> None:
-    if span_m < INIT_LENGTH_M * (1 - 1e-9):
+    if span_m < MIN_LENGTH_M * (1 - 1e-9):
         raise InputError(
-            f"The profile is {span_m:.6g} m long; at least {INIT_LENGTH_M:g} m is required "
-            "to initialise the quarter car."
+            f"The profile is {span_m:.6g} m long; at least {MIN_LENGTH_M:g} m is required "
+            "for an IRI."
         )
 
 
@@ -242,7 +265,9 @@ def rectified_slope(elevation_m, spacing_m: float) -> np.ndarray:
     Parameters
     ----------
     elevation_m : array_like, shape (n,)
-        Elevation (m) at uniform spacing; it must span at least 11 m.
+        Elevation (m) at uniform spacing; it must span at least
+        :data:`MIN_LENGTH_M` (5 m); below 11 m the car starts with the slope of
+        the whole profile.
     spacing_m : float
         Sample spacing (m), > 0.
 
@@ -256,3 +281,113 @@ def rectified_slope(elevation_m, spacing_m: float) -> np.ndarray:
     dx = _check_spacing(spacing_m)
     _check_length((y.size - 1) * dx)
     return _rectified_slope(y, dx)[0]
+
+
+#: Largest decay (nepers) of a mode within one block of the irregular-step
+#: scan: ``e^200`` is far inside a double's range, so the block's
+#: cumulative products neither overflow nor underflow.
+_MAX_BLOCK_DECAY = 200.0
+
+
+def _first_order_scan(log_a: np.ndarray, b: np.ndarray, w0: complex) -> np.ndarray:
+    """``w_{i+1} = e^{log_a_i} w_i + b_i`` for every step, without a loop over samples.
+
+    With ``L_i = sum_{m <= i} log_a_m`` within a block, the recursion's closed
+    form is ``w_{i+1} = e^{L_i} (w_start + sum_{m <= i} b_m e^{-L_m})``: two
+    cumulative sums. The blocks end where the mode has decayed by
+    :data:`_MAX_BLOCK_DECAY`, so ``e^{-L}`` stays finite.
+    """
+    n = log_a.size
+    out = np.empty(n, dtype=complex)
+    decay = np.cumsum(-log_a.real)  # non-decreasing: every mode of the golden car is damped
+    start, w = 0, complex(w0)
+    while start < n:
+        base = decay[start - 1] if start else 0.0
+        stop = max(int(np.searchsorted(decay, base + _MAX_BLOCK_DECAY, side="right")), start + 1)
+        L = np.cumsum(log_a[start:stop])
+        block = np.exp(L) * (w + np.cumsum(b[start:stop] * np.exp(-L)))
+        out[start:stop] = block
+        w = block[-1]
+        start = stop
+    return out
+
+
+def _box_smoothed(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Mean of the samples within half the tyre base of each sample, relative to ``y[0]``.
+
+    The box filter of Sroubek, Sorel and Zak (2021) for irregular samples:
+    ``ys_i = mean(y_j : |x_j - x_i| <= 0.125 m)``, by one cumulative sum.
+    """
+    c = np.concatenate([[0.0], np.cumsum(y - y[0])])
+    half = 0.5 * TYRE_BASE_M
+    lo = np.searchsorted(x, x - half * (1 + 1e-12), side="left")
+    hi = np.searchsorted(x, x + half * (1 + 1e-12), side="right")
+    return (c[hi] - c[lo]) / (hi - lo)
+
+
+def _rectified_slope_irregular(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Kernel: checked ascending profile at any spacing -> rectified slope after each step.
+
+    Each step ``dx_i`` is the exact transition of the golden car for a slope
+    constant over it (module docstring), run mode by mode by
+    :func:`_first_order_scan`. When the median step is below 1/6 m (where the
+    uniform rule smooths), the profile is first box-smoothed over the 250 mm
+    tyre base (:func:`_box_smoothed`). The car starts with the slope over the
+    first ``min(11 m, length)``, interpolated linearly.
+    """
+    step = np.diff(x)
+    ys = _box_smoothed(x, y) if _smoothing_count(float(np.median(step))) > 1 else y - y[0]
+    init_m = min(INIT_LENGTH_M, float(x[-1] - x[0]))
+    s0 = (np.interp(x[0] + init_m, x, ys) - ys[0]) / init_m
+    z0 = np.array([s0, 0.0, s0, 0.0])
+    A, B = golden_car_state_space()
+    lam, V = np.linalg.eig(A)
+    q = np.linalg.solve(V, B.astype(complex))
+    w0 = np.linalg.solve(V, z0.astype(complex))
+    g = V[0, :] - V[2, :]  # output row c V, c = [1, 0, -1, 0]
+    dt = step / IRI_SPEED_M_S
+    slope = np.diff(ys) / step  # constant slope of the linear profile over each step (m/m)
+    rel = np.zeros(step.size, dtype=complex)
+    for k in range(4):
+        log_a = lam[k] * dt
+        # P_i in the eigenbasis: (e^{lambda dt_i} - 1) / lambda * q, times the slope
+        b = np.expm1(log_a) / lam[k] * q[k] * slope
+        rel += g[k] * _first_order_scan(log_a, b, w0[k])
+    return np.abs(rel.real)
+
+
+def rectified_slope_irregular(distance_m, elevation_m) -> np.ndarray:
+    """Rectified suspension slope of the golden car over a profile at any spacing.
+
+    Each step between samples is integrated exactly for the profile linear
+    between them, ``Z_{i+1} = e^{A dx_i / v} Z_i + A^{-1} (e^{A dx_i / v} - I) B
+    (y_{i+1} - y_i) / dx_i``, with no resampling; the car starts with
+    ``Z0 = [s0, 0, s0, 0]``, ``s0`` the slope over the first 11 m (or over the
+    whole profile when shorter). A profile whose median step is below 1/6 m
+    is first averaged over the 250 mm tyre base (the samples within 0.125 m
+    of each sample).
+
+    Parameters
+    ----------
+    distance_m : array_like, shape (n,)
+        Strictly increasing distance (m), spanning at least
+        :data:`MIN_LENGTH_M`.
+    elevation_m : array_like, shape (n,)
+        Elevation (m).
+
+    Returns
+    -------
+    rs : ndarray, shape (n - 1,)
+        ``|Z1 - Z3|`` (m/m) after each step; the IRI over steps ``dx_i`` is
+        ``1000 * sum(rs_i dx_i) / sum(dx_i)`` (m/km).
+    """
+    x = _as_profile("distance_m", distance_m)
+    y = _as_profile("elevation_m", elevation_m)
+    if x.size != y.size or x.size < 2 or not np.all(np.diff(x) > 0):
+        raise InputError(
+            "distance_m and elevation_m must have equal lengths of at least 2 samples, the "
+            "distance strictly increasing; such a profile is required.",
+            parameter="distance_m",
+        )
+    _check_length(float(x[-1] - x[0]))
+    return _rectified_slope_irregular(x, y)

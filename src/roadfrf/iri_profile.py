@@ -1,11 +1,11 @@
-"""A road profile made ready for the IRI: checked, split at its gaps, at one uniform spacing.
+"""A road profile made ready for the IRI: checked and split at its gaps.
 
 The distance must be strictly monotonic (a reversed record is turned round),
 sampled finely enough (:data:`MAX_SPACING_M`) and the elevations in metres
 (:data:`MAX_RMS_SLOPE`). A step longer than :data:`MAX_GAP_M` is a gap,
 never interpolated across: the profile is split there into stretches, and
-those long enough for the golden car (:data:`roadfrf.golden_car.INIT_LENGTH_M`)
-are brought to one uniform spacing for :func:`roadfrf.roughness.iri`.
+those long enough for an IRI (:data:`roadfrf.golden_car.MIN_LENGTH_M`) go
+to :func:`roadfrf.roughness.iri` as they are, uniform or not.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InputError
-from .golden_car import INIT_LENGTH_M, TYRE_BASE_M, _as_profile, _check_length
+from .golden_car import MIN_LENGTH_M, _as_profile, _check_length
 
 __all__ = ["MAX_GAP_M", "MAX_SPACING_M", "MAX_RMS_SLOPE"]
 
@@ -43,7 +43,8 @@ def _checked(distance_m, elevation_m) -> tuple[np.ndarray, np.ndarray]:
         )
     if x.size < 2:
         raise InputError(
-            f"The profile has {x.size} sample; at least 2 samples spanning 11 m are required."
+            f"The profile has {x.size} sample; at least 2 samples spanning {MIN_LENGTH_M:g} m "
+            "are required."
         )
     with np.errstate(over="ignore", invalid="ignore"):
         step = np.diff(x)
@@ -103,49 +104,33 @@ def _stretches(x: np.ndarray) -> list[tuple[int, int]]:
     return [(int(i0), int(i1)) for i0, i1 in zip(bounds[:-1], bounds[1:], strict=True)]
 
 
-def _spacing(pieces: list[tuple[np.ndarray, np.ndarray]]) -> tuple[float, bool]:
-    """One spacing for every stretch: their common uniform step, or the median at most 0.25 m."""
-    means = []
-    uniform = True
-    for x, _ in pieces:
-        step = np.diff(x)
-        mean = (x[-1] - x[0]) / (x.size - 1)
-        means.append(mean)
-        uniform &= bool(np.max(np.abs(step - mean)) <= _UNIFORM_RTOL * mean)
-    if uniform and max(means) - min(means) <= _UNIFORM_RTOL * min(means):
-        return float(np.mean(means)) if len(means) > 1 else means[0], False
-    steps = np.concatenate([np.diff(x) for x, _ in pieces])
-    return min(float(np.median(steps)), TYRE_BASE_M), True
-
-
-def _resampled(x: np.ndarray, y: np.ndarray, dx: float, resample: bool):
-    if not resample:
-        return x, y
-    n = int(np.floor((x[-1] - x[0]) / dx + 1e-9)) + 1
-    xu = x[0] + dx * np.arange(n)
-    return xu, np.interp(xu, x, y)
+def _uniform_step(x: np.ndarray) -> float | None:
+    """The stretch's mean step when every step equals it within 0.01 %, else None."""
+    step = np.diff(x)
+    mean = (x[-1] - x[0]) / (x.size - 1)
+    return float(mean) if np.max(np.abs(step - mean)) <= _UNIFORM_RTOL * mean else None
 
 
 def _usable_stretches(x: np.ndarray, y: np.ndarray):
-    """The stretches between gaps long enough for the IRI, uniform at one spacing.
+    """The stretches between gaps long enough for the IRI, each at its own spacing.
 
-    Returns the stretches (resampled distance and elevation, and the first
-    and last distance sampled), the spacing, whether they were resampled,
-    and the sentence on the gaps (``""`` when there are none).
+    Returns the stretches (distance, elevation, their uniform step or None
+    when irregular, and the first and last distance), the median step over
+    them, and the sentence on the gaps (``""`` when there are none). Nothing
+    is resampled: an irregular stretch is integrated step by step.
     """
     ranges = _stretches(x)
     long_enough = [
         (x[i0:i1], y[i0:i1])
         for i0, i1 in ranges
-        if i1 - i0 >= 2 and x[i1 - 1] - x[i0] >= INIT_LENGTH_M * (1 - 1e-9)
+        if i1 - i0 >= 2 and x[i1 - 1] - x[i0] >= MIN_LENGTH_M * (1 - 1e-9)
     ]
     if not long_enough:
         if len(ranges) == 1:
             _check_length(x[-1] - x[0])
         raise InputError(
             f"distance_m has gaps (steps over {MAX_GAP_M:g} m) and no stretch between them spans "
-            f"the {INIT_LENGTH_M:g} m the quarter car needs; a profile without such gaps is "
-            "required."
+            f"the {MIN_LENGTH_M:g} m an IRI needs; a profile without such gaps is required."
         )
     note = ""
     if len(ranges) > 1:
@@ -157,12 +142,12 @@ def _usable_stretches(x: np.ndarray, y: np.ndarray):
             f"{MAX_GAP_M:g} m (the widest {widest[1] - widest[0]:.4g} m, from {widest[0]:.6g} m)"
             + (
                 f" and {short} stretch{'es' if short > 1 else ''} shorter than "
-                f"{INIT_LENGTH_M:g} m between them"
+                f"{MIN_LENGTH_M:g} m between them"
                 if short
                 else ""
             )
             + "; the report is split there, with no IRI where there is no profile"
         )
-    dx, resample = _spacing(long_enough)
-    pieces = [(*_resampled(xs, ys, dx, resample), xs[0], xs[-1]) for xs, ys in long_enough]
-    return pieces, dx, resample, note
+    median = float(np.median(np.concatenate([np.diff(xs) for xs, _ in long_enough])))
+    pieces = [(xs, ys, _uniform_step(xs), xs[0], xs[-1]) for xs, ys in long_enough]
+    return pieces, median, note

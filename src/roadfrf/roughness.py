@@ -14,6 +14,7 @@ and :func:`rectified_slope` are the plain numbers.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -25,8 +26,10 @@ from .golden_car import (
     GOLDEN_CAR_MU,
     INIT_LENGTH_M,
     IRI_SPEED_M_S,
+    MIN_LENGTH_M,
     TYRE_BASE_M,
     _rectified_slope,
+    _rectified_slope_irregular,
     golden_car_state_space,
     rectified_slope,
     transition_matrices,
@@ -42,6 +45,8 @@ __all__ = [
     "IRI_SPEED_M_S",
     "TYRE_BASE_M",
     "INIT_LENGTH_M",
+    "MIN_LENGTH_M",
+    "LAST_SEGMENT_RULES",
     "MAX_GAP_M",
     "MAX_SPACING_M",
     "MAX_RMS_SLOPE",
@@ -62,6 +67,8 @@ _FHWA_GOOD_BELOW_M_KM = 95.0 * _M_KM_PER_IN_MI  # 1.4994 m/km
 _FHWA_POOR_ABOVE_M_KM = 170.0 * _M_KM_PER_IN_MI  # 2.6831 m/km
 #: Ride category of a segment without profile (a gap).
 NO_DATA = "no data"
+#: What :func:`iri` does with a stretch's last partial segment, the default first.
+LAST_SEGMENT_RULES = ("merge", "keep", "drop")
 
 
 def iri_overall(distance_m, elevation_m) -> float:
@@ -76,13 +83,14 @@ def iri_overall(distance_m, elevation_m) -> float:
     Returns
     -------
     iri_m_km : float
-        ``1000 * mean(|Z1 - Z3|)`` over the profile's steps, m/km (= mm/m);
-        over several stretches when the profile has gaps.
+        ``1000 * sum(|Z1 - Z3|_i dx_i) / sum(dx_i)`` over the profile's steps,
+        m/km (= mm/m); over several stretches when the profile has gaps.
     """
     x, y = _checked(distance_m, elevation_m)
-    pieces, dx, _, _ = _usable_stretches(x, y)
-    rs = np.concatenate([_rectified_slope(ys, dx)[0] for _, ys, _, _ in pieces])
-    return float(1000.0 * np.mean(rs))
+    pieces, _, _ = _usable_stretches(x, y)
+    steps = [_steps(xs, ys, step_m) for xs, ys, step_m, _, _ in pieces]
+    total = sum(float(np.sum(rs * width)) for rs, _, width in steps)
+    return float(1000.0 * total / sum(float(np.sum(width)) for _, _, width in steps))
 
 
 def ride_category(iri_m_km) -> tuple[str, ...]:
@@ -145,7 +153,8 @@ class IRIReport:
     ----------
     start_m, end_m : ndarray, shape (n_segment,)
         Nominal segment boundaries (m): ``x0 + i * segment_m`` from the first
-        sample ``x0``, the last segment ending at the profile's end. The
+        sample ``x0``, the last segment ending at the profile's end (or a
+        whole segment after its start, when the remainder is dropped). The
         profile steps averaged in a segment are those whose midpoints fall
         inside it; with the tyre-footprint moving average of ``k`` samples
         (spacing below 1/6 m) the first and last segment thus average
@@ -162,15 +171,18 @@ class IRIReport:
         FHWA ride quality of each segment (see :func:`ride_category`).
     overall_iri_m_km : float
         IRI of the whole profile (m/km), the mean rectified slope over every
-        step: the mean of the segment values weighted by the number of steps
-        each averages (proportional to ``length_m`` but for the smoothing's
-        half-base at the two ends).
+        step weighted by the step's length: the mean of the segment values
+        weighted by the profile length each averages (``length_m`` but for
+        the smoothing's half-base at the two ends), a dropped remainder
+        included.
     segment_m : float
         Nominal segment length asked for (m).
     spacing_m : float
-        Uniform spacing the quarter car ran at (m).
+        Median step of the profile (m); the quarter car ran over every
+        actual step.
     resampled : bool
-        Whether the input was irregular and resampled to ``spacing_m``.
+        Always False: an irregular profile is integrated exactly through its
+        own steps, never resampled (kept for readers of earlier reports).
     warnings : tuple of str
         One sentence for everything the user should know of the report
         (gaps in the profile, segments without data).
@@ -293,44 +305,80 @@ def _iso_classes(x, y, start_m, end_m) -> tuple[tuple[str, ...], np.ndarray]:
     return tuple(letters), np.array(gd)
 
 
-def _segments(x: np.ndarray, y: np.ndarray, dx: float, seg: float) -> dict:
-    """IRI per nominal segment of one uniform stretch (see :func:`iri`)."""
-    rs, k = _rectified_slope(y, dx)
+def _steps(xs: np.ndarray, ys: np.ndarray, step_m: float | None):
+    """Rectified slope, midpoint (m) and length (m) of each step of one stretch."""
+    if step_m is not None:  # uniform: Sayers' recursion, k-sample moving average
+        rs, k = _rectified_slope(ys, step_m)
+        # Step i runs between smoothed samples i and i + 1, centred at x0 + (i + k/2) dx.
+        mid = xs[0] + (np.arange(rs.size) + 0.5 * k) * step_m
+        return rs, mid, np.full(rs.size, step_m)
+    rs = _rectified_slope_irregular(xs, ys)  # each actual step, exactly
+    return rs, 0.5 * (xs[1:] + xs[:-1]), np.diff(xs)
 
-    # Step i runs between smoothed samples i and i + 1, centred at
-    # x0 + (i + k/2) dx. Assign it by that midpoint, in units of samples.
-    n_steps = rs.size
-    steps_per_segment = seg / dx
-    n_whole = int(np.floor((x[-1] - x[0]) / seg + 1e-9))
-    remainder_m = (x[-1] - x[0]) - n_whole * seg
-    n_segment = n_whole + 1 if (n_whole == 0 or remainder_m >= 0.5 * seg) else n_whole
-    mid = np.arange(n_steps) + 0.5 * k
-    index = np.minimum(np.floor(mid / steps_per_segment + 1e-9).astype(int), n_segment - 1)
 
+def _segment_count(span_m: float, seg: float, last_segment: str) -> int:
+    """Number of segments a stretch of ``span_m`` is reported in (see :func:`iri`)."""
+    n_whole = int(np.floor(span_m / seg + 1e-9))
+    remainder_m = span_m - n_whole * seg
+    if n_whole == 0:
+        return 1
+    if last_segment == "keep":
+        return n_whole + 1 if remainder_m > 1e-9 * seg else n_whole
+    if last_segment == "merge":
+        return n_whole + 1 if remainder_m >= 0.5 * seg else n_whole
+    return n_whole  # "drop"
+
+
+def _segments(
+    xs: np.ndarray, ys: np.ndarray, step_m: float | None, seg: float, last_segment: str
+) -> dict:
+    """IRI per nominal segment of one stretch (see :func:`iri`)."""
+    rs, mid, width = _steps(xs, ys, step_m)
+    span = float(xs[-1] - xs[0])
+    n_segment = _segment_count(span, seg, last_segment)
+    raw = np.floor((mid - xs[0]) / seg + 1e-9).astype(int)
+    dropped = last_segment == "drop" and span >= seg * (1 - 1e-9)
+    inside = raw < n_segment if dropped else np.ones(raw.size, dtype=bool)
+    index = np.minimum(raw[inside], n_segment - 1)
     count = np.bincount(index, minlength=n_segment)
+    if last_segment == "keep" and n_segment > 1 and count[-1] == 0:
+        # a remainder shorter than the smoothing's half-base holds no step: it joins the last
+        n_segment -= 1
+        index = np.minimum(index, n_segment - 1)
+        count = np.bincount(index, minlength=n_segment)
     if np.any(count == 0):
         raise InputError(
             f"segment_m = {seg:g} m leaves segment {int(np.argmin(count))} without a profile step "
-            f"at {dx:g} m spacing; segments of at least the {TYRE_BASE_M:g} m tyre base "
-            "are required.",
+            f"at {float(np.median(width)):g} m spacing; segments of at least the "
+            f"{TYRE_BASE_M:g} m tyre base are required.",
             parameter="segment_m",
         )
-    total = np.bincount(index, weights=rs, minlength=n_segment)
+    weighted = rs[inside] * width[inside]
+    total = np.bincount(index, weights=weighted, minlength=n_segment)
+    length = np.bincount(index, weights=width[inside], minlength=n_segment)
     first = np.searchsorted(index, np.arange(n_segment))  # index is non-decreasing
-    x_smooth0 = x[0] + 0.5 * (k - 1) * dx  # position of smoothed sample 0
-    iso, gd = _iso_classes(x, y, x_smooth0 + first * dx, x_smooth0 + (first + count) * dx)
+    last = first + count - 1
+    m, w = mid[inside], width[inside]
+    xp, yp = xs, ys
+    if step_m is None:  # the PSD needs uniform samples: interpolated, for the class only
+        step = float(np.median(np.diff(xs)))
+        xp = xs[0] + step * np.arange(int(np.floor(span / step + 1e-9)) + 1)
+        yp = np.interp(xp, xs, ys)
+    iso, gd = _iso_classes(xp, yp, m[first] - 0.5 * w[first], m[last] + 0.5 * w[last])
     # Reported extents are the nominal segments (x0 + i segment_m, the last
-    # one ending with the profile), as road agencies tabulate them; the
-    # steps averaged in each are those whose midpoints fall inside it.
-    start = x[0] + np.arange(n_segment) * seg
+    # one ending with the profile unless its remainder was dropped), as road
+    # agencies tabulate them; the steps averaged in each are those whose
+    # midpoints fall inside it.
+    start = xs[0] + np.arange(n_segment) * seg
+    end_last = start[-1] + seg if dropped else xs[-1]
     return {
         "start": start,
-        "end": np.append(start[1:], x[-1]),
-        "iri": 1000.0 * total / count,
+        "end": np.append(start[1:], end_last),
+        "iri": 1000.0 * total / length,
         "iso": list(iso),
         "gd": gd,
-        "sum": float(np.sum(rs)),
-        "steps": int(n_steps),
+        "sum": float(np.sum(rs * width)),
+        "length": float(np.sum(width)),
     }
 
 
@@ -343,25 +391,33 @@ def _no_data(start: float, end: float) -> dict:
         "iso": [""],
         "gd": np.array([np.nan]),
         "sum": 0.0,
-        "steps": 0,
+        "length": 0.0,
     }
 
 
-def iri(distance_m, elevation_m, *, segment_m: float = 100.0) -> IRIReport:
+def iri(
+    distance_m,
+    elevation_m,
+    *,
+    segment_m: float = 100.0,
+    last_segment: Literal["merge", "keep", "drop"] = "merge",
+) -> IRIReport:
     """IRI of a profile in segments, with ISO 8608 class and ride quality.
 
     The quarter car runs once over each stretch of the profile (continuous
-    across segment boundaries); the IRI of a segment is
-    ``1000 * mean(|Z1 - Z3|)`` over the steps whose midpoints fall in it, so
-    the step-weighted mean of the segments equals the IRI of the whole
-    profile.
+    across segment boundaries), through every actual step between samples
+    exactly (:mod:`roadfrf.golden_car`); the IRI of a segment is
+    ``1000 * sum(|Z1 - Z3|_i dx_i) / sum(dx_i)`` over the steps whose
+    midpoints fall in it, so the length-weighted mean of the segments equals
+    the IRI of the whole profile. The car starts on the slope of the first
+    11 m, or of the whole stretch when it is shorter (TP46, ASTM E1926).
 
     A step between samples longer than :data:`MAX_GAP_M` is a gap, never
     interpolated across: the profile is split there into stretches, each
-    with its own quarter car (started on its first 11 m) and its own
-    segments from its first sample, and the gap is one row of the report
-    with no IRI (NaN), no class and the ride category ``"no data"``; a
-    stretch shorter than 11 m between gaps joins the gap. The report's
+    with its own quarter car and its own segments from its first sample, and
+    the gap is one row of the report with no IRI (NaN), no class and the
+    ride category ``"no data"``; a stretch shorter than :data:`MIN_LENGTH_M`
+    (5 m) between gaps joins the gap. The report's
     ``warnings`` say so.
 
     Parameters
@@ -371,26 +427,36 @@ def iri(distance_m, elevation_m, *, segment_m: float = 100.0) -> IRIReport:
         decreasing (a record made in reverse, which is then reversed so the
         car drives in ascending distance); the median step at most
         :data:`MAX_SPACING_M`. Steps equal within 0.01 % are taken as
-        uniform; otherwise the stretches are resampled by linear
-        interpolation to a uniform spacing equal to the median step, at
-        most 0.25 m, each starting at its first sample.
+        uniform (Sayers' recursion with a ``round(0.25 / dx)``-sample moving
+        average); otherwise the golden car is stepped exactly through each
+        actual step, after averaging the samples within 0.125 m of each
+        sample when the median step is below 1/6 m.
     elevation_m : array_like, shape (n,)
         Elevation (m), finite; its RMS slope below :data:`MAX_RMS_SLOPE`
         (elevations in millimetres are refused). The profile must span at
-        least 11 m without a gap somewhere.
+        least :data:`MIN_LENGTH_M` (5 m) without a gap somewhere.
     segment_m : float, keyword-only
         Nominal segment length (m), > 0. Segments start at the first sample
-        of each stretch. A last partial segment is kept when it is at least
-        half of ``segment_m`` long, otherwise merged into the segment
-        before it (a stretch shorter than one segment is one segment).
+        of each stretch.
+    last_segment : {"merge", "keep", "drop"}, keyword-only
+        What becomes of a stretch's last partial segment (the remainder
+        after its whole segments): ``"merge"`` (default) joins a remainder
+        shorter than half of ``segment_m`` to the segment before it and
+        keeps a longer one as a short segment of its own, so no segment is
+        shorter than half the length asked for nor longer than one and a
+        half; ``"keep"`` reports any remainder as a short segment (one too
+        short to hold a profile step joins the segment before); ``"drop"``
+        reports whole segments only, the remainder's steps in no segment
+        (they still count in ``overall_iri_m_km``). A stretch shorter than
+        one segment is one segment under every rule.
 
     Returns
     -------
     IRIReport
         Nominal segment extents, IRI (m/km), ISO 8608 class and Gd(n0) from
-        ``roadfrf.roads.profile_psd`` / ``iso8608_class`` of the (uniform)
-        profile within each segment, FHWA ride category, overall IRI, and
-        warnings.
+        ``roadfrf.roads.profile_psd`` / ``iso8608_class`` of the profile
+        within each segment (interpolated to its median step for the PSD
+        when irregular), FHWA ride category, overall IRI, and warnings.
 
     Raises
     ------
@@ -398,9 +464,9 @@ def iri(distance_m, elevation_m, *, segment_m: float = 100.0) -> IRIReport:
         For values that are not finite numbers, mismatched lengths,
         non-monotonic distance, samples further apart than
         :data:`MAX_SPACING_M`, elevations that look like millimetres, no
-        stretch of 11 m, or ``segment_m`` not a finite number > 0 (or so
-        short that a segment holds no profile step); ``parameter`` names the
-        argument.
+        stretch of 5 m, ``segment_m`` not a finite number > 0 (or so short
+        that a segment holds no profile step), or ``last_segment`` not one of
+        :data:`LAST_SEGMENT_RULES`; ``parameter`` names the argument.
     """
     seg = real(segment_m, "segment_m", what="a finite segment length > 0 m")
     if not seg > 0:
@@ -408,14 +474,20 @@ def iri(distance_m, elevation_m, *, segment_m: float = 100.0) -> IRIReport:
             f"segment_m = {segment_m!r}; a finite segment length > 0 m is required.",
             parameter="segment_m",
         )
+    if last_segment not in LAST_SEGMENT_RULES:
+        raise InputError(
+            f"last_segment = {last_segment!r:.40}; one of "
+            f"{', '.join(repr(r) for r in LAST_SEGMENT_RULES)} is required.",
+            parameter="last_segment",
+        )
     x, y = _checked(distance_m, elevation_m)
-    pieces, dx, resampled, note = _usable_stretches(x, y)
+    pieces, dx, note = _usable_stretches(x, y)
     rows: list[dict] = []
     position = x[0]
-    for xs, ys, first, last in pieces:
+    for xs, ys, step_m, first, last in pieces:
         if first > position:  # a gap (and any stretch too short) before this stretch
             rows.append(_no_data(position, first))
-        rows.append(_segments(xs, ys, dx, seg))
+        rows.append(_segments(xs, ys, step_m, seg, last_segment))
         position = last
     if x[-1] > position:
         rows.append(_no_data(position, x[-1]))
@@ -439,10 +511,10 @@ def iri(distance_m, elevation_m, *, segment_m: float = 100.0) -> IRIReport:
         gd_n0_m3=_readonly(_cat("gd")),
         ride_category=ride_category(iri_m_km),
         overall_iri_m_km=float(
-            1000.0 * sum(r["sum"] for r in rows) / sum(r["steps"] for r in rows)
+            1000.0 * sum(r["sum"] for r in rows) / sum(r["length"] for r in rows)
         ),
         segment_m=seg,
         spacing_m=float(dx),
-        resampled=bool(resampled),
+        resampled=False,
         warnings=warnings,
     )

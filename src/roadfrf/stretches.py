@@ -250,14 +250,14 @@ def finite_runs(values, *, min_count: int = 2) -> list[slice]:
     ]
 
 
-def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0):
+def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0, last_segment: str = "merge"):
     """IRI per segment within each stretch of a profile with NaN between stretches.
 
     Each finite stretch gets its own quarter car and its own segments from
     its own start (:func:`roadfrf.iri`), so no segment straddles a stop;
     between two stretches the report has one row without IRI (NaN, ride
     ``"no data"``), as :func:`roadfrf.iri` marks a gap. Stretches shorter
-    than the IRI's 11 m join the rows without data.
+    than the IRI's 5 m join the rows without data.
 
     Parameters
     ----------
@@ -267,6 +267,9 @@ def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0):
         Elevation (m), NaN where there is no estimate.
     segment_m : float
         Nominal segment length (m).
+    last_segment : {"merge", "keep", "drop"}
+        The rule for each stretch's last partial segment, as in
+        :func:`roadfrf.iri`.
 
     Returns
     -------
@@ -275,19 +278,19 @@ def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0):
         ``overall_iri_m_km`` is the mean over the segments with data,
         weighted by their lengths.
     """
-    from .golden_car import INIT_LENGTH_M
+    from .golden_car import MIN_LENGTH_M
     from .roughness import IRIReport, iri, ride_category
 
     d = np.asarray(distance_m, dtype=float)
     z = np.asarray(elevation_m, dtype=float)
-    runs = [sl for sl in finite_runs(z) if abs(d[sl][-1] - d[sl][0]) >= INIT_LENGTH_M]
+    runs = [sl for sl in finite_runs(z) if abs(d[sl][-1] - d[sl][0]) >= MIN_LENGTH_M]
     if not runs:
         raise InputError(
-            f"no stretch of the profile spans the {INIT_LENGTH_M:g} m the IRI needs.",
+            f"no stretch of the profile spans the {MIN_LENGTH_M:g} m the IRI needs.",
             parameter="elevation_m",
         )
     if len(runs) == 1 and runs[0] == slice(0, z.size):
-        return iri(d, z, segment_m=segment_m)
+        return iri(d, z, segment_m=segment_m, last_segment=last_segment)
     rows, reports, warnings = [], [], []  # rows: (start_m, end_m, iri_m_km, class, gd_n0_m3)
 
     def _no_data(a: float, b: float) -> None:
@@ -295,7 +298,7 @@ def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0):
 
     position = d[0]
     for sl in runs:
-        report = iri(d[sl], z[sl], segment_m=segment_m)
+        report = iri(d[sl], z[sl], segment_m=segment_m, last_segment=last_segment)
         first, last = float(min(d[sl][0], d[sl][-1])), float(max(d[sl][0], d[sl][-1]))
         if first > position:
             _no_data(position, first)
