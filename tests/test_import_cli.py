@@ -114,11 +114,6 @@ def test_the_same_log_in_m_s2_or_without_gravity_gives_the_same_iri(tmp_path, dr
     assert_allclose(other["iri"], ref["iri"], rtol=0.005)
 
 
-@pytest.mark.xfail(
-    reason="the estimate at a speed that changes by 2 m/s within 50 s (roadfrf.windows) "
-    "misses 10 % on some segments even with the true acceleration and speed",
-    strict=False,
-)
 def test_iri_per_100_m_in_traffic(tmp_path, frf):
     drive = simulate_phone_drive(TRAFFIC_PLAN, seed=5, dropouts=0)
     profile, report = _run(tmp_path, drive, frf, gps_speed="m/s")
@@ -207,10 +202,9 @@ def test_a_log_with_two_stops_is_one_profile_with_the_stops_marked(tmp_path, frf
     """import then estimate --report on a log with two stops (the issue's must-show).
 
     The stops have no elevation, the distance runs on across them, and no
-    segment straddles a stop. IRI per 100 m is judged on the segments inside
-    each stretch: the 200 m at each end of a stretch, where the car pulls away
-    or brakes, are not yet within 10 % (measured 17-143 % too high there, the
-    varying-speed windows' weakness).
+    segment straddles a stop. IRI per 100 m is judged on every segment, the
+    car pulling away and braking included (each stretch
+    is one inverse problem in distance, :mod:`roadfrf.spatial`).
     """
     drive = simulate_phone_drive(STOPS_PLAN, seed=5, dropouts=0)
     profile, report = _run(tmp_path, drive, frf, gps_speed="m/s")
@@ -225,19 +219,13 @@ def test_a_log_with_two_stops_is_one_profile_with_the_stops_marked(tmp_path, frf
     assert_allclose(profile["distance"][-1] - profile["distance"][0], travelled, rtol=0.01)
     true_s = np.interp(t + offset, drive.time_s, drive.travel_m)
     true_z = np.interp(t + offset, drive.time_s, drive.road_m)
-    # The first two and last two segments of a stretch hold the car pulling away
-    # or braking, or the windows that reach into it.
     finite = np.isfinite(report["iri"])
-    inner = finite.copy()
-    for shift in (1, 2):
-        inner &= np.r_[[False] * shift, finite[:-shift]] & np.r_[finite[shift:], [False] * shift]
-    edge = finite & ~inner
     ours, truth = [], []
-    for i in np.nonzero(finite & ~edge)[0]:
+    for i in np.nonzero(finite)[0]:
         t0, t1 = np.interp([report["start"][i], report["end"][i]], profile["distance"], t)
         inside = (t >= t0) & (t <= t1)
         ours.append(report["iri"][i])
         truth.append(iri(true_s[inside], true_z[inside], segment_m=1e9).overall_iri_m_km)
-    assert len(ours) >= 3
+    assert len(ours) >= 15
     assert_allclose(ours, truth, rtol=0.10)
     assert np.any(report["ride"] == "no data")

@@ -137,9 +137,10 @@ def test_varying_speed_distance_is_the_integral_and_error_stays_close(car, exact
     steady_rec, steady_truth = _drive(car, 10.0, noise=0.05, length=600.0)
     profile = estimate(rec, exact)
     assert np.max(np.abs(profile.distance_m - truth.distance_m)) < 1e-6
-    assert profile.diagnostics.method == "windows"
-    assert profile.diagnostics.windows == len(profile.diagnostics.speeds_m_s) > 1
-    assert profile.diagnostics.speeds_m_s[0] > profile.diagnostics.speeds_m_s[-1]
+    assert profile.diagnostics.method == "spatial"
+    speed = rec.speed_m_s
+    assert_allclose(profile.diagnostics.speeds_m_s, [speed.min(), speed.max()])
+    assert profile.diagnostics.settings["iterations"] > 0
 
     # Judged in the band of waves on the distance axis (the speed varies).
     def err(p, t):

@@ -70,6 +70,7 @@ __all__ = [
     "invert_two_track",
     "narrowed_band_m",
     "block_noise",
+    "block_road_spectrum",
     "invert_block",
 ]
 
@@ -524,6 +525,67 @@ def _noise(sp: _BlockSpectra, fs_hz: float, speed_m_s: float) -> np.ndarray:
     return noise_from_data(sp.Yw[:, cols], sp.H1[:, sp.noise], sp.n_eff)
 
 
+def _road_psd(sp: _BlockSpectra, sigma: np.ndarray) -> np.ndarray:
+    """The road's spectrum on a block's inverted bins, in the plain block's units.
+
+    Taken from the tapered block: power per sample ``P = S_w / n_eff``, so
+    ``S = P n`` (see the module docstring).
+    """
+    cols = sp.idx[sp.inband]
+    z_w, g, _ = weighted_least_squares(sp.Yw[:, cols], sp.H1[:, sp.inband], sigma)
+    road_psd = np.zeros(g.size)
+    active = g > 0
+    road_psd[active] = road_psd_from_data(z_w[active], g[active], sp.n_eff)
+    return road_psd * (sp.n_samples / sp.n_eff)
+
+
+def block_road_spectrum(
+    accel: np.ndarray,
+    fs_hz: float,
+    speed_m_s: float,
+    frf: FRF,
+    sensors: tuple[str, ...],
+    noise_std_m_s2: np.ndarray,
+    *,
+    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The road's one-sided spatial PSD of a block, as the Wiener filter takes it.
+
+    ``S = E |R1|^2`` per bin (:func:`roadfrf.noise.road_psd_from_data`) of a
+    block of ``n`` samples is ``n fs S_t(f)`` with ``S_t`` the two-sided PSD
+    of the rear track in time; at speed ``v`` the road's one-sided PSD in
+    space is ``G_d(f / |v|) = 2 |v| S / (n fs)`` (m^2 per cycle/m).
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2).
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : float
+        Signed speed of the block (m/s).
+    frf : FRF
+        Calibrated FRF.
+    sensors : tuple of str
+        Names of the rows of ``accel``.
+    noise_std_m_s2 : ndarray, shape (q,)
+        Noise of each channel (m/s^2).
+    band_m : (float, float) or None
+        Road's band of waves (m).
+
+    Returns
+    -------
+    wavenumber_cyc_m : ndarray
+        Spatial frequencies of the inverted bins (cycles/m).
+    psd_m2_cyc_m : ndarray
+        ``G_d`` there (m^2 per cycle/m); zero where the data show no road.
+    """
+    sp = _spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m)
+    sigma = np.asarray(noise_std_m_s2, dtype=float)
+    psd = _road_psd(sp, sigma) * (2.0 * abs(speed_m_s) / (sp.n_samples * fs_hz))
+    return sp.freq_hz[sp.idx[sp.inband]] / abs(speed_m_s), psd
+
+
 def block_noise(
     accel: np.ndarray,
     fs_hz: float,
@@ -630,15 +692,7 @@ def invert_block(
         )
         inv = Inversion(R1b, fb, sigma, lam, None, sp.band_m)
     else:
-        road_psd = None
-        if regularization == "wiener":
-            # The road's spectrum from the tapered block, in the plain block's units:
-            # power per sample P = S_w / n_eff, so S = P n (see the module docstring).
-            z_w, g, _ = weighted_least_squares(sp.Yw[:, cols], sp.H1[:, sp.inband], sigma)
-            road_psd = np.zeros(g.size)
-            active = g > 0
-            road_psd[active] = road_psd_from_data(z_w[active], g[active], sp.n_eff)
-            road_psd *= sp.n_samples / sp.n_eff
+        road_psd = _road_psd(sp, sigma) if regularization == "wiener" else None
         inv = invert_track(
             Y_in,
             sp.H1[:, sp.inband],

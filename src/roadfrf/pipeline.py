@@ -41,9 +41,12 @@ from .inversion import (
     invert_block,
     narrowed_band_m,
 )
+from .inversion_tracks import is_full_car
 from .online import stream_batch
 from .records import Diagnostics, Profile, Recording, travel_m
+from .spatial import invert_spatial
 from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
+from .wheel_paths import estimate_wheel_paths
 from .windows import PAPER_STEP_S, paper_windows, varying_speed
 
 __all__ = ["ONLINE_METHODS", "SPEED_VARIATION", "estimate", "estimate_profile"]
@@ -224,6 +227,22 @@ def estimate_profile(
             f"the record starts or ends in motion; its channels were tapered over "
             f"{EDGE_TAPER_S:g} s there."
         )
+    if is_full_car(frf):  # two wheel paths, jointly (roadfrf.wheel_paths)
+        paths, diag = estimate_wheel_paths(
+            y,
+            fs,
+            v,
+            frf,
+            names,
+            online=online,
+            regularization=regularization,
+            form=form,
+            band_m=band_m,
+            warnings=warnings,
+        )
+        if band_m is not None:
+            diag = _narrowing(diag, band_m, diag.band_m, fs, float(np.max(np.abs(v))))
+        return Profile.two_track(t, travel_m(t, v), paths[0], paths[1], diagnostics=diag)
     if online and online_method == "stream":
         elevation, info = stream_batch(y, fs, v, frf, names, band_m=band_m, **settings)
         noise = info.pop("noise_std_m_s2")
@@ -268,6 +287,25 @@ def estimate_profile(
         )
         elevation = win.elevation_m
         resolved = win.band_m
+    elif np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v))) and (
+        regularization == "wiener" and form == "track"
+    ):
+        spatial = invert_spatial(y, fs, v, frf, names, band_m=band_m)
+        elevation = spatial.elevation_m
+        resolved = spatial.band_m
+        diag = Diagnostics(
+            method="spatial",
+            noise_std_m_s2=dict(zip(names, spatial.noise_std_m_s2, strict=True)),
+            speeds_m_s=[float(np.min(v)), float(np.max(v))],
+            settings={
+                "grid_step_m": spatial.grid_step_m,
+                "iterations": spatial.iterations,
+                "road_psd_m3": spatial.prior.psd_m3,
+                "road_psd_exponent": spatial.prior.exponent,
+            },
+            warnings=warnings,
+            **common,
+        )
     elif np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v))):
         win = varying_speed(
             y,
