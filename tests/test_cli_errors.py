@@ -491,8 +491,8 @@ _frf_case(
 _frf_case("JSON list", lambda g, p: _text(p, "l.frf", "[1, 2, 3]"), ["not a roadfrf FRF file"])
 _frf_case(
     "newer version",
-    lambda g, p: _frf(g, p, lambda d: d.update(version=2)),
-    ["version 2", "newer", "upgrade"],
+    lambda g, p: _frf(g, p, lambda d: d.update(version=3)),  # 2 is a full car's
+    ["version 3", "newer", "upgrade"],
 )
 _frf_case(
     "much newer version",

@@ -373,7 +373,8 @@ def test_frf_file_is_versioned_json(tmp_path):
     save_frf(path, FRFS["modal"])
     doc = json.loads(path.read_text(encoding="utf-8"))
     assert doc["format"] == "roadfrf-frf"
-    assert doc["version"] == FRF_VERSION
+    assert doc["version"] == 1  # a half car's file; a full car's is FRF_VERSION (2)
+    assert FRF_VERSION == 2 and "contacts" not in doc
 
 
 def _saved_doc(tmp_path, kind: str = "tabulated") -> dict:

@@ -7,6 +7,9 @@
   Wiener filter with the exact FRF, the true noise and the true road
   spectrum; :func:`record_line_spectrum` and :func:`process_spectrum` give
   that spectrum for a generated road.
+- :func:`wheel_paths_wiener_bound`: the same for a full car's two wheel
+  paths, the exact multichannel Wiener estimate
+  (:func:`roadfrf.inversion_tracks.multichannel_wiener`).
 """
 
 from __future__ import annotations
@@ -25,6 +28,7 @@ __all__ = [
     "record_line_spectrum",
     "process_spectrum",
     "wiener_bound",
+    "wheel_paths_wiener_bound",
 ]
 
 
@@ -259,3 +263,56 @@ def wiener_bound(
     z, g, _ = weighted_least_squares(Y, H1, np.asarray(noise_std_m_s2, dtype=float))
     R1 = np.concatenate([[0.0], wiener_filter(z, g, np.asarray(road_spectrum), n)])
     return scipy.fft.irfft(R1, n=n_fft)[:n]
+
+
+def wheel_paths_wiener_bound(
+    accel: np.ndarray,
+    noise_std_m_s2: np.ndarray,
+    road_spectra: np.ndarray,
+    fs_hz: float,
+    speed_m_s: float,
+    frf: FRF,
+    sensors: tuple[str, ...],
+) -> np.ndarray:
+    """The best linear estimate of a full car's two wheel paths (the two-track Wiener bound).
+
+    ``R = (S G + n I)^-1 S a^H y`` per bin (the posterior mean) with ``a``
+    the exact FRF per wheel path whitened by the true noise, and ``S`` the
+    true ``(2 x 2)`` spectrum of the two paths on the bins
+    ``rfftfreq(pad_length(n, fs), 1 / fs)[1:]`` (for independent generated
+    paths ``diag(S_left, S_right)``, each :func:`process_spectrum` of its
+    series). No band limit: ``S`` says where each path has content.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2).
+    noise_std_m_s2 : ndarray, shape (q,)
+        The true noise of each channel (m/s^2).
+    road_spectra : ndarray, shape (2, 2, nf)
+        ``S = E[R R^H]`` of the left and right path on the bins above.
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : float
+        Signed speed (m/s).
+    frf : FRF
+        The exact full-car FRF.
+    sensors : tuple of str
+        Names of the rows of ``accel``.
+
+    Returns
+    -------
+    ndarray, shape (2, n)
+        The estimated left and right rear wheel paths (m).
+    """
+    from .inversion_tracks import multichannel_wiener, wheel_path_frf, whitened_normal_equations
+
+    n = accel.shape[1]
+    n_fft = pad_length(n, fs_hz)
+    f = scipy.fft.rfftfreq(n_fft, 1.0 / fs_hz)[1:]
+    Y = scipy.fft.rfft(accel, n=n_fft, axis=-1)[:, 1:]
+    A = wheel_path_frf(frf.response(f, sensors), f, frf.wheelbase_m, speed_m_s)
+    G, b = whitened_normal_equations(Y, A, np.asarray(noise_std_m_s2, dtype=float))
+    R, _ = multichannel_wiener(G, b, road_spectra, n)
+    R = np.concatenate([np.zeros((R.shape[0], 1)), R], axis=1)
+    return scipy.fft.irfft(R, n=n_fft, axis=-1)[:, :n]

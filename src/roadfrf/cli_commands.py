@@ -370,12 +370,23 @@ def _cmd_estimate(args) -> int:
         from .stretches import stretch_iri
 
         try:
-            table = stretch_iri(
-                profile.distance_m,
-                profile.elevation_m,
-                segment_m=args.segment,
-                last_segment=args.last_segment,
-            )
+            if profile.is_two_track:  # two wheel paths: their IRI and MRI (roadfrf.iri_paths)
+                from .iri_paths import iri_wheel_paths
+
+                table = iri_wheel_paths(
+                    profile.distance_m,
+                    profile.left_m,
+                    profile.right_m,
+                    segment_m=args.segment,
+                    last_segment=args.last_segment,
+                )
+            else:
+                table = stretch_iri(
+                    profile.distance_m,
+                    profile.elevation_m,
+                    segment_m=args.segment,
+                    last_segment=args.last_segment,
+                )
         except InputError as exc:
             raise InputError(f"--report {args.report}: {_lower_first(str(exc))}") from None
         if profile.lat_deg is not None and profile.lon_deg is not None:
@@ -429,6 +440,11 @@ def _cmd_iri(args) -> int:
 
     out = _out_folder(args.out)
     _distinct_outputs({"--out": args.out}, {f"profile {args.profile}": args.profile})
+    from .io import read_wheel_paths
+
+    paths = read_wheel_paths(args.profile)
+    if paths is not None:  # two wheel paths: their IRI and MRI (roadfrf.iri_paths)
+        return _iri_wheel_paths(args, out, *paths)
     distance, elevation = read_profile(args.profile)
     known = np.isfinite(elevation)  # an empty field: no estimate there, left out
     if not known.all():
@@ -449,6 +465,26 @@ def _cmd_iri(args) -> int:
     print(out)
     with_data = int(np.sum(np.isfinite(table.iri_m_km)))
     print(f"overall IRI {table.overall_iri_m_km:.3f} m/km over {with_data} segments")
+    return 0
+
+
+def _iri_wheel_paths(args, out, distance, left, right) -> int:
+    """``roadfrf iri`` of a profile with ``left`` and ``right`` wheel paths."""
+    from .io import write_iri
+    from .iri_paths import iri_wheel_paths
+
+    try:
+        table = iri_wheel_paths(
+            distance, left, right, segment_m=args.segment, last_segment=args.last_segment
+        )
+    except InputError as exc:
+        raise InputError(f"{args.profile}: {_lower_first(str(exc))}") from None
+    for warning in table.warnings:
+        print(f"{PROG}: warning: {args.profile}: {_lower_first(warning)}", file=sys.stderr)
+    write_iri(out, table)
+    print(out)
+    with_data = int(np.sum(np.isfinite(table.mri_m_km)))
+    print(f"overall MRI {table.overall_mri_m_km:.3f} m/km over {with_data} segments")
     return 0
 
 

@@ -399,6 +399,11 @@ class FRF:
         Sensor noise estimated during calibration (m/s^2), when known.
     info : dict
         Anything else worth keeping (speeds used, iterations, ...); JSON-able.
+    contacts : tuple of str
+        Names of the road inputs, in the order of the second axis:
+        ``("rear", "front")`` for a half car; a full car's
+        ``("rear_left", "rear_right", "front_left", "front_right")``
+        (:mod:`roadfrf.inversion_tracks` inverts it for two wheel paths).
     """
 
     sensors: tuple[str, ...]
@@ -410,6 +415,7 @@ class FRF:
     quality: np.ndarray = field(default_factory=lambda: np.zeros(0))
     noise_std_m_s2: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
+    contacts: tuple[str, ...] = ("rear", "front")
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.wheelbase_m) and self.wheelbase_m > 0):
@@ -417,6 +423,7 @@ class FRF:
                 f"Wheelbase {self.wheelbase_m!r} m is not usable; a value > 0 is required."
             )
         object.__setattr__(self, "sensors", tuple(self.sensors))
+        object.__setattr__(self, "contacts", tuple(str(c) for c in self.contacts))
         object.__setattr__(self, "band_hz", (float(self.band_hz[0]), float(self.band_hz[1])))
 
     def response(self, freq_hz, sensors: tuple[str, ...] | list[str] | None = None) -> np.ndarray:
@@ -498,10 +505,12 @@ def model_frf(matrices: VehicleMatrices, wheelbase_m: float, sensors=None) -> FR
     """
     names = tuple(matrices.sensors) if sensors is None else tuple(sensors)
     matrices.output_matrix(names)
+    contacts = ("rear", "front") if matrices.n_contact == 2 else matrices.contact_names
     return FRF(
         sensors=names,
         wheelbase_m=wheelbase_m,
         method="exact",
         band_hz=(0.0, np.inf),
         model=ModelResponse(matrices, names),
+        contacts=contacts,
     )

@@ -7,7 +7,12 @@ and what is wrong; :func:`save_frf` and :func:`export_uff` write to a
 temporary file in the target folder and rename it, so a failure leaves
 either the old file or the complete new one.
 
-FRF file: UTF-8 JSON, ``{"format": "roadfrf-frf", "version": 1, ...}``;
+FRF file: UTF-8 JSON, ``{"format": "roadfrf-frf", "version": 1, ...}``; a
+full car's FRF (four contacts) is version 2, which adds ``"contacts"`` (the
+names of the FRF's road inputs, ``rear_left, rear_right, front_left,
+front_right``) and is otherwise the same: a half car's file stays version 1,
+and a roadfrf that reads version 1 only says it needs an upgrade for a full
+car's;
 complex arrays as ``{"real": [...], "imag": [...]}``; floats are written
 with their shortest exact repr, so a load returns the same bits.
 """
@@ -29,8 +34,10 @@ __all__ = ["save_frf", "load_frf", "frf_to_json", "export_uff", "FRF_FORMAT", "F
 
 #: The ``format`` field of an FRF file.
 FRF_FORMAT = "roadfrf-frf"
-#: The FRF file version this roadfrf writes, and the newest it reads.
-FRF_VERSION = 1
+#: The newest FRF file version this roadfrf reads (and writes for a full car).
+FRF_VERSION = 2
+#: The contacts of an FRF file without a ``contacts`` field (version 1).
+HALF_CAR_CONTACTS = ("rear", "front")
 #: What building an FRF from malformed JSON fields can raise.
 _MALFORMED = (
     TypeError,
@@ -150,9 +157,10 @@ def frf_to_json(frf: FRF) -> str:
     TypeError, ValueError
         When a value is not finite or ``info`` holds what JSON cannot.
     """
+    half_car = tuple(frf.contacts) == HALF_CAR_CONTACTS
     doc = {
         "format": FRF_FORMAT,
-        "version": FRF_VERSION,
+        "version": 1 if half_car else FRF_VERSION,
         "sensors": list(frf.sensors),
         "wheelbase_m": float(frf.wheelbase_m),
         "method": frf.method,
@@ -169,6 +177,8 @@ def frf_to_json(frf: FRF) -> str:
         },
         "info": frf.info,
     }
+    if not half_car:
+        doc["contacts"] = list(frf.contacts)
     return json.dumps(doc, indent=1, allow_nan=False) + "\n"
 
 
@@ -289,7 +299,9 @@ def _implausible_response(frf: FRF) -> str | None:
             finite = np.all(np.isfinite(frf.response(np.array([in_band]))))
     except (InputError, *_MALFORMED):
         H, finite = None, False
-    if H is None or H.shape != (n, 2, f.size) or not (finite and np.all(np.isfinite(gain))):
+    contacts = frf.contacts
+    shape = (n, len(contacts), f.size)
+    if H is None or H.shape != shape or not (finite and np.all(np.isfinite(gain))):
         return (
             f"its {frf.model.kind} model does not give finite values for the {n} "
             f"sensor{'s' if n != 1 else ''} it names"
@@ -298,7 +310,7 @@ def _implausible_response(frf: FRF) -> str | None:
     if gain[i, c, k] > MAX_TRANSMISSIBILITY:
         return (
             f"its model moves sensor {frf.sensors[i]!r} {gain[i, c, k]:.3g} times the road under "
-            f"the {('rear', 'front')[c]} contact at {f[k]:.3g} Hz, where a car moves at most about "
+            f"the {contacts[c]} contact at {f[k]:.3g} Hz, where a car moves at most about "
             f"10 times, so no more than {MAX_TRANSMISSIBILITY:g} is accepted"
         )
     if gain.max() < MIN_TRANSMISSIBILITY:
@@ -308,16 +320,19 @@ def _implausible_response(frf: FRF) -> str | None:
         )
     band = (f >= 1.0) & (f <= 6.0)
     if band.any():
-        for own, sensor in enumerate(("rear_axle", "front_axle")):
+        for own, contact in enumerate(contacts):  # an axle sensor is named after its contact
+            sensor = f"{contact}_axle"
             if sensor not in frf.sensors:
                 continue
             j = frf.sensors.index(sensor)
+            others = [c for c in range(len(contacts)) if c != own]
+            other = others[int(np.argmax(np.median(gain[j, others][:, band], axis=-1)))]
             with np.errstate(all="ignore"):
-                ratio = float(np.median(gain[j, own, band] / gain[j, 1 - own, band]))
+                ratio = float(np.median(gain[j, own, band] / gain[j, other, band]))
             if not ratio >= 2.0:
                 return (
-                    f"its row for {sensor!r} follows the {('front', 'rear')[own]} contact as much "
-                    f"as the {('rear', 'front')[own]} one ({ratio:.2g} times, median over 1 to "
+                    f"its row for {sensor!r} follows the {contacts[other]} contact as much "
+                    f"as the {contact} one ({ratio:.2g} times, median over 1 to "
                     "6 Hz, where an axle follows its own contact several times more): the "
                     "sensors are listed in another order than the model's rows"
                 )
@@ -376,7 +391,7 @@ def load_frf(path) -> FRF:
     version = doc.get("version")
     if not isinstance(version, int) or isinstance(version, bool):
         raise FileFormatError(
-            f"{name}: the FRF file has no integer 'version'; version {FRF_VERSION} is read."
+            f"{name}: the FRF file has no integer 'version'; versions 1 to {FRF_VERSION} are read."
         )
     if version > FRF_VERSION:
         raise FileFormatError(
@@ -415,6 +430,7 @@ def load_frf(path) -> FRF:
             quality=_real_from_json(doc["quality"]),
             noise_std_m_s2={_name(k): float(v) for k, v in doc["noise_std_m_s2"].items()},
             info=dict(doc["info"]),
+            contacts=tuple(_name(c) for c in doc.get("contacts", HALF_CAR_CONTACTS)),
         )
     except InputError as exc:
         raise FileFormatError(f"{name}: corrupt FRF file ({str(exc).rstrip('.')}).") from None

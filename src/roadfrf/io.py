@@ -37,6 +37,7 @@ __all__ = [
     "read_recording",
     "write_recording",
     "read_profile",
+    "read_wheel_paths",
     "write_profile",
     "write_table",
     "write_iri",
@@ -273,6 +274,38 @@ def _text_row(line: str) -> tuple[float, float] | None:
     return float(fields[0]), float(fields[1])
 
 
+def read_wheel_paths(path) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Distance and the two wheel paths of a two-track profile CSV, or ``None``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A profile CSV (method.md section 9).
+
+    Returns
+    -------
+    (distance_m, left_m, right_m) or None
+        The columns ``distance``, ``left``, ``right`` (m; NaN for an empty
+        field); ``None`` when the file has no ``left`` and ``right``
+        columns (a one-track profile or a two-column text file).
+    """
+    name, lines = _read_lines(path)
+    first = next((ln for ln in lines if not _is_comment(ln)), "")
+    header = [h.strip() for h in first.split(",")]
+    if "left" not in header and "right" not in header:
+        return None
+    _, header, data, _ = _numeric_table(path, empty=("left", "right"), text=(name, lines))
+    missing = [c for c in ("distance", "left", "right") if c not in header]
+    if missing:
+        raise FileFormatError(
+            f"{name}: no {missing[0]!r} column; a profile of two wheel paths needs "
+            "'distance', 'left' and 'right'."
+        )
+    if data.shape[0] < 2:
+        raise FileFormatError(f"{name}: {data.shape[0]} profile row; at least 2 are required.")
+    return tuple(data[:, header.index(c)] for c in ("distance", "left", "right"))
+
+
 def write_profile(path, profile: Profile, *, comments: Iterable[str] = ()) -> None:
     """Write a profile CSV: ``time`` (s), ``distance`` (m), ``elevation`` (m), ``lat``, ``lon``.
 
@@ -353,9 +386,11 @@ def write_iri(path, report, *, source: str = "", positions=None) -> None:
         segment (degrees), written as four more columns after ``ride``
         (see :func:`roadfrf.gps.segment_positions`).
     """
+    from .iri_paths import WheelPathsIRIReport
     from .roughness import IRIReport
 
-    _require(report, IRIReport, "report", "a roadfrf.IRIReport (from roadfrf.iri)")
+    if not isinstance(report, WheelPathsIRIReport):
+        _require(report, IRIReport, "report", "a roadfrf.IRIReport (from roadfrf.iri)")
     if source:
         warnings.warn(
             "write_iri(source=...) is ignored: an IRI CSV opens with its header row.",
@@ -400,8 +435,13 @@ def iri_columns(report, positions: Mapping[str, np.ndarray] | None = None) -> di
     -------
     dict of str to list
         ``start``, ``end`` (m), ``iri`` (m/km), ``iso8608_class``,
-        ``gd_n0`` (m^3), ``ride``, then the position columns when given.
+        ``gd_n0`` (m^3), ``ride``, then the position columns when given;
+        for two wheel paths ``iri_left``, ``iri_right`` and ``mri`` (m/km)
+        instead of ``iri``.
     """
+    if hasattr(report, "mri_m_km"):  # two wheel paths (roadfrf.iri_paths)
+        cols = report.columns()
+        return cols if positions is None else _with_positions(cols, positions)
     cols = {
         "start": [float(x) for x in report.start_m],
         "end": [float(x) for x in report.end_m],
@@ -410,6 +450,11 @@ def iri_columns(report, positions: Mapping[str, np.ndarray] | None = None) -> di
         "gd_n0": [float(x) for x in report.gd_n0_m3],
         "ride": list(report.ride_category),
     }
+    return cols if positions is None else _with_positions(cols, positions)
+
+
+def _with_positions(cols: dict[str, list], positions: Mapping[str, np.ndarray]) -> dict:
+    """The report's columns followed by the segments' end positions."""
     if positions is not None:
         for key in IRI_POSITION_COLUMNS:
             values = np.asarray(positions[key], dtype=float)

@@ -181,6 +181,8 @@ def join_profiles(recording: Recording, stretches, profiles, *, speed_m_s=None) 
     if v is None:
         raise InputError(f"{recording.source}: no speed to join the stretches by.")
     elevation = np.full(t.size, np.nan)
+    two = bool(profiles) and all(p.is_two_track for p in profiles)  # a full car's wheel paths
+    paths = {"left_m": np.full(t.size, np.nan), "right_m": np.full(t.size, np.nan)} if two else {}
     for sl, p in zip(stretches, profiles, strict=True):
         if p.elevation_m.shape != t[sl].shape:
             raise InputError(
@@ -188,6 +190,8 @@ def join_profiles(recording: Recording, stretches, profiles, *, speed_m_s=None) 
                 parameter="profiles",
             )
         elevation[sl] = p.elevation_m
+        for key, values in paths.items():
+            values[sl] = getattr(p, key)
     diag = _joined_diagnostics(t, stretches, profiles)
     return Profile(
         t,
@@ -196,6 +200,7 @@ def join_profiles(recording: Recording, stretches, profiles, *, speed_m_s=None) 
         diagnostics=diag,
         lat_deg=recording.lat_deg,
         lon_deg=recording.lon_deg,
+        **paths,
     )
 
 

@@ -1,0 +1,279 @@
+"""Two wheel paths with a full car: the q x p kernel, the estimate, its files and its IRI.
+
+The kernel (roadfrf.inversion_tracks) is checked against the one-track
+kernel it generalises (p = 1 gives roadfrf.inversion's Wiener filter to
+rounding) and against a decoupled closed form; the estimate on a short
+simulated drive must recover two different roads, each path closer to its
+own truth than to the other's. Tolerances of the estimate are 1.5 times the
+worst band error over five seeds (measured 0.042 to 0.105 on 300 m of
+class B at 10 m/s, 200 Hz, exact FRF); the test runs seed 1.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import roadfrf
+from roadfrf.assess import EVALUATION_BAND_M, relative_error
+from roadfrf.cli import main
+from roadfrf.errors import FileFormatError, InputError
+from roadfrf.frf import model_frf
+from roadfrf.frffile import load_frf, save_frf
+from roadfrf.inversion import invert_track
+from roadfrf.inversion_tracks import (
+    invert_tracks,
+    multichannel_wiener,
+    noise_from_tracks,
+    wheel_path_frf,
+)
+from roadfrf.io import write_recording
+from roadfrf.iri_paths import iri_wheel_paths
+from roadfrf.records import Profile, Recording
+from roadfrf.roads import iso8608_road
+from roadfrf.simulate import simulate_drive
+from roadfrf.simulate_fullcar import simulate_fullcar_drive, two_track_roads
+from roadfrf.stretches import join_profiles
+from roadfrf.vehicle import FullCar, HalfCar
+
+CAR = FullCar()
+FS_HZ = 200.0
+SPEED_M_S = 10.0
+FRF_FULL = model_frf(CAR.matrices(), CAR.wheelbase_m)
+PROFILE_HEADER = "time,distance,left,right"
+IRI_HEADER = "start,end,iri_left,iri_right,mri,iso8608_class,gd_n0,ride"
+
+
+@pytest.fixture(scope="module")
+def drive():
+    left, right = two_track_roads("B", road_length_m=320.0, seed=1)
+    rec, truth = simulate_fullcar_drive(
+        CAR, left, right, road_length_m=300.0, speed_m_s=SPEED_M_S, fs_hz=FS_HZ, seed=11
+    )
+    return rec, truth
+
+
+def _band_error(est, truth):
+    return relative_error(
+        est, truth, fs_hz=FS_HZ, speed_m_s=SPEED_M_S, band_m=EVALUATION_BAND_M, drop_s=10.0
+    )
+
+
+# --------------------------------------------------------------------------
+# the kernel
+
+
+def test_one_track_is_the_one_track_kernel():
+    rng = np.random.default_rng(0)
+    q, nf, n = 3, 64, 5000.0
+    H1 = rng.standard_normal((q, nf)) + 1j * rng.standard_normal((q, nf))
+    Y = rng.standard_normal((q, nf)) + 1j * rng.standard_normal((q, nf))
+    sigma = np.array([0.5, 1.0, 2.0])
+    S = rng.uniform(0.1, 10.0, nf) * n
+    f = np.arange(1, nf + 1) * 0.1
+    one = invert_track(Y, H1, f, n, sigma, road_psd=S)
+    multi = invert_tracks(Y, H1[:, None, :], f, n, sigma, road_psd=S[None, None, :])
+    assert_allclose(multi.R[0], one.R1, rtol=1e-12, atol=1e-12 * np.abs(one.R1).max())
+
+
+def test_multichannel_wiener_decouples_for_diagonal_information():
+    # G and S diagonal: each track is its own scalar Wiener filter,
+    # R_k = S_k b_k / (S_k g_k + n), P_k = n S_k / (S_k g_k + n).
+    g = np.array([[2.0, 5.0], [0.5, 1.0]])  # (nf, p)
+    S_diag = np.array([[3.0, 0.0], [7.0, 1.0]])
+    b = np.array([[1.0 + 1j, -2.0], [0.3j, 4.0]])
+    n = 10.0
+    G = np.stack([np.diag(x) for x in g]).astype(complex)
+    S = np.moveaxis(np.stack([np.diag(x) for x in S_diag]), 0, -1)
+    R, P = multichannel_wiener(G, b, S, n)
+    assert_allclose(R.T, S_diag * b / (S_diag * g + n), rtol=1e-13)
+    assert_allclose(np.einsum("kkf->fk", P).real, n * S_diag / (S_diag * g + n), rtol=1e-13)
+
+
+def test_noise_from_tracks_finds_each_channels_noise():
+    rng = np.random.default_rng(3)
+    f = np.linspace(0.5, 30.0, 4000)
+    sensors = FRF_FULL.sensors
+    A = wheel_path_frf(FRF_FULL.response(f, sensors), f, CAR.wheelbase_m, SPEED_M_S)
+    n = 8000.0
+    R = (rng.standard_normal((2, f.size)) + 1j * rng.standard_normal((2, f.size))) * 1e-3
+    sigma = np.linspace(0.02, 0.5, len(sensors))
+    noise = (
+        (
+            rng.standard_normal((len(sensors), f.size))
+            + 1j * rng.standard_normal((len(sensors), f.size))
+        )
+        * np.sqrt(n / 2)
+        * sigma[:, None]
+    )
+    Y = np.einsum("qpf,pf->qf", A, R) + noise
+    assert_allclose(noise_from_tracks(Y, A, n), sigma, rtol=0.05)
+    with pytest.raises(InputError, match="more channels than tracks"):
+        noise_from_tracks(Y[:2], A[:2], n)
+
+
+# --------------------------------------------------------------------------
+# the estimate
+
+
+def test_estimate_recovers_two_different_roads(drive):
+    rec, truth = drive
+    profile = roadfrf.estimate(rec, FRF_FULL)
+    assert profile.is_two_track and profile.diagnostics.form == "wheel-paths"
+    assert_allclose(profile.elevation_m, 0.5 * (profile.left_m + profile.right_m), rtol=1e-15)
+    eps_left = _band_error(profile.left_m, truth.left_m)
+    eps_right = _band_error(profile.right_m, truth.right_m)
+    assert eps_left < 0.16 and eps_right < 0.16
+    # Each estimate belongs to its own path, not the other one.
+    assert _band_error(profile.left_m, truth.right_m) > 5 * eps_left
+    assert _band_error(profile.right_m, truth.left_m) > 5 * eps_right
+    noise = profile.diagnostics.noise_std_m_s2
+    assert set(noise) == set(rec.sensors)
+
+
+def test_estimate_of_a_cut_record_tapers_its_moving_ends(drive):
+    rec, truth = drive
+    sl = slice(int(5 * FS_HZ), int(28 * FS_HZ))
+    cut = Recording(
+        rec.time_s[sl] - rec.time_s[sl][0],
+        {k: v[sl] for k, v in rec.channels.items()},
+        rec.speed_m_s[sl],
+    )
+    profile = roadfrf.estimate(cut, FRF_FULL)
+    assert any("tapered" in w for w in profile.diagnostics.warnings)
+    # Judged in the middle, away from the tapers: each path near its own truth.
+    for est, true in ((profile.left_m, truth.left_m[sl]), (profile.right_m, truth.right_m[sl])):
+        assert _band_error(est[200:-200], true[200:-200]) < 0.3
+
+
+def test_stretches_join_two_paths():
+    t = np.arange(10.0)
+    rec = Recording(t, {"body": np.zeros(10)}, np.full(10, 2.0))
+    parts = [slice(0, 4), slice(6, 10)]
+    profiles = [Profile.two_track(t[sl], 2 * t[sl], t[sl], -t[sl]) for sl in parts]
+    joined = join_profiles(rec, parts, profiles)
+    assert joined.is_two_track
+    assert_allclose(joined.left_m[[0, 3, 6, 9]], [0, 3, 6, 9])
+    assert np.all(np.isnan(joined.right_m[4:6])) and joined.right_m[9] == -9
+
+
+# --------------------------------------------------------------------------
+# files and the command line
+
+
+def test_full_car_frf_file_round_trip(tmp_path):
+    path = tmp_path / "full.frf"
+    save_frf(path, FRF_FULL)
+    doc = json.loads(path.read_text(encoding="utf-8"))
+    assert doc["version"] == 2 and doc["contacts"] == list(FRF_FULL.contacts)
+    back = load_frf(path)
+    f = np.linspace(0.3, 40.0, 50)
+    assert back.contacts == FRF_FULL.contacts and back.sensors == FRF_FULL.sensors
+    assert np.array_equal(back.response(f), FRF_FULL.response(f))
+    doc["contacts"] = ["rear", "front"]  # the matrices have four contacts
+    path.write_text(json.dumps(doc), encoding="utf-8")
+    with pytest.raises(FileFormatError, match="corrupt FRF file"):
+        load_frf(path)
+
+
+@pytest.fixture(scope="module")
+def cli_run(tmp_path_factory, drive):
+    tmp = tmp_path_factory.mktemp("wheel_paths")
+    rec, _ = drive
+    paths = {k: tmp / k for k in ("drive.csv", "car.frf", "profile.csv", "iri.csv", "iri2.csv")}
+    write_recording(paths["drive.csv"], rec)
+    save_frf(paths["car.frf"], FRF_FULL)
+    argv = ["estimate", str(paths["drive.csv"]), "--frf", str(paths["car.frf"])]
+    assert main([*argv, "--out", str(paths["profile.csv"]), "--report", str(paths["iri.csv"])]) == 0
+    assert main(["iri", str(paths["profile.csv"]), "--out", str(paths["iri2.csv"])]) == 0
+    return paths
+
+
+def test_cli_profile_and_iri_columns(cli_run):
+    profile = cli_run["profile.csv"].read_text().splitlines()
+    assert profile[0] == PROFILE_HEADER
+    report = cli_run["iri.csv"].read_text().splitlines()
+    assert report[0] == IRI_HEADER
+    # roadfrf iri of the two-path profile gives the report estimate wrote (to the CSV's digits).
+    a = np.genfromtxt(cli_run["iri.csv"], delimiter=",", names=True, dtype=None, encoding="utf-8")
+    b = np.genfromtxt(cli_run["iri2.csv"], delimiter=",", names=True, dtype=None, encoding="utf-8")
+    for name in ("start", "end", "iri_left", "iri_right", "mri"):
+        assert_allclose(a[name], b[name], rtol=1e-8)
+    assert list(a["ride"]) == list(b["ride"])
+    assert_allclose(a["mri"], 0.5 * (a["iri_left"] + a["iri_right"]), rtol=1e-9)
+
+
+def test_iri_of_two_paths_is_the_one_track_iri_of_each():
+    x = np.arange(0.0, 250.0, 0.05)
+    left = iso8608_road("B", road_length_m=260.0, seed=2).sample(0.0, 0.05, x.size)
+    right = iso8608_road("C", road_length_m=260.0, seed=3).sample(0.0, 0.05, x.size)
+    report = iri_wheel_paths(x, left, right, segment_m=100.0)
+    one_l, one_r = roadfrf.iri(x, left), roadfrf.iri(x, right)
+    assert_allclose(report.iri_left_m_km, one_l.iri_m_km, rtol=0, atol=0)
+    assert_allclose(report.iri_right_m_km, one_r.iri_m_km, rtol=0, atol=0)
+    assert_allclose(report.mri_m_km, 0.5 * (one_l.iri_m_km + one_r.iri_m_km), rtol=1e-15)
+    assert report.ride_category == roadfrf.roughness.ride_category(report.mri_m_km)
+    assert list(report.columns()) == IRI_HEADER.split(",")
+    with pytest.raises(InputError, match="different samples"):
+        iri_wheel_paths(x, np.where(x < 50, np.nan, left), right)
+
+
+def _one_error_line(capsys) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("roadfrf: error:"), err
+    assert "Traceback" not in err[0]
+    return err[0]
+
+
+def test_cli_full_car_frf_with_half_car_sensors(cli_run, tmp_path, capsys):
+    road = iso8608_road("A", road_length_m=320.0, seed=4)
+    rec, _ = simulate_drive(
+        HalfCar(), road, road_length_m=300.0, speed_m_s=SPEED_M_S, fs_hz=FS_HZ, seed=5
+    )
+    write_recording(tmp_path / "half.csv", rec)
+    out = tmp_path / "p.csv"
+    argv = ["estimate", str(tmp_path / "half.csv"), "--frf", str(cli_run["car.frf"])]
+    assert main([*argv, "--out", str(out)]) == 2
+    assert "half car" in _one_error_line(capsys)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "extra, word",
+    [
+        (["--sensors", "body,body_left"], "at least 3"),
+        (["--online"], "offline"),
+        (["--form", "two-track"], "--form"),
+        (["--regularization", "tikhonov"], "Wiener"),
+    ],
+)
+def test_cli_full_car_bad_options(cli_run, tmp_path, capsys, extra, word):
+    out = tmp_path / "p.csv"
+    argv = ["estimate", str(cli_run["drive.csv"]), "--frf", str(cli_run["car.frf"]), *extra]
+    assert main([*argv, "--out", str(out)]) == 2
+    assert word in _one_error_line(capsys)
+    assert not out.exists()
+
+
+def test_missing_sensor_column(drive, tmp_path, capsys):
+    rec, _ = drive
+    kept = {k: v for k, v in rec.channels.items() if k != "front_left_axle"}
+    write_recording(tmp_path / "d.csv", Recording(rec.time_s, kept, rec.speed_m_s))
+    save_frf(tmp_path / "car.frf", FRF_FULL)
+    argv = ["estimate", str(tmp_path / "d.csv"), "--frf", str(tmp_path / "car.frf")]
+    assert (
+        main(
+            [
+                *argv,
+                "--sensors",
+                "body,front_left_axle,rear_left_axle",
+                "--out",
+                str(tmp_path / "p.csv"),
+            ]
+        )
+        == 2
+    )
+    assert "front_left_axle" in _one_error_line(capsys)
