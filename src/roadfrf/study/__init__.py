@@ -21,7 +21,11 @@ computes, each thing once:
 
 :func:`reproduce` writes the results: ``tables.md``, ``tables.json``
 (method.md section 9), ``report.md`` and, with ``figures=True``, the PNG
-figures of :mod:`roadfrf.plot`.
+figures of :mod:`roadfrf.plot`. :func:`reproduce_readings` (``roadfrf
+reproduce --readings``) runs the paper's direct and shape-updated methods
+under each reading of what the paper leaves open
+(:mod:`~roadfrf.study.readings`) and writes ``readings.md`` and
+``readings.json``.
 
 The package's modules: :mod:`~roadfrf.study.paper` (the paper's numbers),
 :mod:`~roadfrf.study.scenario` (the scenario, its random streams and its
@@ -44,6 +48,10 @@ from .run import Progress, StudyResult, run_study, wiener_bound
 from .scenario import STUDY_METHODS, Drive, Scenario
 from .tables import JSON_DIGITS, report_markdown, tables_json, tables_markdown
 
+# isort: split
+from .readings import READINGS, Reading, run_readings
+from .readings_tables import readings_json, readings_markdown
+
 __all__ = [
     "PAPER_NATURAL_FREQ_HZ",
     "PAPER_HUMP_CASES",
@@ -61,6 +69,10 @@ __all__ = [
     "tables_markdown",
     "draw_figures",
     "reproduce",
+    "READINGS",
+    "Reading",
+    "run_readings",
+    "reproduce_readings",
 ]
 
 
@@ -133,4 +145,75 @@ def reproduce(
             fh.write(report_markdown(md, made))
     print(md)
     print(out / "report.md")
+    return tables
+
+
+def reproduce_readings(
+    out_dir: Path,
+    *,
+    readings=None,
+    cases=None,
+    sensor_cases=None,
+    progress: bool = True,
+    scenario: Scenario | None = None,
+) -> dict:
+    """Run the paper's methods under each reading and write ``readings.md``, ``readings.json``.
+
+    The experiment of :mod:`roadfrf.study.readings`: Tables 4-5 (and the
+    exact FRF's Table 6) under every reading of :data:`READINGS`, beside
+    the paper's. Both files appear together or not at all; the Markdown is
+    printed on stdout, progress on stderr when ``progress``.
+
+    Parameters
+    ----------
+    out_dir : str or os.PathLike
+        Created when missing.
+    readings : sequence of str or Reading, optional
+        Names from :data:`READINGS`, or readings of one's own; all of
+        :data:`READINGS` by default.
+    cases : sequence of str, optional
+        Hump cases (all by default).
+    sensor_cases : sequence of str, optional
+        Sensor cases (all by default).
+    progress : bool
+        Progress lines on stderr.
+    scenario : Scenario, optional
+        The paper's by default.
+
+    Returns
+    -------
+    dict
+        The content of ``readings.json``.
+    """
+    known = {r.name: r for r in READINGS}
+    chosen = []
+    for item in READINGS if readings is None else readings:
+        if isinstance(item, Reading):
+            chosen.append(item)
+        elif item in known:
+            chosen.append(known[item])
+        else:
+            raise InputError(
+                f"Unknown reading {item!r}; known: {', '.join(known)}.", parameter="readings"
+            )
+    if not isinstance(progress, bool):
+        raise InputError(
+            f"progress = {progress!r}; True or False is required.", parameter="progress"
+        )
+    out = check_folder(out_dir)
+    if out.is_dir():
+        for name in ("readings.json", "readings.md"):
+            check_target(out / name)
+    results = run_readings(
+        scenario, chosen, cases=cases, sensor_cases=sensor_cases, progress=progress
+    )
+    tables = readings_json(results)
+    md = readings_markdown(results)
+    with OutputSet() as outputs:
+        out = outputs.folder(out)
+        with atomic_write(out / "readings.json") as fh:
+            fh.write(json.dumps(tables, sort_keys=True, indent=2) + "\n")
+        with atomic_write(out / "readings.md") as fh:
+            fh.write(md)
+    print(md)
     return tables
