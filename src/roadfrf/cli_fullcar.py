@@ -1,11 +1,14 @@
-"""The ``--car full`` forms of ``roadfrf simulate hump`` and ``roadfrf simulate drive``.
+"""The full car's forms of ``roadfrf simulate hump``, ``simulate drive`` and ``calibrate``.
 
 ``--car half`` (the default) runs the half car's commands of
 :mod:`roadfrf.cli_commands` unchanged; ``--car full`` simulates
 :class:`roadfrf.vehicle.FullCar` on two wheel paths
 (:mod:`roadfrf.simulate_fullcar`). A full car's hump file says which wheel
 paths its hump lies under in a comment line before its header,
-``# hump-under: left`` (method.md section 9).
+``# hump-under: left`` (method.md section 9); ``roadfrf calibrate`` given
+hump files with a full car's sensors (``body_left``, ``rear_left_axle``,
+...) fits a full car to all of them in one call
+(:func:`roadfrf.fullcar_fit.calibrate_full_car`).
 """
 
 from __future__ import annotations
@@ -14,7 +17,9 @@ import numpy as np
 
 from .cli_commands import (
     MAX_ROAD_M,
+    _check_live,
     _check_samples,
+    _cmd_calibrate,
     _cmd_simulate_drive,
     _cmd_simulate_hump,
     _distinct_outputs,
@@ -23,7 +28,7 @@ from .cli_commands import (
 from .errors import InputError
 from .files import check_folder, make_folder
 
-__all__ = ["HUMP_UNDER_COMMENT", "cmd_simulate_hump", "cmd_simulate_drive"]
+__all__ = ["HUMP_UNDER_COMMENT", "cmd_simulate_hump", "cmd_simulate_drive", "cmd_calibrate"]
 
 #: The comment that says which wheel paths a hump lies under.
 HUMP_UNDER_COMMENT = "hump-under:"
@@ -171,4 +176,86 @@ def cmd_simulate_drive(args) -> int:
     print(out)
     if truth_path is not None:
         print(truth_path)
+    return 0
+
+
+#: Options of ``roadfrf calibrate`` a full car's calibration does not take (yet).
+_HALF_CAR_ONLY = {
+    "find_humps": "--find-humps",
+    "hump_profile": "--hump-profile",
+    "reference_profile": "--reference-profile",
+    "speed": "--speed",
+    "sensors": "--sensors",
+}
+
+
+def _header(path) -> list[str]:
+    """Column names of a CSV's header row (the first line that is not a comment)."""
+    try:
+        with open(path, encoding="utf-8", errors="replace") as fh:
+            for line in fh:
+                if line.strip() and not line.lstrip().startswith("#"):
+                    return [h.strip() for h in line.split(",")]
+    except OSError:
+        return []  # the half car's command reports what is wrong with the file
+    return []
+
+
+def cmd_calibrate(args) -> int:
+    """``roadfrf calibrate``: a full car's when the hump files carry its sensors.
+
+    Hump files whose header names a full car's own sensors (left or right
+    ones) are passes of a full car: each says where its hump lay in its
+    ``# hump-under:`` line, and one full car is fitted to all of them.
+    Any other files go to the half car's command unchanged.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments.
+
+    Returns
+    -------
+    int
+        The exit status.
+    """
+    from .fullcar_fit import FULL_CAR_SENSORS
+
+    own = set(FULL_CAR_SENSORS) - {"body"}
+    if not any(own & set(_header(p)) for p in args.humps):
+        return _cmd_calibrate(args)
+    from .frffile import save_frf
+    from .fullcar_fit import calibrate_full_car, hump_under
+    from .io import read_recording
+
+    out = _out_folder(args.out)
+    _distinct_outputs({"--out": args.out}, {f"hump test {p}": p for p in args.humps})
+    for name, flag in _HALF_CAR_ONLY.items():
+        if getattr(args, name, None) not in (None, False):
+            raise InputError(f"{flag} is not available for a full car's hump passes.")
+    if getattr(args, "method", "halfcar") != "halfcar":
+        raise InputError(
+            f"--method {args.method}: a full car is fitted by its own parameters; leave "
+            "--method out."
+        )
+    if getattr(args, "uff", None) is not None:
+        raise InputError("--uff exports a half car's FRF; a full car's is not exported.")
+    if getattr(args, "hump_shape", "cosine") != "cosine":
+        raise InputError("--hump-shape: a full car's hump passes use the cosine hump of Eq. 18.")
+    for value, flag in ((args.hump_height, "--hump-height"), (args.hump_length, "--hump-length")):
+        if value is None:
+            raise InputError(f"{flag} is required for a full car's hump passes.")
+    recordings = [read_recording(p) for p in args.humps]
+    for rec in recordings:
+        _check_live(rec, rec.sensors, "remove the column from every hump test")
+    under = [hump_under(p) for p in args.humps]
+    frf = calibrate_full_car(
+        recordings,
+        under,
+        wheelbase_m=args.wheelbase,
+        hump_height_m=args.hump_height,
+        hump_length_m=args.hump_length,
+    )
+    save_frf(out, frf)
+    print(out)
     return 0

@@ -13,13 +13,12 @@ import numpy as np
 
 from .cli_commands import (
     PROG,
-    _cmd_calibrate,
     _cmd_estimate,
     _cmd_import,
     _cmd_iri,
     _cmd_reproduce,
 )
-from .cli_fullcar import cmd_simulate_drive, cmd_simulate_hump
+from .cli_fullcar import cmd_calibrate, cmd_simulate_drive, cmd_simulate_hump
 from .errors import InputError
 
 __all__ = ["build_parser"]
@@ -283,7 +282,7 @@ def _add_analysis_commands(sub) -> None:
     cal.add_argument(
         "--uff", default=None, help="also export the FRF to a Universal File (dataset 58)"
     )
-    cal.set_defaults(run=_cmd_calibrate)
+    cal.set_defaults(run=cmd_calibrate)
 
     est = _sub(
         sub, "estimate", "estimate", "Estimate the road profile of a drive with a calibrated FRF."

@@ -1,0 +1,138 @@
+"""A full car calibrated from hump passes across both paths and under one (fullcar_fit).
+
+The fitted car must reproduce the simulated car's FRF (its own parameters
+per unit body mass, the invariance the module docstring states) from
+passes with 5 % noise: measured 3e-4 to 4e-4 relative FRF error over 0.3 to
+30 Hz for the default FullCar and a heavier one with another track; the
+test's tolerance is 1e-2. Full-width passes alone leave roll unexcited and
+are refused.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import roadfrf
+from roadfrf.cli import main
+from roadfrf.errors import InputError
+from roadfrf.frf import model_frf
+from roadfrf.fullcar_fit import calibrate_full_car, hump_under
+from roadfrf.simulate_fullcar import simulate_fullcar_hump
+from roadfrf.vehicle import FullCar
+
+GEOMETRY = ["--hump-height", "0.02", "--hump-length", "0.5"]
+CAR = FullCar(
+    body_mass_kg=1500.0,
+    pitch_inertia_kg_m2=2800.0,
+    roll_inertia_kg_m2=600.0,
+    rear_axle_mass_kg=55.0,
+    front_axle_mass_kg=45.0,
+    rear_spring_n_m=28_000.0,
+    front_spring_n_m=24_000.0,
+    rear_tyre_n_m=250_000.0,
+    front_tyre_n_m=230_000.0,
+    rear_damper_n_s_m=2200.0,
+    front_damper_n_s_m=1900.0,
+    rear_distance_m=1.5,
+    front_distance_m=1.3,
+    track_m=1.6,
+)
+PASSES = [("both", v) for v in (20.0, 15.0, 11.0, 5.0)] + [
+    (side, v) for side in ("left", "right") for v in (15.0, 8.0)
+]
+
+
+@pytest.fixture(scope="module")
+def passes():
+    seeds = np.random.SeedSequence(5).spawn(len(PASSES))
+    recs = [
+        simulate_fullcar_hump(CAR, v, under=u, fs_hz=200.0, seed=np.random.default_rng(s))
+        for (u, v), s in zip(PASSES, seeds, strict=True)
+    ]
+    return recs, [u for u, _ in PASSES]
+
+
+def test_fitted_full_car_reproduces_the_cars_frf(passes):
+    recs, under = passes
+    # The track given differs from the car's: roll inertia / track^2 is what the data fix.
+    frf = calibrate_full_car(
+        recs, under, wheelbase_m=CAR.wheelbase_m, hump_height_m=0.02, hump_length_m=0.5
+    )
+    exact = model_frf(CAR.matrices(), CAR.wheelbase_m, frf.sensors)
+    f = np.linspace(0.3, 30.0, 200)
+    H, H0 = frf.response(f), exact.response(f)
+    assert frf.contacts == exact.contacts and frf.method == "fullcar"
+    assert np.linalg.norm(H - H0) / np.linalg.norm(H0) < 1e-2
+    per_kg = frf.info["full_car_per_unit_body_mass"]
+    assert_allclose(per_kg["rear_distance_m"], CAR.rear_distance_m, rtol=1e-2)
+    assert_allclose(per_kg["rear_spring_n_m"], CAR.rear_spring_n_m / CAR.body_mass_kg, rtol=2e-2)
+
+
+def test_full_width_passes_alone_are_refused(passes):
+    recs, under = passes
+    with pytest.raises(InputError, match="roll unexcited"):
+        calibrate_full_car(
+            recs[:4],
+            under[:4],
+            wheelbase_m=CAR.wheelbase_m,
+            hump_height_m=0.02,
+            hump_length_m=0.5,
+        )
+
+
+@pytest.mark.parametrize(
+    "lines, expected",
+    [
+        (["# hump-under: left"], "left"),
+        (["# a note", "#hump-under:RIGHT"], "right"),
+        (["# hump-under: both"], "both"),
+        (["# a note"], "both"),
+        ([], "both"),
+    ],
+)
+def test_hump_under_line(tmp_path, lines, expected):
+    path = tmp_path / "h.csv"
+    path.write_text("\n".join([*lines, "time,body", "0,0", "# hump-under: left"]) + "\n")
+    assert hump_under(path) == expected
+
+
+def test_hump_under_line_naming_no_path(tmp_path):
+    path = tmp_path / "h.csv"
+    path.write_text("# hump-under: middle\ntime,body\n0,0\n")
+    with pytest.raises(InputError, match="middle"):
+        hump_under(path)
+
+
+def test_cli_calibrates_both_kinds_in_one_call(tmp_path, capsys):
+    humps = tmp_path / "humps"
+    sim = ["simulate", "hump", "--car", "full", "--fs", "200", "--seed", "2"]
+    assert main([*sim, "--speeds", "20,11,5", "--out-dir", str(humps / "full")]) == 0
+    assert (
+        main([*sim, "--speeds", "12", "--under", "left,right", "--out-dir", str(humps / "one")])
+        == 0
+    )
+    files = sorted(str(p) for p in humps.rglob("*.csv"))
+    out = tmp_path / "car.frf"
+    argv = ["calibrate", *files, "--wheelbase", str(FullCar().wheelbase_m), *GEOMETRY]
+    assert main([*argv, "--out", str(out)]) == 0
+    doc = json.loads(out.read_text())
+    assert doc["version"] == 2 and doc["info"]["hump_under"].count("both") == 3
+    frf = roadfrf.load_frf(out)
+    exact = model_frf(FullCar().matrices(), FullCar().wheelbase_m, frf.sensors)
+    f = np.linspace(0.3, 30.0, 100)
+    assert np.linalg.norm(frf.response(f) - exact.response(f)) < 2e-2 * np.linalg.norm(
+        exact.response(f)
+    )
+    capsys.readouterr()
+    full_only = [p for p in files if "full" in p]
+    assert (
+        main([*argv[:1], *full_only, *argv[1 + len(files) :], "--out", str(tmp_path / "x.frf")])
+        == 2
+    )
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "hump-under" in err[0]
+    assert not (tmp_path / "x.frf").exists()
