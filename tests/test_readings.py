@@ -130,9 +130,9 @@ def test_band_limited_noise_has_no_power_above_its_band():
 
 
 def test_settling_time_sets_the_record_length():
-    short = R.noisy_humps(SMALL, Reading("x", hump_decay_s=2.0))[15.0][0]
+    short = R.noisy_humps(SMALL, Reading("x", hump_decay_s=2.5))[15.0][0]
     long = R.noisy_humps(SMALL, Reading("x", hump_decay_s=16.0))[15.0][0]
-    np.testing.assert_allclose(long.time_s[-1] - short.time_s[-1], 14.0, atol=1.5 / 400)
+    np.testing.assert_allclose(long.time_s[-1] - short.time_s[-1], 13.5, atol=1.5 / 400)
 
 
 def test_fft_length_and_window(humps):

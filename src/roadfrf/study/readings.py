@@ -225,7 +225,7 @@ READINGS = (
     _r("noise: peak, all", "hump and drive noise 5 % of each channel's peak", **_COMBINED_NOISE),
     _r("noise: band-limited", "noise low-passed to 50 Hz, same std", noise_colour="band"),
     # record length: "the initial position can be right in front of the hump"; no end given
-    _r("record: 2 s settling", "2 s kept after the trailing wheel leaves", hump_decay_s=2.0),
+    _r("record: 2.5 s settling", "2.5 s kept after the trailing wheel", hump_decay_s=2.5),
     _r("record: 4 s settling", "4 s kept after the trailing wheel leaves", hump_decay_s=4.0),
     _r("record: 16 s settling", "16 s kept after the trailing wheel leaves", hump_decay_s=16.0),
     # spectra: "Fourier transform" only
