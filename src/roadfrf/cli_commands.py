@@ -389,6 +389,17 @@ def _cmd_estimate(args) -> int:
                 )
         except InputError as exc:
             raise InputError(f"--report {args.report}: {_lower_first(str(exc))}") from None
+        if profile.posterior is not None:  # iri_low, iri_high (roadfrf.posterior)
+            from .posterior import with_iri_interval
+
+            table = with_iri_interval(
+                table,
+                profile.distance_m,
+                profile.posterior,
+                last_segment=args.last_segment,
+                n_draws=args.draws,
+                level=args.interval,
+            )
         if profile.lat_deg is not None and profile.lon_deg is not None:
             from .gps import segment_positions
 

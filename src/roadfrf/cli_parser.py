@@ -62,6 +62,28 @@ def _positive(text: str) -> float:
     return value
 
 
+def _probability(text: str) -> float:
+    """A probability strictly between 0 and 1, for argparse."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not 0.0 < value < 1.0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a probability between 0 and 1")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    """A whole number >= 1, for argparse."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number >= 1")
+    return value
+
+
 def _nonnegative(text: str) -> float:
     value = _finite(text)
     if value < 0:
@@ -337,6 +359,21 @@ def _add_analysis_commands(sub) -> None:
         choices=("merge", "keep", "drop"),
         default="merge",
         help=_LAST_SEGMENT_HELP,
+    )
+    est.add_argument(
+        "--interval",
+        type=_probability,
+        default=0.9,
+        help="probability of the report's iri_low-iri_high interval, from profiles drawn from "
+        "the estimate's posterior (default 0.9; offline Wiener estimates of one track at "
+        "constant speed, none otherwise)",
+    )
+    est.add_argument(
+        "--draws",
+        type=_positive_int,
+        default=200,
+        help="profiles drawn for the interval (default 200, seeded: the same command, the same "
+        "bytes)",
     )
     est.add_argument(
         "--format",

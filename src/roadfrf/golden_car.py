@@ -229,6 +229,39 @@ def _modal_response(ST: np.ndarray, PR: np.ndarray, z0: np.ndarray, slope: np.nd
     return rel.real
 
 
+def _rectified_slopes(Y: np.ndarray, dx: float) -> np.ndarray:
+    """:func:`_rectified_slope` of several uniform profiles at once, rows of ``Y`` (m, n).
+
+    The same recursion, the moving average by cumulative sums and the four
+    modal ``lfilter`` passes along the rows, each row with its own start.
+    """
+    k = _smoothing_count(dx)
+    Y0 = Y - Y[:, :1]
+    if k > 1:
+        c = np.concatenate([np.zeros((Y.shape[0], 1)), np.cumsum(Y0, axis=1)], axis=1)
+        Y0 = (c[:, k:] - c[:, :-k]) / k
+    slope = np.diff(Y0, axis=1) / dx
+    i11 = _init_index(Y0.shape[1], dx)
+    s0 = (Y0[:, i11] - Y0[:, 0]) / (i11 * dx)
+    ST, PR = transition_matrices(dx)
+    m, V = np.linalg.eig(ST)
+    q = np.linalg.solve(V, PR.astype(complex))
+    z0 = np.zeros((4, Y.shape[0]))
+    z0[0], z0[2] = s0, s0
+    w0 = np.linalg.solve(V, z0.astype(complex))  # (4, rows)
+    g = V[0, :] - V[2, :]
+    # The modes come in complex-conjugate pairs and the input is real: one
+    # mode of each pair, its real part doubled, gives the pair's output.
+    upper = np.flatnonzero(m.imag > 0)
+    pairs = upper.size == 2
+    rel = np.zeros(slope.shape)
+    u = slope.astype(complex)
+    for j in upper if pairs else range(4):
+        w, _ = scipy.signal.lfilter([q[j]], [1.0, -m[j]], u, axis=1, zi=(m[j] * w0[j])[:, None])
+        rel += (2.0 if pairs else 1.0) * (g[j] * w).real
+    return np.abs(rel)
+
+
 def _rectified_slope(y: np.ndarray, dx: float) -> tuple[np.ndarray, int]:
     """Kernel: checked uniform profile -> rectified slope per step, and the smoothing count."""
     k = _smoothing_count(dx)

@@ -434,7 +434,8 @@ def iri_columns(report, positions: Mapping[str, np.ndarray] | None = None) -> di
     Returns
     -------
     dict of str to list
-        ``start``, ``end`` (m), ``iri`` (m/km), ``iso8608_class``,
+        ``start``, ``end`` (m), ``iri`` (m/km), ``iri_low`` and ``iri_high``
+        (m/km) when the report has an interval, ``iso8608_class``,
         ``gd_n0`` (m^3), ``ride``, then the position columns when given;
         for two wheel paths ``iri_left``, ``iri_right`` and ``mri`` (m/km)
         instead of ``iri``.
@@ -446,11 +447,20 @@ def iri_columns(report, positions: Mapping[str, np.ndarray] | None = None) -> di
         "start": [float(x) for x in report.start_m],
         "end": [float(x) for x in report.end_m],
         "iri": [float(x) for x in report.iri_m_km],
+        **_interval_columns(report),
         "iso8608_class": list(report.iso_class),
         "gd_n0": [float(x) for x in report.gd_n0_m3],
         "ride": list(report.ride_category),
     }
     return cols if positions is None else _with_positions(cols, positions)
+
+
+def _interval_columns(report) -> dict[str, list]:
+    """``iri_low`` and ``iri_high`` (m/km) when the report has an interval, else none."""
+    low, high = getattr(report, "iri_low_m_km", None), getattr(report, "iri_high_m_km", None)
+    if low is None or high is None:
+        return {}
+    return {"iri_low": [float(x) for x in low], "iri_high": [float(x) for x in high]}
 
 
 def _with_positions(cols: dict[str, list], positions: Mapping[str, np.ndarray]) -> dict:

@@ -43,6 +43,7 @@ from .inversion import (
 )
 from .inversion_tracks import is_full_car
 from .online import stream_batch
+from .posterior import posterior_from_inversion
 from .records import Diagnostics, Profile, Recording, travel_m
 from .spatial import invert_spatial
 from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
@@ -227,6 +228,7 @@ def estimate_profile(
             f"the record starts or ends in motion; its channels were tapered over "
             f"{EDGE_TAPER_S:g} s there."
         )
+    posterior = None  # only the offline Wiener estimate of one track has one
     if is_full_car(frf):  # two wheel paths, jointly (roadfrf.wheel_paths)
         paths, diag = estimate_wheel_paths(
             y,
@@ -351,9 +353,11 @@ def estimate_profile(
             **common,
         )
         resolved = inv.band_m
+        if form == "track":  # the Wiener estimate's posterior (roadfrf.posterior)
+            posterior = posterior_from_inversion(elevation, inv, frf, names, mean_v, fs, n)
     if not (online and online_method == "stream") and band_m is not None:
         diag = _narrowing(diag, band_m, resolved, fs, float(np.max(np.abs(v))))
-    return Profile(t, travel_m(t, v), elevation, diagnostics=diag)
+    return Profile(t, travel_m(t, v), elevation, diagnostics=diag, posterior=posterior)
 
 
 #: Shortest wave a record must resolve for an estimate to be made (m): the

@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import scipy.stats
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -297,7 +298,8 @@ def plot_profile(profile, ax=None, *, truth=None):
     Returns
     -------
     matplotlib.axes.Axes
-        The axes drawn in.
+        The axes drawn in; with the profile's posterior band (a central 90 %,
+        ``elevation_m -+ 1.645 elevation_std_m``) shaded when it has one.
     """
     if ax is None:
         ax = _figure(10.0, 4.0).add_subplot()
@@ -305,7 +307,13 @@ def plot_profile(profile, ax=None, *, truth=None):
     if truth is not None:
         curves = {"truth": np.interp(profile.distance_m, truth.distance_m, truth.elevation_m),
                   **curves}
-    _draw_profiles(ax, np.asarray(profile.distance_m), curves)
+    x = np.asarray(profile.distance_m)
+    std = getattr(profile, "elevation_std_m", None)
+    if std is not None:  # the posterior's band: +-z sigma for a central 90 %
+        z = scipy.stats.norm.ppf(0.95)
+        low, high = profile.elevation_m - z * std, profile.elevation_m + z * std
+        ax.fill_between(x, 1000 * low, 1000 * high, color="0.8", lw=0, label="90 % band")
+    _draw_profiles(ax, x, curves)
     return ax
 
 

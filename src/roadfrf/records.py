@@ -276,6 +276,10 @@ class Profile:
         their mean, the road under the middle of the rear axle (what a half
         car's single track stands for); the profile file holds ``left`` and
         ``right`` instead (method.md section 9).
+    posterior : roadfrf.posterior.Posterior or None
+        The estimate's posterior (its error spectrum, and draws from it) when
+        the estimator has one (the offline Wiener estimate of one track);
+        ``None`` otherwise: no interval rather than a wrong one.
     """
 
     time_s: np.ndarray
@@ -286,6 +290,7 @@ class Profile:
     lon_deg: np.ndarray | None = None
     left_m: np.ndarray | None = None
     right_m: np.ndarray | None = None
+    posterior: object | None = None
 
     def __post_init__(self) -> None:
         arrays = [
@@ -323,6 +328,11 @@ class Profile:
         left = np.asarray(left_m, dtype=float)
         right = np.asarray(right_m, dtype=float)
         return cls(time_s, distance_m, 0.5 * (left + right), left_m=left, right_m=right, **fields)
+
+    @property
+    def elevation_std_m(self) -> np.ndarray | None:
+        """Posterior standard deviation of ``elevation_m`` per sample (m), or None without one."""
+        return None if self.posterior is None else self.posterior.elevation_std_m
 
     @property
     def is_two_track(self) -> bool:

@@ -30,6 +30,8 @@ from .golden_car import (
     TYRE_BASE_M,
     _rectified_slope,
     _rectified_slope_irregular,
+    _rectified_slopes,
+    _smoothing_count,
     golden_car_state_space,
     rectified_slope,
     transition_matrices,
@@ -186,6 +188,11 @@ class IRIReport:
     warnings : tuple of str
         One sentence for everything the user should know of the report
         (gaps in the profile, segments without data).
+    iri_low_m_km, iri_high_m_km : ndarray, shape (n_segment,), or None
+        A central interval of each segment's IRI (m/km) from profiles drawn
+        from the estimate's posterior (:mod:`roadfrf.posterior`), or None.
+    interval_level : float or None
+        The probability that interval holds (0.9 for 90 %).
 
     Segments over a gap of the profile (a step longer than
     :data:`MAX_GAP_M`) have ``iri_m_km`` and ``gd_n0_m3`` NaN, no class and
@@ -203,6 +210,9 @@ class IRIReport:
     spacing_m: float
     resampled: bool
     warnings: tuple[str, ...] = ()
+    iri_low_m_km: np.ndarray | None = None
+    iri_high_m_km: np.ndarray | None = None
+    interval_level: float | None = None
 
     @property
     def length_m(self) -> np.ndarray:
@@ -261,8 +271,9 @@ class IRIReport:
         -------
         pandas.DataFrame
             The columns of the IRI CSV (method.md section 9): ``start``,
-            ``end`` (m), ``iri`` (m/km), ``iso8608_class``, ``gd_n0`` (m^3)
-            and ``ride``; ``DataFrame.attrs`` holds ``overall_iri_m_km``,
+            ``end`` (m), ``iri`` (m/km), ``iri_low`` and ``iri_high`` when
+            there is an interval, ``iso8608_class``, ``gd_n0`` (m^3) and
+            ``ride``; ``DataFrame.attrs`` holds ``overall_iri_m_km``,
             ``segment_m``, ``spacing_m``, ``resampled`` and ``warnings``.
         """
         import pandas as pd  # an optional dependency, imported when asked for
@@ -272,6 +283,14 @@ class IRIReport:
                 "start": np.array(self.start_m),
                 "end": np.array(self.end_m),
                 "iri": np.array(self.iri_m_km),
+                **(
+                    {}
+                    if self.iri_low_m_km is None
+                    else {
+                        "iri_low": np.array(self.iri_low_m_km),
+                        "iri_high": np.array(self.iri_high_m_km),
+                    }
+                ),
                 "iso8608_class": list(self.iso_class),
                 "gd_n0": np.array(self.gd_n0_m3),
                 "ride": list(self.ride_category),
@@ -329,14 +348,10 @@ def _segment_count(span_m: float, seg: float, last_segment: str) -> int:
     return n_whole  # "drop"
 
 
-def _segments(
-    xs: np.ndarray, ys: np.ndarray, step_m: float | None, seg: float, last_segment: str
-) -> dict:
-    """IRI per nominal segment of one stretch (see :func:`iri`)."""
-    rs, mid, width = _steps(xs, ys, step_m)
-    span = float(xs[-1] - xs[0])
+def _assign(mid: np.ndarray, x0: float, span: float, seg: float, last_segment: str):
+    """Which steps count (``inside``), the segment of each, and the segments' count."""
     n_segment = _segment_count(span, seg, last_segment)
-    raw = np.floor((mid - xs[0]) / seg + 1e-9).astype(int)
+    raw = np.floor((mid - x0) / seg + 1e-9).astype(int)
     dropped = last_segment == "drop" and span >= seg * (1 - 1e-9)
     inside = raw < n_segment if dropped else np.ones(raw.size, dtype=bool)
     index = np.minimum(raw[inside], n_segment - 1)
@@ -348,11 +363,44 @@ def _segments(
         count = np.bincount(index, minlength=n_segment)
     if np.any(count == 0):
         raise InputError(
-            f"segment_m = {seg:g} m leaves segment {int(np.argmin(count))} without a profile step "
-            f"at {float(np.median(width)):g} m spacing; segments of at least the "
-            f"{TYRE_BASE_M:g} m tyre base are required.",
+            f"segment_m = {seg:g} m leaves segment {int(np.argmin(count))} without a profile step; "
+            f"segments of at least the {TYRE_BASE_M:g} m tyre base are required.",
             parameter="segment_m",
         )
+    return inside, index, n_segment, count, dropped
+
+
+def _batch_segment_iri(
+    xs: np.ndarray, Y: np.ndarray, step_m: float, seg: float, last_segment: str
+) -> np.ndarray:
+    """IRI per segment (m/km) of several profiles on one uniform stretch, rows of ``Y``.
+
+    The steps and their segments as :func:`_segments` takes them, the
+    rectified slopes of all rows at once (:func:`roadfrf.golden_car._rectified_slopes`).
+    """
+    k = _smoothing_count(step_m)
+    rs = _rectified_slopes(Y, step_m)
+    mid = xs[0] + (np.arange(rs.shape[1]) + 0.5 * k) * step_m
+    inside, index, n_segment, count, _ = _assign(
+        mid, xs[0], float(xs[-1] - xs[0]), seg, last_segment
+    )
+    onehot = np.zeros((index.size, n_segment))
+    onehot[np.arange(index.size), index] = 1.0 / count[index]
+    return 1000.0 * rs[:, inside] @ onehot
+
+
+def _segments(
+    xs: np.ndarray,
+    ys: np.ndarray,
+    step_m: float | None,
+    seg: float,
+    last_segment: str,
+    iso_classes: bool = True,
+) -> dict:
+    """IRI per nominal segment of one stretch (see :func:`iri`)."""
+    rs, mid, width = _steps(xs, ys, step_m)
+    span = float(xs[-1] - xs[0])
+    inside, index, n_segment, count, dropped = _assign(mid, xs[0], span, seg, last_segment)
     weighted = rs[inside] * width[inside]
     total = np.bincount(index, weights=weighted, minlength=n_segment)
     length = np.bincount(index, weights=width[inside], minlength=n_segment)
@@ -360,11 +408,14 @@ def _segments(
     last = first + count - 1
     m, w = mid[inside], width[inside]
     xp, yp = xs, ys
-    if step_m is None:  # the PSD needs uniform samples: interpolated, for the class only
+    if step_m is None and iso_classes:  # the PSD needs uniform samples: for the class only
         step = float(np.median(np.diff(xs)))
         xp = xs[0] + step * np.arange(int(np.floor(span / step + 1e-9)) + 1)
         yp = np.interp(xp, xs, ys)
-    iso, gd = _iso_classes(xp, yp, m[first] - 0.5 * w[first], m[last] + 0.5 * w[last])
+    if iso_classes:
+        iso, gd = _iso_classes(xp, yp, m[first] - 0.5 * w[first], m[last] + 0.5 * w[last])
+    else:
+        iso, gd = ("",) * n_segment, np.full(n_segment, np.nan)
     # Reported extents are the nominal segments (x0 + i segment_m, the last
     # one ending with the profile unless its remainder was dropped), as road
     # agencies tabulate them; the steps averaged in each are those whose
@@ -401,6 +452,7 @@ def iri(
     *,
     segment_m: float = 100.0,
     last_segment: Literal["merge", "keep", "drop"] = "merge",
+    iso_classes: bool = True,
 ) -> IRIReport:
     """IRI of a profile in segments, with ISO 8608 class and ride quality.
 
@@ -449,6 +501,9 @@ def iri(
         reports whole segments only, the remainder's steps in no segment
         (they still count in ``overall_iri_m_km``). A stretch shorter than
         one segment is one segment under every rule.
+    iso_classes : bool, keyword-only
+        Fit each segment's ISO 8608 class (most of the cost); ``False``
+        leaves ``iso_class`` empty and ``gd_n0_m3`` NaN.
 
     Returns
     -------
@@ -487,7 +542,7 @@ def iri(
     for xs, ys, step_m, first, last in pieces:
         if first > position:  # a gap (and any stretch too short) before this stretch
             rows.append(_no_data(position, first))
-        rows.append(_segments(xs, ys, step_m, seg, last_segment))
+        rows.append(_segments(xs, ys, step_m, seg, last_segment, bool(iso_classes)))
         position = last
     if x[-1] > position:
         rows.append(_no_data(position, x[-1]))

@@ -255,7 +255,14 @@ def finite_runs(values, *, min_count: int = 2) -> list[slice]:
     ]
 
 
-def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0, last_segment: str = "merge"):
+def stretch_iri(
+    distance_m,
+    elevation_m,
+    *,
+    segment_m: float = 100.0,
+    last_segment: str = "merge",
+    iso_classes: bool = True,
+):
     """IRI per segment within each stretch of a profile with NaN between stretches.
 
     Each finite stretch gets its own quarter car and its own segments from
@@ -275,6 +282,8 @@ def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0, last_segme
     last_segment : {"merge", "keep", "drop"}
         The rule for each stretch's last partial segment, as in
         :func:`roadfrf.iri`.
+    iso_classes : bool
+        Fit each segment's ISO 8608 class, as :func:`roadfrf.iri`.
 
     Returns
     -------
@@ -295,7 +304,7 @@ def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0, last_segme
             parameter="elevation_m",
         )
     if len(runs) == 1 and runs[0] == slice(0, z.size):
-        return iri(d, z, segment_m=segment_m, last_segment=last_segment)
+        return iri(d, z, segment_m=segment_m, last_segment=last_segment, iso_classes=iso_classes)
     rows, reports, warnings = [], [], []  # rows: (start_m, end_m, iri_m_km, class, gd_n0_m3)
 
     def _no_data(a: float, b: float) -> None:
@@ -303,7 +312,9 @@ def stretch_iri(distance_m, elevation_m, *, segment_m: float = 100.0, last_segme
 
     position = d[0]
     for sl in runs:
-        report = iri(d[sl], z[sl], segment_m=segment_m, last_segment=last_segment)
+        report = iri(
+            d[sl], z[sl], segment_m=segment_m, last_segment=last_segment, iso_classes=iso_classes
+        )
         first, last = float(min(d[sl][0], d[sl][-1])), float(max(d[sl][0], d[sl][-1]))
         if first > position:
             _no_data(position, first)

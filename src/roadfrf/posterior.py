@@ -1,0 +1,458 @@
+"""How sure a Wiener estimate of the road is: its posterior, per sample and per IRI segment.
+
+At each bin the whitened drive is ``y = h R1 + n`` with ``E |n_c|^2 = n``
+(the recorded samples, :mod:`roadfrf.inversion`) and the road's spectrum
+``S = E |R1|^2`` estimated from the data. For a Gaussian road and noise the
+posterior of ``R1`` given ``y`` is Gaussian, centred on the Wiener estimate
+``S / (S + n / g) z``, with the variance
+
+.. math::
+
+    S_e = \\left(S^{-1} + \\frac{h^H h}{n}\\right)^{-1}
+        = \\frac{S\\,n / g}{S + n / g}, \\qquad g = h^H h,
+
+the scalar form of ``(S_r^{-1} + H^H S_n^{-1} H)^{-1}`` for one track: the
+noise bound ``n / g`` where the data determine the road (``S g >> n``), the
+road's own spectrum where they do not. An ``n``-sample block's bin holds
+``n`` times the power per sample, so the error's one-sided spatial PSD at
+``f / |v|`` cycles/m is ``G_e = 2 |v| S_e / (n f_s)`` (m^2 per cycle/m), as
+:func:`roadfrf.inversion.block_road_spectrum` converts ``S``.
+
+**The band.** The estimate covers the waves of its band
+(:data:`roadfrf.inversion.EVALUATION_BAND_M`, 0.7 to 50 m, narrowed to what
+the sampling rate resolves) and nothing outside; so does this posterior. Its
+figures are for the road within that band: the golden car of the IRI
+responds mostly to waves of 1.3 to 30 m, inside it, and an ISO 8608 road as
+roadfrf simulates it (0.71 to 45 m) lies wholly in it. Waves shorter than the
+band on a real road add to its IRI and are in neither the estimate nor its
+interval.
+
+A :class:`Posterior` draws profiles from this posterior (the estimate plus
+stationary Gaussian noise of spectrum ``G_e``, by one inverse FFT of complex
+Gaussian coefficients per draw, seeded), gives the per-sample standard
+deviation ``sqrt(integral G_e dn)``, and :func:`iri_draws` /
+:func:`central_interval` turn draws into IRI intervals per segment, for one
+wheel path at a time (a mean of two paths, MRI, from the mean of their draws'
+IRI).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.fft
+
+from .errors import InputError
+from .frf import FRF, time_shift_frf
+
+__all__ = [
+    "DEFAULT_DRAWS",
+    "DEFAULT_LEVEL",
+    "Posterior",
+    "error_spectrum",
+    "posterior_from_inversion",
+    "iri_draws",
+    "central_interval",
+    "iri_interval",
+    "with_iri_interval",
+]
+
+#: Profiles drawn from the posterior for an IRI interval.
+DEFAULT_DRAWS = 200
+#: Probability of the central IRI interval.
+DEFAULT_LEVEL = 0.9
+
+
+def error_spectrum(g: np.ndarray, road_psd: np.ndarray, n_samples: float) -> np.ndarray:
+    """Posterior variance per bin of the Wiener estimate, ``S_e = S (n / g) / (S + n / g)``.
+
+    Written as ``S n / (n + S g)``, finite for ``g = 0`` (``S_e = S``: no
+    information, the prior) and ``S = 0`` (``S_e = 0``).
+
+    Parameters
+    ----------
+    g : ndarray, shape (nf,)
+        ``h^H h`` per bin, the whitened FRF's information (>= 0).
+    road_psd : ndarray, shape (nf,)
+        ``S = E |R1|^2`` per bin (unnormalised rfft units), >= 0.
+    n_samples : float
+        Whitened noise power per bin.
+
+    Returns
+    -------
+    ndarray, shape (nf,)
+        ``S_e`` per bin, in the units of ``S``.
+    """
+    S = np.asarray(road_psd, dtype=float)
+    return S * n_samples / (n_samples + S * np.asarray(g, dtype=float))
+
+
+@dataclass(frozen=True, eq=False)
+class Posterior:
+    """Posterior of a uniformly spaced road estimate: its mean and its error spectrum.
+
+    Attributes
+    ----------
+    mean_m : ndarray, shape (n,)
+        The estimate, the posterior mean (m).
+    spacing_m : float
+        Distance between its samples (m), > 0.
+    wavenumber_cyc_m : ndarray, shape (nf,)
+        Ascending spatial frequencies the error spectrum is given at (cycles/m).
+    error_psd_m2_cyc_m : ndarray, shape (nf,)
+        One-sided spatial PSD of the estimate's error there, ``G_e``
+        (m^2 per cycle/m); zero outside ``wavenumber_cyc_m``.
+    band_m : (float, float) or None
+        The band of waves estimated (m), which the figures refer to.
+    """
+
+    mean_m: np.ndarray
+    spacing_m: float
+    wavenumber_cyc_m: np.ndarray
+    error_psd_m2_cyc_m: np.ndarray
+    band_m: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("mean_m", "wavenumber_cyc_m", "error_psd_m2_cyc_m"):
+            a = np.array(getattr(self, name), dtype=float)
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+        if self.wavenumber_cyc_m.shape != self.error_psd_m2_cyc_m.shape:
+            raise InputError("A posterior needs one error PSD value per wavenumber.")
+        if not (np.isfinite(self.spacing_m) and self.spacing_m > 0):
+            raise InputError(f"spacing_m = {self.spacing_m!r}; a spacing > 0 m is required.")
+
+    @property
+    def std_m(self) -> float:
+        """Stationary standard deviation of the error, ``sqrt(integral G_e dn)`` (m)."""
+        n = self.wavenumber_cyc_m
+        if n.size < 2:
+            return 0.0
+        return float(np.sqrt(np.trapezoid(self.error_psd_m2_cyc_m, n)))
+
+    @property
+    def elevation_std_m(self) -> np.ndarray:
+        """Standard deviation of the error at each sample (m): :attr:`std_m` everywhere.
+
+        The posterior is taken as stationary over the record; at the record's
+        ends, where the data stop, the actual error is larger.
+        """
+        return np.full(self.mean_m.size, self.std_m)
+
+    def draw_errors(self, n_draws: int, seed) -> np.ndarray:
+        """Stationary Gaussian errors of spectrum ``G_e`` on the estimate's samples.
+
+        Per draw, complex Gaussian coefficients ``X_k`` with
+        ``E |X_k|^2 = N G_e(n_k) / (2 dx)`` on the ``N``-point grid
+        ``n_k = k / (N dx)`` (``N`` the record padded by a quarter, fast for
+        the FFT), and ``e = irfft(X)[:n]``: the discrete process whose power
+        per sample is ``G_e / (2 dx)``, variance ``integral G_e dn``.
+
+        Parameters
+        ----------
+        n_draws : int
+            Number of draws, >= 1.
+        seed : int or numpy.random.Generator
+            Source of the random numbers: the same seed, the same draws.
+
+        Returns
+        -------
+        ndarray, shape (n_draws, n)
+            Errors (m).
+        """
+        count = _count(n_draws)
+        rng = np.random.default_rng(seed)
+        n = self.mean_m.size
+        n_fft = scipy.fft.next_fast_len(n + max(n // 4, 16), real=True)
+        k_cyc_m = np.arange(n_fft // 2 + 1) / (n_fft * self.spacing_m)
+        psd = np.interp(k_cyc_m, self.wavenumber_cyc_m, self.error_psd_m2_cyc_m, 0.0, 0.0)
+        psd[0] = 0.0
+        if n_fft % 2 == 0:
+            psd[-1] = 0.0  # the Nyquist bin would be real: left empty, as it is out of band
+        scale = np.sqrt(n_fft * psd / (2.0 * self.spacing_m) / 2.0)
+        shape = (count, k_cyc_m.size)
+        X = scale * (rng.standard_normal(shape) + 1j * rng.standard_normal(shape))
+        return scipy.fft.irfft(X, n=n_fft, axis=-1)[:, :n]
+
+    def draw(self, n_draws: int = DEFAULT_DRAWS, seed=0) -> np.ndarray:
+        """Profiles drawn from the posterior: the estimate plus :meth:`draw_errors`.
+
+        Parameters
+        ----------
+        n_draws : int
+            Number of draws, >= 1.
+        seed : int or numpy.random.Generator
+            Source of the random numbers: the same seed, the same draws.
+
+        Returns
+        -------
+        ndarray, shape (n_draws, n)
+            Elevations (m).
+        """
+        return self.mean_m + self.draw_errors(n_draws, seed)
+
+
+def _count(n_draws) -> int:
+    if isinstance(n_draws, bool) or not isinstance(n_draws, int | np.integer) or n_draws < 1:
+        raise InputError(
+            f"n_draws = {n_draws!r}; a whole number of draws >= 1 is required.",
+            parameter="n_draws",
+        )
+    return int(n_draws)
+
+
+def posterior_from_inversion(
+    elevation_m: np.ndarray,
+    inversion,
+    frf: FRF,
+    sensors: tuple[str, ...],
+    speed_m_s: float,
+    fs_hz: float,
+    n_samples: int,
+) -> Posterior | None:
+    """The posterior of a constant-speed Wiener estimate, from its inversion.
+
+    ``g = sum_c |Hyr1_c / sigma_c|^2`` on the inverted bins with the noise and
+    road spectrum the inversion estimated from the data, ``S_e`` by
+    :func:`error_spectrum`, converted to ``G_e = 2 |v| S_e / (n f_s)`` at
+    ``f / |v|`` cycles/m.
+
+    Parameters
+    ----------
+    elevation_m : ndarray, shape (n,)
+        The estimate (m).
+    inversion : roadfrf.inversion.Inversion
+        What :func:`roadfrf.inversion.invert_block` returned with it.
+    frf : FRF
+        The FRF it inverted.
+    sensors : tuple of str
+        Its channels.
+    speed_m_s : float
+        Signed speed of the block (m/s).
+    fs_hz : float
+        Sampling rate (Hz).
+    n_samples : int
+        Samples of the block.
+
+    Returns
+    -------
+    Posterior or None
+        ``None`` when the inversion has no road spectrum (not a Wiener
+        estimate): no interval rather than a wrong one.
+    """
+    if inversion.road_psd is None:
+        return None
+    f = np.asarray(inversion.freq_hz, dtype=float)
+    H1 = time_shift_frf(frf.response(f, sensors), f, frf.wheelbase_m, speed_m_s)
+    sigma = np.asarray(inversion.noise_std_m_s2, dtype=float)
+    g = np.sum(np.abs(H1 / sigma[:, None]) ** 2, axis=0)
+    s_e = error_spectrum(g, inversion.road_psd, float(n_samples))
+    v = abs(float(speed_m_s))
+    order = np.argsort(f)
+    return Posterior(
+        mean_m=elevation_m,
+        spacing_m=v / fs_hz,
+        wavenumber_cyc_m=f[order] / v,
+        error_psd_m2_cyc_m=(2.0 * v * s_e / (n_samples * fs_hz))[order],
+        band_m=inversion.band_m,
+    )
+
+
+def iri_draws(
+    distance_m,
+    draws_m,
+    *,
+    segment_m: float = 100.0,
+    last_segment: str = "merge",
+) -> np.ndarray:
+    """IRI per segment of each drawn profile of one wheel path (m/km).
+
+    Each draw is reported exactly as :func:`roadfrf.stretches.stretch_iri`
+    reports the estimate (the same segments, rows without data where the
+    profile is NaN), so row ``i`` of every draw is segment ``i`` of the
+    estimate's report.
+
+    Parameters
+    ----------
+    distance_m : array_like, shape (n,)
+        Distance of the samples (m).
+    draws_m : array_like, shape (n_draws, n)
+        Drawn elevations (m), e.g. :meth:`Posterior.draw`.
+    segment_m : float
+        Nominal segment length (m).
+    last_segment : {"merge", "keep", "drop"}
+        The last partial segment's rule, as in :func:`roadfrf.iri`.
+
+    Returns
+    -------
+    ndarray, shape (n_draws, n_segment)
+        IRI of each draw in each segment (m/km); NaN in rows without data.
+    """
+    from .stretches import stretch_iri  # imported here: posterior is optional to IRI
+
+    draws = np.atleast_2d(np.asarray(draws_m, dtype=float))
+    batch = _uniform_batch(distance_m, draws, segment_m, last_segment)
+    if batch is not None:
+        return batch
+    options = dict(segment_m=segment_m, last_segment=last_segment, iso_classes=False)
+    return np.stack(
+        [stretch_iri(distance_m, z, **options).iri_m_km for z in draws]  # a car run per draw
+    )
+
+
+def _uniform_batch(distance_m, draws: np.ndarray, segment_m: float, last_segment: str):
+    """All draws' IRI in one pass when the profile is one uniform stretch; else None."""
+    from .iri_profile import _checked, _stretches, _uniform_step
+    from .roughness import _batch_segment_iri
+
+    d = np.asarray(distance_m, dtype=float)
+    if not np.all(np.isfinite(draws)) or d.size != draws.shape[1]:
+        return None
+    x, _ = _checked(d, draws[0])
+    if x[0] != d[0]:  # a reversed record: driven in ascending distance
+        draws = draws[:, ::-1]
+    step = _uniform_step(x)
+    if step is None or len(_stretches(x)) != 1:
+        return None
+    seg = float(segment_m)
+    return _batch_segment_iri(x, draws, step, seg, last_segment)
+
+
+def central_interval(values, level: float = DEFAULT_LEVEL) -> tuple[np.ndarray, np.ndarray]:
+    """Central interval of sampled values along the first axis: quantiles ``(1 -+ level) / 2``.
+
+    Parameters
+    ----------
+    values : array_like, shape (n_draws, ...)
+        Samples, e.g. :func:`iri_draws` (or the mean of two paths' draws for
+        MRI).
+    level : float
+        Probability the interval holds, in (0, 1).
+
+    Returns
+    -------
+    low, high : ndarray, shape (...)
+        The interval's ends; NaN where the samples are.
+    """
+    if not (isinstance(level, float | int | np.floating) and 0.0 < float(level) < 1.0):
+        raise InputError(
+            f"level = {level!r}; a probability strictly between 0 and 1 is required.",
+            parameter="level",
+        )
+    v = np.asarray(values, dtype=float)
+    tail = 0.5 * (1.0 - float(level))
+    low, high = np.quantile(v, [tail, 1.0 - tail], axis=0)
+    return low, high
+
+
+def iri_interval(
+    distance_m,
+    posterior: Posterior,
+    *,
+    segment_m: float = 100.0,
+    last_segment: str = "merge",
+    n_draws: int = DEFAULT_DRAWS,
+    seed=0,
+    level: float = DEFAULT_LEVEL,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Central interval of each segment's IRI of one wheel path, from posterior draws.
+
+    ``n_draws`` profiles from :meth:`Posterior.draw` (seeded), the IRI of
+    each in the segments :func:`roadfrf.stretches.stretch_iri` gives the
+    estimate (:func:`iri_draws`), and their quantiles ``(1 -+ level) / 2``.
+    For two wheel paths call it per path; MRI's interval is
+    ``central_interval((left_values + right_values) / 2, level)`` over the
+    returned draws (same seeds give paired draws; independent seeds,
+    independent paths).
+
+    Parameters
+    ----------
+    distance_m : array_like, shape (n,)
+        Distance of the estimate's samples (m).
+    posterior : Posterior
+        The estimate's posterior.
+    segment_m : float
+        Nominal segment length (m).
+    last_segment : {"merge", "keep", "drop"}
+        The last partial segment's rule, as in :func:`roadfrf.iri`.
+    n_draws : int
+        Profiles drawn.
+    seed : int or numpy.random.Generator
+        Source of the draws.
+    level : float
+        Probability of the interval, in (0, 1).
+
+    Returns
+    -------
+    low, high : ndarray, shape (n_segment,)
+        The interval's ends (m/km); NaN in rows without data.
+    values : ndarray, shape (n_draws, n_segment)
+        Each draw's IRI (m/km).
+    """
+    values = iri_draws(
+        distance_m,
+        posterior.draw(n_draws, seed),
+        segment_m=segment_m,
+        last_segment=last_segment,
+    )
+    low, high = central_interval(values, level)
+    return low, high, values
+
+
+def with_iri_interval(
+    report,
+    distance_m,
+    posterior: Posterior,
+    *,
+    last_segment: str = "merge",
+    n_draws: int = DEFAULT_DRAWS,
+    seed=0,
+    level: float = DEFAULT_LEVEL,
+):
+    """An IRI report of the estimate with its interval (``iri_low_m_km``, ``iri_high_m_km``).
+
+    Parameters
+    ----------
+    report : roadfrf.roughness.IRIReport
+        The estimate's report, from :func:`roadfrf.stretches.stretch_iri` or
+        :func:`roadfrf.iri` with the same ``last_segment``.
+    distance_m : array_like, shape (n,)
+        Distance of the estimate's samples (m).
+    posterior : Posterior
+        The estimate's posterior.
+    last_segment : {"merge", "keep", "drop"}
+        The rule the report was made with.
+    n_draws : int
+        Profiles drawn.
+    seed : int or numpy.random.Generator
+        Source of the draws.
+    level : float
+        Probability of the interval, in (0, 1).
+
+    Returns
+    -------
+    roadfrf.roughness.IRIReport
+        The same report with ``iri_low_m_km``, ``iri_high_m_km`` and
+        ``interval_level`` set.
+    """
+    import dataclasses
+
+    low, high, _ = iri_interval(
+        distance_m,
+        posterior,
+        segment_m=report.segment_m,
+        last_segment=last_segment,
+        n_draws=n_draws,
+        seed=seed,
+        level=level,
+    )
+    if low.shape != report.iri_m_km.shape:
+        raise InputError(
+            f"The report has {report.iri_m_km.size} segments and the draws {low.size}; the "
+            "report of this profile with the same last_segment rule is required.",
+            parameter="report",
+        )
+    return dataclasses.replace(
+        report, iri_low_m_km=low, iri_high_m_km=high, interval_level=float(level)
+    )
