@@ -13,6 +13,11 @@ per class), estimated with the exact full-car FRF by ``roadfrf.estimate``
 - IRI per 100 m of each path against the IRI of the true path: the worst
   segment's relative error. Goal: <= 5 %.
 - MRI per 100 m against the true MRI, worst segment. Goal: <= 3 %.
+
+Each figure twice: with the exact FRF, and with the FRF calibrated from
+simulated hump passes (:func:`roadfrf.fullcar_fit.calibrate_full_car`; full
+width at 20, 15, 11 and 5 m/s, under each path alone at 15 and 8 m/s, 5 %
+noise), judged against the same bound.
 """
 
 from __future__ import annotations
@@ -28,9 +33,14 @@ from roadfrf.assess import (
     wheel_paths_wiener_bound,
 )
 from roadfrf.frf import model_frf
+from roadfrf.fullcar_fit import calibrate_full_car
 from roadfrf.inversion import pad_length
 from roadfrf.iri_paths import iri_wheel_paths
-from roadfrf.simulate_fullcar import simulate_fullcar_drive, two_track_roads
+from roadfrf.simulate_fullcar import (
+    simulate_fullcar_drive,
+    simulate_fullcar_hump,
+    two_track_roads,
+)
 from roadfrf.vehicle import FullCar
 
 CAR = FullCar()
@@ -42,6 +52,29 @@ CLASSES = {"A": 21, "B": 22, "C": 23}  # road class: seed
 RATIO_GOAL = 1.15
 IRI_GOAL = 0.05
 MRI_GOAL = 0.03
+
+
+PASSES = [("both", v) for v in (20.0, 15.0, 11.0, 5.0)] + [
+    (side, v) for side in ("left", "right") for v in (15.0, 8.0)
+]
+
+
+def calibrated():
+    """The FRF identified from simulated hump passes of both kinds (seed 1)."""
+    seeds = np.random.SeedSequence(1).spawn(len(PASSES))
+    recs = [
+        simulate_fullcar_hump(
+            CAR, v, under=u, fs_hz=FS_HZ, noise=NOISE, seed=np.random.default_rng(s)
+        )
+        for (u, v), s in zip(PASSES, seeds, strict=True)
+    ]
+    return calibrate_full_car(
+        recs,
+        [u for u, _ in PASSES],
+        wheelbase_m=CAR.wheelbase_m,
+        hump_height_m=0.02,
+        hump_length_m=0.5,
+    )
 
 
 def _band_error(est, truth) -> float:
@@ -79,12 +112,17 @@ def _bound(rec, clean, roads, frf) -> np.ndarray:
 
 def run() -> list[dict]:
     """The figures of every class, each beside its goal."""
-    frf = model_frf(CAR.matrices(), CAR.wheelbase_m)
+    exact = model_frf(CAR.matrices(), CAR.wheelbase_m)
+    frfs = {"exact FRF": exact, "calibrated FRF": calibrated()}
     rows = []
-    for road_class, seed in CLASSES.items():
-        rec, truth, clean, roads = _scenario(road_class, seed)
+    scenarios = {c: _scenario(c, seed) for c, seed in CLASSES.items()}
+    bounds = {
+        c: _bound(rec, clean, roads, exact) for c, (rec, _, clean, roads) in scenarios.items()
+    }
+    for road_class, (label, frf) in ((c, m) for c in CLASSES for m in frfs.items()):
+        rec, truth, _, _ = scenarios[road_class]
         profile = roadfrf.estimate(rec, frf)
-        bound = _bound(rec, clean, roads, frf)
+        bound = bounds[road_class]
         est_paths = {"left": profile.left_m, "right": profile.right_m}
         true_paths = {"left": truth.left_m, "right": truth.right_m}
         for k, side in enumerate(("left", "right")):
@@ -92,7 +130,7 @@ def run() -> list[dict]:
             ref = _band_error(bound[k], true_paths[side])
             rows.append(
                 {
-                    "name": f"class {road_class}, {side} path, band / two-track Wiener bound",
+                    "name": f"{road_class}, {label}, {side} path, band / 2-track bound",
                     "value": ours,
                     "baseline": ref,
                     "ratio": ours / ref,
@@ -102,7 +140,7 @@ def run() -> list[dict]:
             )
         est = iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m)
         tru = iri_wheel_paths(truth.distance_m, truth.left_m, truth.right_m)
-        for label, a, b, goal in (
+        for what, a, b, goal in (
             ("left path IRI", est.iri_left_m_km, tru.iri_left_m_km, IRI_GOAL),
             ("right path IRI", est.iri_right_m_km, tru.iri_right_m_km, IRI_GOAL),
             ("MRI", est.mri_m_km, tru.mri_m_km, MRI_GOAL),
@@ -111,7 +149,7 @@ def run() -> list[dict]:
             worst = float(np.max(rel))
             rows.append(
                 {
-                    "name": f"class {road_class}, {label} per 100 m, worst of {rel.size} segments",
+                    "name": f"{road_class}, {label}, {what} / 100 m, worst of {rel.size}",
                     "value": 100 * worst,
                     "unit": "%",
                     "baseline": 100 * float(np.median(rel)),  # the median segment, for scale

@@ -17,6 +17,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import roadfrf
+from roadfrf.assess import EVALUATION_BAND_M, relative_error
 from roadfrf.cli import main
 from roadfrf.errors import InputError
 from roadfrf.frf import model_frf
@@ -127,6 +128,23 @@ def test_cli_calibrates_both_kinds_in_one_call(tmp_path, capsys):
     assert np.linalg.norm(frf.response(f) - exact.response(f)) < 2e-2 * np.linalg.norm(
         exact.response(f)
     )
+    # The calibrated FRF inverts a drive down to its longest waves (50 m, 0.2 Hz at 10 m/s).
+    drive, truth, profile = (tmp_path / n for n in ("d.csv", "t.csv", "p.csv"))
+    sim = ["simulate", "drive", "--car", "full", "--length", "300", "--fs", "200", "--seed", "3"]
+    assert main([*sim, "--road-class", "B", "--out", str(drive), "--truth", str(truth)]) == 0
+    assert main(["estimate", str(drive), "--frf", str(out), "--out", str(profile)]) == 0
+    est = np.genfromtxt(profile, delimiter=",", names=True)
+    true = np.genfromtxt(truth, delimiter=",", names=True)
+    for side in ("left", "right"):
+        eps = relative_error(
+            est[side],
+            true[side],
+            fs_hz=200.0,
+            speed_m_s=10.0,
+            band_m=EVALUATION_BAND_M,
+            drop_s=10.0,
+        )
+        assert eps < 0.16, side  # the exact FRF's tolerance (tests/test_wheel_paths.py)
     capsys.readouterr()
     full_only = [p for p in files if "full" in p]
     assert (

@@ -48,6 +48,7 @@ from .vehicle import FullCar
 __all__ = [
     "FULL_CAR_SENSORS",
     "HUMP_UNDER_KEY",
+    "FIT_BAND_HZ",
     "FULLCAR_BAND_HZ",
     "hump_under",
     "is_full_car_recording",
@@ -60,7 +61,11 @@ FULL_CAR_SENSORS = tuple(FullCar().matrices().sensors)
 #: The comment key that says which wheel paths a hump lies under.
 HUMP_UNDER_KEY = "hump-under:"
 #: Band the full car is fitted on (Hz).
-FULLCAR_BAND_HZ = (0.3, 30.0)
+FIT_BAND_HZ = (0.3, 30.0)
+#: Band its FRF is trusted on (Hz), that of the modal fit: a physical car
+#: keeps its static limit and its high-frequency asymptote outside the
+#: fitted band, where a road's longest waves lie (0.2 Hz at 10 m/s).
+FULLCAR_BAND_HZ = (0.05, 50.0)
 #: Closest the centre of mass may come to an axle, as a fraction of the wheelbase.
 MIN_AXLE_FRACTION = 0.02
 #: Seconds at a pass's end its first noise estimate comes from.
@@ -225,7 +230,8 @@ def calibrate_full_car(
     -------
     FRF
         Method ``"fullcar"``: the fitted full car's exact FRF to the four
-        contacts, trusted on :data:`FULLCAR_BAND_HZ`; ``info`` holds the
+        contacts, fitted on :data:`FIT_BAND_HZ` and trusted on
+        :data:`FULLCAR_BAND_HZ`; ``info`` holds the
         fitted parameters per unit body mass, the cost, the speeds and where
         each hump lay.
 
@@ -273,7 +279,7 @@ def calibrate_full_car(
             "required to separate the front and rear contacts."
         )
     f = data.freq_hz
-    band = (f >= FULLCAR_BAND_HZ[0]) & (f <= min(FULLCAR_BAND_HZ[1], 0.4 * data.fs_hz))
+    band = (f >= FIT_BAND_HZ[0]) & (f <= min(FIT_BAND_HZ[1], 0.4 * data.fs_hz))
     Y = data.Y[..., band]
     R = _contact_spectra(data.R, under)[..., band]
     fb = f[band]
