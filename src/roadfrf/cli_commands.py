@@ -233,7 +233,6 @@ def _cmd_import(args) -> int:
 
 def _cmd_calibrate(args) -> int:
     from .frffile import export_uff, save_frf
-    from .identify import calibrate
     from .io import read_recording
 
     out = _out_folder(args.out)
@@ -249,13 +248,9 @@ def _cmd_calibrate(args) -> int:
     recordings = [read_recording(p) for p in args.humps]
     for rec in recordings:
         _check_live(rec, rec.sensors, "remove the column from every hump test")
-    frf = calibrate(
-        recordings,
-        wheelbase_m=args.wheelbase,
-        hump_height_m=args.hump_height,
-        hump_length_m=args.hump_length,
-        method=args.method,
-    )
+    from .calibrate_cli import calibrate_command
+
+    frf = calibrate_command(args, recordings)
     save_frf(out, frf)  # first: it refuses an FRF it cannot store before writing anything
     if uff is not None:
         hi = min(frf.band_hz[1], recordings[0].fs_hz / 2)

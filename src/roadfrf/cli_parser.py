@@ -288,11 +288,57 @@ def _add_analysis_commands(sub) -> None:
         sub, "calibrate", "calibrate", "Identify the car's FRF from hump tests (one CSV per test)."
     )
     cal.add_argument(
-        "humps", nargs="+", metavar="HUMP.csv", help="hump recordings with a 'speed' column"
+        "humps",
+        nargs="+",
+        metavar="HUMP.csv",
+        help="hump recordings with a 'speed' column (with --find-humps: one drive)",
     )
     cal.add_argument("--wheelbase", type=_positive, required=True, help="wheelbase (m)")
-    cal.add_argument("--hump-height", type=_positive, required=True, help="hump height (m)")
-    cal.add_argument("--hump-length", type=_positive, required=True, help="hump length (m)")
+    cal.add_argument(
+        "--hump-height", type=_positive, default=None, help="hump height (m; cosine, trapezoid)"
+    )
+    cal.add_argument(
+        "--hump-length",
+        type=_positive,
+        default=None,
+        help="hump length along the road (m; cosine, trapezoid with its ramps)",
+    )
+    cal.add_argument(
+        "--hump-shape",
+        choices=("cosine", "trapezoid"),
+        default="cosine",
+        help="shape of a hump given by its size: cosine (the paper's, default) or trapezoid "
+        "(ramps of --hump-ramp up and down, a flat top between)",
+    )
+    cal.add_argument(
+        "--hump-ramp", type=_positive, default=None, help="length of each trapezoid ramp (m)"
+    )
+    cal.add_argument(
+        "--hump-profile",
+        default=None,
+        metavar="HUMP.csv",
+        help="measured hump shape instead: CSV with 'distance' and 'height' columns (m) or two "
+        "numbers a line; it must start and end at height 0",
+    )
+    cal.add_argument(
+        "--find-humps",
+        action="store_true",
+        help="the recording is one drive over the hump several times: find each pass, time it "
+        "and use those it trusts (which, and why others not, on stderr)",
+    )
+    cal.add_argument(
+        "--speed", type=_nonzero, default=None, help="speed for a drive with no speed column (m/s)"
+    )
+    cal.add_argument(
+        "--sensors",
+        default=None,
+        help="channels to use, comma-separated (default all), such as 'body' for a phone alone",
+    )
+    cal.add_argument(
+        "--force",
+        action="store_true",
+        help="write an FRF that does not explain its data (the verdict is kept in the file)",
+    )
     cal.add_argument(
         "--method",
         choices=("halfcar", "modal", "shape", "direct"),

@@ -34,13 +34,16 @@ __all__ = ["HALF_CAR_SENSORS", "fit_halfcar", "halfcar_from_theta"]
 
 #: Sensor names the grey-box model knows where to place.
 HALF_CAR_SENSORS = ("body", "rear_axle", "front_axle")
+#: Closest the centre of mass may come to an axle, as a fraction of the wheelbase.
+MIN_AXLE_FRACTION = 0.02
 
 
 def halfcar_from_theta(theta: np.ndarray, wheelbase_m: float) -> HalfCar:
     """The half car (per unit body mass) of a parameter vector.
 
     ``[J, m3, m4, k1, k2, k3, k4, c1, c2, ct3, ct4] = exp(theta[:11])`` (each
-    clipped to ``exp(+-30)``), ``m1 = 1`` and ``e1 = L / (1 + exp(-theta[11]))``,
+    clipped to ``exp(+-30)``), ``m1 = 1`` and ``e1 = L / (1 + exp(-theta[11]))``
+    (kept within :data:`MIN_AXLE_FRACTION` of ``L`` from either axle),
     ``e2 = L - e1``: every parameter positive and the centre of mass between
     the axles, with no bounds in the search.
 
@@ -60,7 +63,9 @@ def halfcar_from_theta(theta: np.ndarray, wheelbase_m: float) -> HalfCar:
         per kg of body mass.
     """
     p = np.exp(np.clip(theta[:11], -30.0, 30.0))
-    frac = 1.0 / (1.0 + np.exp(-theta[11]))
+    # The centre of mass kept inside MIN_AXLE_FRACTION of either axle: a fit
+    # drifting onto an axle would otherwise leave a car with no arm there.
+    frac = np.clip(1.0 / (1.0 + np.exp(-theta[11])), MIN_AXLE_FRACTION, 1 - MIN_AXLE_FRACTION)
     e1 = wheelbase_m * frac
     return HalfCar(
         body_mass_kg=1.0,
@@ -114,7 +119,7 @@ def _starts(poles_hz: np.ndarray, damping: np.ndarray, wheelbase_m: float) -> li
 
 
 def fit_halfcar(
-    data, band: np.ndarray, noise_std: np.ndarray, poles_hz, damping
+    data, band: np.ndarray, noise_std: np.ndarray, poles_hz, damping, noise_power=None
 ) -> tuple[ModelResponse, dict]:
     """Fit a half car to hump data (see the module docstring).
 
@@ -139,6 +144,10 @@ def fit_halfcar(
     damping : sequence of float
         Damping ratios of the same modes: their median sets the starting
         dampers.
+    noise_power : ndarray, broadcastable to (k, q, nf), optional
+        Expected ``|N|^2`` per bin ((m/s^2)^2, unnormalised FFT units) of a
+        noise that is not white (a drive's road around a hump): the weights
+        are then ``1 / noise_power`` bin by bin, and ``noise_std`` is unused.
 
     Returns
     -------
@@ -153,6 +162,8 @@ def fit_halfcar(
     Y = data.Y[..., band]
     R = data.R[..., band]
     sqrt_w = 1.0 / (np.sqrt(data.n_fft) * np.asarray(noise_std))[None, :, None]
+    if noise_power is not None:  # coloured noise: ML weights bin by bin
+        sqrt_w = 1.0 / np.sqrt(np.broadcast_to(noise_power, data.Y.shape)[..., band])
     wheelbase = float(data.wheelbase_m)
     sensors = data.sensors
 

@@ -3,8 +3,19 @@
 Every identification method (:mod:`roadfrf.identify`) works on the hump
 tests zero-padded to one common FFT length (each record starts at rest and
 ends settled, so padding adds nothing), so tests of different durations
-share one frequency grid. The hump under each contact is rebuilt from the
-speed, wheelbase and hump shape (:func:`roadfrf.roads.hump_contacts`).
+share one frequency grid. The hump under each contact is its exact
+spectrum (:mod:`roadfrf.hump_shapes`) at the speed each wheel crosses it,
+delayed to the instant it does (to a fraction of a sample when a pass was
+found in a drive, :mod:`roadfrf.find_humps`):
+
+.. math::
+
+    R_i(f) = \\frac{f_s}{|v_i|} Z\\left(\\frac{f}{|v_i|}\\right)
+    e^{-2 \\pi j f (t_i - t_{start})},
+
+``t_i`` the instant contact ``i`` reaches the hump's start and ``t_start``
+the record's first sample (the ``f_s`` factor makes it comparable with the
+unnormalised FFT of the samples).
 """
 
 from __future__ import annotations
@@ -18,8 +29,6 @@ import scipy.fft
 from .errors import InputError
 from .limits import (
     HUMP_FS_MIN_HZ,
-    HUMP_HEIGHT_RANGE_M,
-    HUMP_LENGTH_RANGE_M,
     HUMP_SPEED_MAX_M_S,
     WHEELBASE_RANGE_M,
     check_acceleration,
@@ -29,9 +38,17 @@ from .limits import (
     real,
 )
 from .records import Recording
-from .roads import hump_contacts
 
-__all__ = ["MIN_DECAY_S", "MAX_SETTLED_RATIO", "HumpData", "hump_data"]
+__all__ = [
+    "MIN_DECAY_S",
+    "MIN_SETTLING_S",
+    "MAX_SETTLED_RATIO",
+    "MAX_END_RATIO",
+    "HumpData",
+    "HumpPass",
+    "hump_data",
+    "pass_data",
+]
 
 #: Settling time a hump record must hold after the trailing wheel leaves the hump (s).
 MIN_DECAY_S = 2.0
@@ -40,6 +57,16 @@ MIN_DECAY_S = 2.0
 #: noise (2 to 10 % measured with 5 to 20 % noise), a drive over a road
 #: keeps moving (over 100 %).
 MAX_SETTLED_RATIO = 0.5
+#: Shortest settling a hump record may hold when its end has settled (s): a
+#: record that stops a little before ``MIN_DECAY_S`` is used when its last
+#: ``END_WINDOW_S`` keep under ``MAX_END_RATIO`` of the crossing's level.
+MIN_SETTLING_S = 1.5
+#: Length of a record's end judged for settling (s).
+END_WINDOW_S = 0.3
+#: Largest RMS of a short record's end, as a fraction of its RMS during the
+#: crossing, for it to count as settled (the car's free decay is then below
+#: a few percent of the response and the sensor noise dominates).
+MAX_END_RATIO = 0.05
 
 
 @dataclass(frozen=True, eq=False)
@@ -84,6 +111,116 @@ class HumpData:
     wheelbase_m: float
 
 
+@dataclass(frozen=True, eq=False)
+class HumpPass:
+    """One crossing of the hump: the record and when and how fast each wheel met it.
+
+    Attributes
+    ----------
+    recording : Recording
+        The accelerations around the crossing (m/s^2), one uniform rate.
+    lead_time_s : float
+        Instant the leading wheel (front when moving forwards) reaches the
+        hump's start, on the record's own time axis (s); any real number,
+        not only a sample time.
+    speed_m_s : float
+        Signed speed of the leading wheel over the hump (m/s).
+    trail_delay_s : float
+        Time from the leading to the trailing wheel reaching the hump (s),
+        ``L / |v|`` at constant speed.
+    trail_speed_m_s : float
+        Signed speed of the trailing wheel over the hump (m/s).
+    """
+
+    recording: Recording
+    lead_time_s: float
+    speed_m_s: float
+    trail_delay_s: float
+    trail_speed_m_s: float
+
+
+def pass_data(
+    passes: Sequence[HumpPass],
+    *,
+    wheelbase_m: float,
+    shape,
+    sensors: tuple[str, ...],
+    road=None,
+) -> HumpData:
+    """Hump passes on one frequency grid, the hump under each contact from its exact spectrum.
+
+    ``Y`` is the FFT of each record zero-padded to the common length;
+    ``R_i = fs / |v_i| Z(f / |v_i|) exp(-2 pi j f (t_i - t_0))`` for the
+    leading and trailing contact (module docstring), rows rear then front.
+
+    Parameters
+    ----------
+    passes : sequence of HumpPass
+        The crossings, all at one sampling rate (Hz), with the channels of
+        ``sensors`` (m/s^2).
+    wheelbase_m : float
+        Distance between the contacts (m).
+    shape : CosineHump, TrapezoidHump or MeasuredHump
+        The hump (:mod:`roadfrf.hump_shapes`).
+    sensors : tuple of str
+        Channels to use, in this order.
+    road : tuple of two ndarray, optional
+        For one pass over a known road instead of the hump: the road under
+        the rear and front contact at the record's samples (m); its FFT is
+        the input spectrum, and ``shape`` is unused.
+
+    Returns
+    -------
+    HumpData
+        The spectra of the accelerations and of the hump under each contact.
+    """
+    fs = passes[0].recording.fs_hz
+    n_fft = scipy.fft.next_fast_len(max(p.recording.time_s.size for p in passes), real=True)
+    f = scipy.fft.rfftfreq(n_fft, 1.0 / fs)
+    Y = np.stack([scipy.fft.rfft(p.recording.matrix(sensors), n=n_fft, axis=-1) for p in passes])
+    R = np.empty((len(passes), 2, f.size), dtype=complex)
+    if road is not None:
+        R[0] = scipy.fft.rfft(np.vstack(road), n=n_fft, axis=-1)
+    for k, p in enumerate(passes if road is None else ()):
+        t0 = p.recording.time_s[0]
+        lead = _sampled_spectrum(shape, f, fs, p.speed_m_s, p.lead_time_s - t0)
+        trail = _sampled_spectrum(
+            shape, f, fs, p.trail_speed_m_s, p.lead_time_s + p.trail_delay_s - t0
+        )
+        R[k] = (trail, lead) if p.speed_m_s > 0 else (lead, trail)
+    return HumpData(
+        freq_hz=f,
+        Y=Y,
+        R=R,
+        speeds_m_s=np.array([p.speed_m_s for p in passes]),
+        sensors=tuple(sensors),
+        n_fft=n_fft,
+        fs_hz=fs,
+        wheelbase_m=float(wheelbase_m),
+    )
+
+
+#: Images of the hump's spectrum summed on each side of the band (Poisson's
+#: sum): the FFT of the hump sampled at the record's times, as the
+#: accelerations are, without an anti-alias filter.
+ALIAS_TERMS = 16
+
+
+def _sampled_spectrum(
+    shape, f: np.ndarray, fs: float, v: float, delay_s: float, images: int = ALIAS_TERMS
+) -> np.ndarray:
+    """FFT of the hump met at ``delay_s`` after the first sample at speed ``v``, sampled at ``fs``.
+
+    Poisson's sum of the continuous transform ``fs / |v| Z(f / |v|)
+    exp(-2 pi j f delay)`` over its images ``f + m fs``, ``|m| <=``
+    ``images`` (default :data:`ALIAS_TERMS`): exact for any ``delay_s``
+    (not only whole samples).
+    """
+    images = f[:, None] + fs * np.arange(-images, images + 1)[None, :]
+    terms = shape.spectrum(images / abs(v)) * np.exp(-2j * np.pi * images * delay_s)
+    return fs / abs(v) * terms.sum(axis=1)
+
+
 def _constant_speed(rec: Recording) -> float:
     """The recording's one speed (m/s, signed); an error unless it is constant and non-zero."""
     if rec.speed_m_s is None:
@@ -102,24 +239,25 @@ def hump_data(
     recordings: list[Recording],
     *,
     wheelbase_m: float,
-    hump_height_m: float,
-    hump_length_m: float,
+    hump_height_m: float | None = None,
+    hump_length_m: float | None = None,
     sensors: Sequence[str] | None = None,
+    hump_shape=None,
 ) -> HumpData:
     """Check hump recordings and bring them to one frequency grid.
 
-    The hump under each contact is rebuilt from the speed, wheelbase and
-    hump shape at the recording's own time stamps (t = 0 when the leading
-    wheel reaches the hump, method.md section 4): the contact that meets
-    the hump at distance ``z`` from its start sees (Eq. 18)
+    The hump under each contact is its exact spectrum at the recording's
+    speed, delayed to the instant the contact meets it (t = 0 when the
+    leading wheel reaches the hump, method.md section 4; the trailing one
+    ``L / |v|`` later): :func:`pass_data`. By default the hump is the
+    cosine of Eq. 18,
 
     .. math::
 
         r(z) = \\frac{h}{2} \\left(1 - \\cos \\frac{2 \\pi z}{l}\\right),
         \\qquad 0 \\le z \\le l,
 
-    zero elsewhere, with ``z = |v| t`` for the leading contact and
-    ``z = |v| t - L`` for the trailing one.
+    zero elsewhere; ``hump_shape`` gives another.
 
     Parameters
     ----------
@@ -130,14 +268,18 @@ def hump_data(
         sampling rate (Hz).
     wheelbase_m : float
         Distance between the rear and front contacts ``L`` (m), > 0.
-    hump_height_m : float
-        Height of the hump ``h`` (m), > 0.
-    hump_length_m : float
-        Length of the hump along the road ``l`` (m), > 0.
+    hump_height_m : float, optional
+        Height of the cosine hump ``h`` (m), > 0; unused with ``hump_shape``.
+    hump_length_m : float, optional
+        Length of the cosine hump along the road ``l`` (m), > 0; unused
+        with ``hump_shape``.
     sensors : sequence of str, optional
         Channels to use, in this order; every recording must have them. By
         default all channels of the first recording, which every other
         recording must have too (no more, no fewer).
+    hump_shape : CosineHump, TrapezoidHump or MeasuredHump, optional
+        The hump's shape (:mod:`roadfrf.hump_shapes`); the cosine of the
+        given height and length when omitted.
 
     Returns
     -------
@@ -153,12 +295,10 @@ def hump_data(
         changes, the rates differ, a channel is constant, or a record is too
         short or starts after t = 0.
     """
+    from .hump_shapes import hump_shape as _the_shape
+
     recordings = _recording_list(recordings)
-    for name, value, (low, high) in (
-        ("wheelbase_m", wheelbase_m, WHEELBASE_RANGE_M),
-        ("hump_height_m", hump_height_m, HUMP_HEIGHT_RANGE_M),
-        ("hump_length_m", hump_length_m, HUMP_LENGTH_RANGE_M),
-    ):
+    for name, value, (low, high) in (("wheelbase_m", wheelbase_m, WHEELBASE_RANGE_M),):
         number = real(value, name, what="a finite length > 0 m")
         if not number > 0:
             raise InputError(
@@ -168,10 +308,11 @@ def hump_data(
         if not low <= number <= high:
             raise InputError(
                 f"{name} = {number:g} m is outside the {low:g} to {high:g} m expected of "
-                f"{'a road vehicle' if name == 'wheelbase_m' else 'a calibration hump'}; "
-                "a length in metres is required.",
+                "a road vehicle; a length in metres is required.",
                 parameter=name,
             )
+    shape = _the_shape(hump_shape, hump_height_m=hump_height_m, hump_length_m=hump_length_m)
+    hump_length_m = shape.length_m
     names = tuple(recordings[0].sensors) if sensors is None else _sensor_names(sensors)
     if not names:
         raise InputError(
@@ -209,13 +350,7 @@ def hump_data(
                 raise InputError(
                     f"{rec.source}: channel {c!r} {why}; a working sensor is required."
                 )
-        need = (wheelbase_m + hump_length_m) / abs(v) + MIN_DECAY_S
-        if rec.time_s[-1] < need:
-            raise InputError(
-                f"{rec.source}: ends at t = {rec.time_s[-1]:g} s; at {v:g} m/s it must run "
-                f"to at least {need:g} s to hold the hump and {MIN_DECAY_S:g} s of settling "
-                "after it."
-            )
+        _check_settled(rec, v, names, wheelbase_m, hump_length_m)
         if rec.time_s[0] > 0:
             raise InputError(
                 f"{rec.source}: starts at t = {rec.time_s[0]:g} s; a hump test must start "
@@ -223,27 +358,45 @@ def hump_data(
             )
         _check_single_pass(rec, v, names, wheelbase_m, hump_length_m)
         speeds.append(v)
-    n_fft = scipy.fft.next_fast_len(max(r.time_s.size for r in recordings), real=True)
-    Y = np.stack([scipy.fft.rfft(rec.matrix(names), n=n_fft, axis=-1) for rec in recordings])
-    R = np.stack(
-        [
-            scipy.fft.rfft(
-                hump_contacts(rec.time_s, v, wheelbase_m, hump_height_m, hump_length_m),
-                n=n_fft,
-                axis=-1,
-            )
-            for rec, v in zip(recordings, speeds, strict=True)
-        ]
-    )
-    return HumpData(
-        freq_hz=scipy.fft.rfftfreq(n_fft, 1.0 / fs),
-        Y=Y,
-        R=R,
-        speeds_m_s=np.array(speeds),
-        sensors=names,
-        n_fft=n_fft,
-        fs_hz=fs,
-        wheelbase_m=float(wheelbase_m),
+    passes = [
+        HumpPass(rec, 0.0, v, wheelbase_m / abs(v), v)
+        for rec, v in zip(recordings, speeds, strict=True)
+    ]
+    return pass_data(passes, wheelbase_m=wheelbase_m, shape=shape, sensors=names)
+
+
+def _check_settled(rec: Recording, v: float, names, wheelbase_m: float, length_m: float) -> None:
+    """An error unless the record holds the crossing and the car's settling after it.
+
+    ``MIN_DECAY_S`` after the trailing wheel leaves the hump is always
+    enough; a record that stops earlier (but after ``MIN_SETTLING_S``) is
+    used when its last ``END_WINDOW_S`` keep under ``MAX_END_RATIO`` of
+    the crossing's RMS in every channel.
+    """
+    t = rec.time_s
+    crossed = (wheelbase_m + length_m) / abs(v)
+    need = crossed + MIN_DECAY_S
+    if t[-1] >= need:
+        return
+    ratio = np.inf
+    if t[-1] >= crossed + MIN_SETTLING_S:
+        during = (t >= 0) & (t <= crossed + 0.5)
+        end = t >= t[-1] - END_WINDOW_S
+        ratios = []
+        for c in names:
+            a = rec.channels[c] - np.median(rec.channels[c])
+            with np.errstate(all="ignore"):
+                ratios.append(np.sqrt(np.mean(a[end] ** 2) / np.mean(a[during] ** 2)))
+        ratio = float(np.max(ratios))  # every channel settled, the slow body too
+        if ratio <= MAX_END_RATIO:
+            return
+    still = "" if not np.isfinite(ratio) else f" and its last {END_WINDOW_S:g} s keep {ratio:.0%} "
+    if still:
+        still += "of the crossing's level (the car still moves)"
+    raise InputError(
+        f"{rec.source}: ends at t = {t[-1]:g} s, {t[-1] - crossed:.3g} s after the trailing "
+        f"wheel left the hump at {v:g} m/s{still}; a hump test must hold the car's settling "
+        f"after the hump ({MIN_DECAY_S:g} s, to t = {need:.3g} s, is always enough)."
     )
 
 
@@ -349,3 +502,46 @@ def _noise_std(data: HumpData, H: np.ndarray, band: np.ndarray) -> np.ndarray:
     """
     resid = data.Y[..., band] - np.einsum("qcf,kcf->kqf", H[..., band], data.R[..., band])
     return np.sqrt(np.mean(np.abs(resid) ** 2, axis=(0, 2)) / data.n_fft)
+
+
+#: Smallest noise standard deviation assumed of a channel, as a fraction of
+#: its level during the crossing: noise-free (simulated) records still hold
+#: the model's discretisation error, about 1e-4 of the response.
+QUIET_FLOOR = 1e-3
+
+
+def quiet_noise_power(recordings: list[Recording], data: HumpData, length_m: float) -> np.ndarray:
+    """Expected noise power per bin of each hump test, from where the car is still.
+
+    Where the car is at rest (before t = 0) or has settled (``MIN_DECAY_S``
+    after the trailing wheel left the hump; the last ``END_WINDOW_S`` of a
+    shorter record) the channels hold only the sensor noise; for white noise
+    of standard deviation ``sigma`` over the record's ``n`` samples an
+    unnormalised FFT bin has ``E |N|^2 = n sigma^2``.
+
+    Parameters
+    ----------
+    recordings : list of Recording
+        The hump tests, as given to :func:`hump_data`.
+    data : HumpData
+        Their spectra (for the sensors and speeds).
+    length_m : float
+        Length of the hump (m).
+
+    Returns
+    -------
+    ndarray, shape (k, q, 1)
+        ``n sigma_c^2`` per test and sensor ((m/s^2)^2).
+    """
+    out = np.empty((len(recordings), len(data.sensors), 1))
+    for k, (rec, v) in enumerate(zip(recordings, data.speeds_m_s, strict=True)):
+        t = rec.time_s
+        crossed = (data.wheelbase_m + length_m) / abs(v)
+        quiet = (t < 0) | (t > crossed + MIN_DECAY_S)
+        if quiet.sum() < 0.5 * rec.fs_hz:
+            quiet = t >= t[-1] - END_WINDOW_S
+        for c, name in enumerate(data.sensors):
+            a = rec.channels[name]
+            floor = (QUIET_FLOOR * np.std(a[~quiet])) ** 2 if np.any(~quiet) else 0.0
+            out[k, c, 0] = t.size * max(float(np.var(a[quiet])), floor, 1e-30)
+    return out

@@ -39,7 +39,7 @@ import numpy as np
 
 from .errors import InputError
 from .frf import FRF, TabulatedResponse
-from .humps import HumpData, _fit_coherence, _noise_std, hump_data
+from .humps import HumpData, _fit_coherence, _noise_std, hump_data, quiet_noise_power
 from .modal_fit import MODAL_BAND_HZ, ModalFit, fit_modal
 from .paper_fit import SHAPE_BAND_HZ, SHAPE_SEGMENTS, direct_frf, shape_update
 from .records import Recording
@@ -56,6 +56,7 @@ __all__ = [
     "ModalFit",
     "fit_modal",
     "calibrate",
+    "fit_passes",
 ]
 
 Method = Literal["direct", "shape", "modal", "halfcar"]
@@ -72,12 +73,27 @@ def _need_two_speeds(data: HumpData, method: str) -> None:
         )
 
 
+def _shape_info(shape) -> dict:
+    """The hump's description for the FRF file: its kind and sizes (m)."""
+    from .hump_shapes import CosineHump, TrapezoidHump
+
+    if isinstance(shape, CosineHump):
+        return {"hump_height_m": shape.height_m, "hump_length_m": shape.length_m}
+    if isinstance(shape, TrapezoidHump):
+        return {
+            "hump_height_m": shape.height_m,
+            "hump_length_m": shape.length_m,
+            "hump_ramp_m": shape.ramp_m,
+        }
+    return {"hump_height_m": shape.peak_m, "hump_length_m": shape.length_m}
+
+
 #: Cost margin per parameter the half car may lose against the modal model
 #: and still be preferred (units of half the noise variance, as the cost).
 HALFCAR_TOLERANCE = 5.0
 
 
-def _prefer_halfcar(data: HumpData, fit: ModalFit):
+def _prefer_halfcar(data: HumpData, fit: ModalFit, noise_power=None):
     """The grey-box half car when the sensors allow it and the data do not reject it.
 
     Both models are compared on the same noise-weighted cost; the half car
@@ -91,10 +107,12 @@ def _prefer_halfcar(data: HumpData, fit: ModalFit):
     modal, band, sigma = fit.model, fit.in_band, fit.noise_std_m_s2
     if not set(data.sensors) <= set(HALF_CAR_SENSORS):
         return modal, "modal", {"used": False, "reason": "sensors unknown to the half-car model"}
-    weights = 1.0 / (data.n_fft * sigma**2)
+    weights = (1.0 / (data.n_fft * sigma**2))[None, :, None]
+    if noise_power is not None:  # coloured noise (a drive's road): weights bin by bin
+        weights = 1.0 / np.broadcast_to(noise_power, data.Y.shape)[..., band]
     pred = np.einsum("qcf,tcf->tqf", modal.response(data.freq_hz[band]), data.R[..., band])
-    modal_cost = 0.5 * float(np.sum(np.abs(data.Y[..., band] - pred) ** 2 * weights[None, :, None]))
-    model, info = fit_halfcar(data, band, sigma, fit.poles_hz, fit.damping_ratio)
+    modal_cost = 0.5 * float(np.sum(np.abs(data.Y[..., band] - pred) ** 2 * weights))
+    model, info = fit_halfcar(data, band, sigma, fit.poles_hz, fit.damping_ratio, noise_power)
     n_modal = 4 * modal.poles_rad_s.size + data.Y.shape[1] * (2 * modal.poles_rad_s.size - 1)
     margin = HALFCAR_TOLERANCE * max(n_modal - 12, 1)
     used = info["cost"] - modal_cost < margin
@@ -106,10 +124,12 @@ def calibrate(
     recordings: list[Recording],
     *,
     wheelbase_m: float,
-    hump_height_m: float,
-    hump_length_m: float,
+    hump_height_m: float | None = None,
+    hump_length_m: float | None = None,
     method: Method = "halfcar",
     sensors: Sequence[str] | None = None,
+    hump_shape=None,
+    force: bool = False,
 ) -> FRF:
     """Identify the car's FRF from hump tests.
 
@@ -128,10 +148,11 @@ def calibrate(
         the hump, the same sensors (m/s^2) and sampling rate (Hz) in all.
     wheelbase_m : float
         Distance between the rear and front contacts (m), > 0.
-    hump_height_m : float
-        Height of the hump (m), > 0.
-    hump_length_m : float
-        Length of the hump along the road (m), > 0.
+    hump_height_m : float, optional
+        Height of the cosine hump (m), > 0; unused with ``hump_shape``.
+    hump_length_m : float, optional
+        Length of the cosine hump along the road (m), > 0; unused with
+        ``hump_shape``.
     method : {"halfcar", "modal", "shape", "direct"}
         See the module docstring. ``"halfcar"`` (default) fits the modal
         model, then the half car's own parameters, and keeps the half car
@@ -140,14 +161,21 @@ def calibrate(
     sensors : sequence of str, optional
         Channels to use, in this order; all (the same in every file) by
         default.
+    hump_shape : CosineHump, TrapezoidHump or MeasuredHump, optional
+        The hump's shape (:mod:`roadfrf.hump_shapes`); the cosine of
+        ``hump_height_m`` and ``hump_length_m`` when omitted.
+    force : bool, default False
+        Return an FRF that does not explain its data (:mod:`roadfrf.verdict`)
+        instead of raising; the verdict is in its ``info["verdict"]``.
 
     Returns
     -------
     FRF
         The identified FRF (s^-2), trusted in its ``band_hz`` (Hz), with the
         per-sensor noise its fit leaves (m/s^2) and, in ``info``, the
-        tests' speeds (m/s), the FFT length and rate (Hz), the hump's size
-        (m) and, for the modal and half-car fits, their cost and modes.
+        tests' speeds (m/s), the FFT length and rate (Hz), the hump, the
+        verdict on the fit and, for the modal and half-car fits, their cost
+        and modes.
 
     Raises
     ------
@@ -155,26 +183,95 @@ def calibrate(
         When ``method`` is not one of :data:`METHODS`, a geometry value is
         not > 0, the tests are not at two or more distinct speeds, or a
         recording is unusable (see :func:`hump_data`); ``parameter`` names
-        the argument at fault where one is.
+        the argument at fault where one is. An
+        :class:`~roadfrf.verdict.UnexplainedData` (an InputError) when the
+        FRF does not explain the tests and ``force`` is not set.
     """
     if not isinstance(method, str) or method not in METHODS:
         raise InputError(
             f"Unknown method {method!r}; allowed: {', '.join(METHODS)}.", parameter="method"
         )
-    data = hump_data(
-        recordings,
-        wheelbase_m=wheelbase_m,
-        hump_height_m=hump_height_m,
-        hump_length_m=hump_length_m,
-        sensors=sensors,
+    from .hump_shapes import hump_shape as _the_shape
+
+    shape = _the_shape(hump_shape, hump_height_m=hump_height_m, hump_length_m=hump_length_m)
+    data = hump_data(recordings, wheelbase_m=wheelbase_m, sensors=sensors, hump_shape=shape)
+    noise = quiet_noise_power(recordings, data, shape.length_m)
+    return fit_passes(
+        data,
+        noise,
+        method=method,
+        shape=shape,
+        names=[r.source for r in recordings],
+        force=force,
     )
-    _need_two_speeds(data, method)
+
+
+def fit_passes(
+    data: HumpData,
+    noise_power: np.ndarray,
+    *,
+    method: Method,
+    shape,
+    names: Sequence[str],
+    force: bool = False,
+    info: dict | None = None,
+    coloured: bool = False,
+    two_speeds: bool = True,
+) -> FRF:
+    """The FRF of hump passes on one grid by ``method``, judged against the noise.
+
+    Parameters
+    ----------
+    data : HumpData
+        The passes' spectra (:func:`hump_data` or :func:`roadfrf.humps.pass_data`).
+    noise_power : ndarray, broadcastable to (k, q, nf)
+        The noise each bin should hold ((m/s^2)^2, unnormalised FFT units),
+        for the verdict (:mod:`roadfrf.verdict`).
+    method : {"halfcar", "modal", "shape", "direct"}
+        See the module docstring.
+    shape : CosineHump, TrapezoidHump, MeasuredHump or None
+        The hump, recorded in ``info`` (``None``: a known road, no hump).
+    names : sequence of str
+        A name for each pass, for the verdict's sentence.
+    force : bool, default False
+        Return an FRF the verdict refuses instead of raising.
+    info : dict, optional
+        More to record in the FRF's ``info`` (JSON-able).
+    coloured : bool, default False
+        Weight the half-car fit by ``1 / noise_power`` bin by bin (the
+        maximum-likelihood weights of a noise that is not white, such as a
+        drive's road around the hump) instead of by the white noise its
+        residual leaves.
+    two_speeds : bool, default True
+        Require passes at two or more distinct speeds (a known road at one
+        speed, fitted by a physical model, does not need them).
+
+    Returns
+    -------
+    FRF
+        As :func:`calibrate`.
+
+    Raises
+    ------
+    InputError
+        When the passes are not at two distinct speeds for a method that
+        needs them; :class:`~roadfrf.verdict.UnexplainedData` when the FRF
+        does not explain them and ``force`` is not set.
+    """
+    from .verdict import UnexplainedData, judge_fit
+
+    if not isinstance(method, str) or method not in METHODS:
+        raise InputError(
+            f"Unknown method {method!r}; allowed: {', '.join(METHODS)}.", parameter="method"
+        )
+    if two_speeds:
+        _need_two_speeds(data, method)
     common = {
         "speeds_m_s": [float(v) for v in data.speeds_m_s],
         "n_fft": int(data.n_fft),
         "fs_hz": float(data.fs_hz),
-        "hump_height_m": float(hump_height_m),
-        "hump_length_m": float(hump_length_m),
+        **({} if shape is None else {"hump": shape.describe(), **_shape_info(shape)}),
+        **(info or {}),
     }
     f = data.freq_hz
     if method in ("modal", "halfcar"):
@@ -188,7 +285,9 @@ def calibrate(
             damping_ratio=list(fit.damping_ratio),
         )
         if method == "halfcar":
-            model, method, common["halfcar"] = _prefer_halfcar(data, fit)
+            model, method, common["halfcar"] = _prefer_halfcar(
+                data, fit, noise_power if coloured else None
+            )
         H = model.response(f)
     else:
         H_direct = direct_frf(data.Y, data.R)
@@ -203,9 +302,14 @@ def calibrate(
         H = model.response(f)
         inband = (f > 0) & (f <= band[1])
         noise = dict(zip(data.sensors, map(float, _noise_std(data, H, inband)), strict=True))
+    judged = (f > max(band[0], 0.0)) & (f <= min(band[1], MODAL_BAND_HZ[1], data.fs_hz / 2))
+    verdict = judge_fit(data.Y, data.R, H, noise_power, judged, f, list(names))
+    common["verdict"] = verdict.as_info()
+    if not verdict.accepted and not force:
+        raise UnexplainedData(f"Calibration refused: {verdict.reason}.", verdict)
     return FRF(
         sensors=data.sensors,
-        wheelbase_m=float(wheelbase_m),
+        wheelbase_m=float(data.wheelbase_m),
         method=method,
         band_hz=band,
         model=model,

@@ -282,7 +282,7 @@ def run_study(scenario: Scenario | None = None, *, progress: bool | Progress = T
         recs = [humps[float(v)] for v in speeds]
         for method in sc.methods:
             say(f"calibrating {case} ({method})...")
-            frfs[case, method] = calibrate(recs, method=method, **geometry)
+            frfs[case, method] = calibrate(recs, method=method, force=True, **geometry)
 
     say(f"simulating the drive ({sc.road_length_m:g} m at {sc.speed_m_s:g} m/s)...")
     drive = offline_drive(sc)

@@ -1,0 +1,191 @@
+"""What ``roadfrf calibrate`` does with its options: the hump, the passes, the verdict.
+
+The hump is the cosine of ``--hump-height`` and ``--hump-length``, a
+trapezoid (``--hump-shape trapezoid --hump-ramp R``) or a measured shape
+(``--hump-profile HUMP.csv``). The recordings are hump tests, one per file,
+or with ``--find-humps`` one drive whose passes are found
+(:mod:`roadfrf.find_humps`). The passes used, and why others were left
+out, go to stderr; an FRF that does not explain its data
+(:mod:`roadfrf.verdict`) is refused unless ``--force``.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from .errors import InputError
+
+__all__ = ["calibrate_command", "shape_from_options"]
+
+PROG = "roadfrf"
+
+
+def shape_from_options(args):
+    """The hump of the command's options (module docstring).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed ``calibrate`` options.
+
+    Returns
+    -------
+    CosineHump, TrapezoidHump or MeasuredHump
+        The hump.
+
+    Raises
+    ------
+    InputError
+        When the options describe no hump or contradict each other.
+    """
+    from .hump_shapes import CosineHump, TrapezoidHump
+    from .humpfile import read_hump_profile
+
+    if args.hump_profile is not None:
+        if args.hump_height is not None or args.hump_length is not None:
+            raise InputError(
+                "--hump-profile gives the hump's shape and size; leave out --hump-height and "
+                "--hump-length."
+            )
+        shape = read_hump_profile(args.hump_profile)
+        if shape.levelled_ends_m > 0:
+            print(
+                f"{PROG}: warning: {args.hump_profile}: its ends lie "
+                f"{shape.levelled_ends_m:.3g} m off the level road; taken as 0.",
+                file=sys.stderr,
+            )
+        return shape
+    if args.hump_height is None or args.hump_length is None:
+        missing = "--hump-height" if args.hump_height is None else "--hump-length"
+        raise InputError(
+            f"{missing} is missing; give the hump's height and length (m), or its measured "
+            "shape with --hump-profile."
+        )
+    if args.hump_shape == "trapezoid":
+        if args.hump_ramp is None:
+            raise InputError("--hump-shape trapezoid needs --hump-ramp, each ramp's length (m).")
+        return _named(lambda: TrapezoidHump(args.hump_height, args.hump_length, args.hump_ramp))
+    if args.hump_ramp is not None:
+        raise InputError("--hump-ramp is for --hump-shape trapezoid; the cosine has no ramps.")
+    return _named(lambda: CosineHump(args.hump_height, args.hump_length))
+
+
+_OPTIONS = {
+    "hump_height_m": "--hump-height",
+    "hump_length_m": "--hump-length",
+    "hump_ramp_m": "--hump-ramp",
+    "wheelbase_m": "--wheelbase",
+    "speed_m_s": "--speed",
+    "sensors": "--sensors",
+}
+
+
+def _named(build):
+    """``build()``, its errors shown under the command's option names."""
+    try:
+        return build()
+    except InputError as exc:
+        raise InputError(_rename(str(exc), exc.parameter), parameter=exc.parameter) from None
+
+
+def _rename(message: str, parameter) -> str:
+    """A library message with the Python parameter at fault named by its option."""
+    option = _OPTIONS.get(parameter)
+    if option is None:
+        return message
+    return message.replace(f"{parameter} =", option).replace(parameter, option)
+
+
+def calibrate_command(args, recordings):
+    """The FRF the command's options ask for (module docstring).
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed ``calibrate`` options.
+    recordings : list of Recording
+        The recordings read from the command's files.
+
+    Returns
+    -------
+    FRF
+        The identified FRF, its verdict in ``info["verdict"]``.
+
+    Raises
+    ------
+    InputError
+        One sentence naming the file or option, for any unusable input or
+        an FRF that does not explain its data without ``--force``.
+    """
+    from .find_humps import calibrate_drive
+    from .identify import calibrate
+    from .verdict import UnexplainedData
+
+    shape = shape_from_options(args)
+    sensors = None if args.sensors is None else [s.strip() for s in args.sensors.split(",")]
+    if sensors is not None:
+        _say_fixed(sensors)
+    try:
+        if args.find_humps:
+            if len(recordings) != 1:
+                raise InputError(
+                    f"--find-humps takes one drive; {len(recordings)} files were given."
+                )
+            frf, search = calibrate_drive(
+                recordings[0],
+                wheelbase_m=args.wheelbase,
+                hump_shape=shape,
+                method=args.method,
+                sensors=sensors,
+                speed_m_s=args.speed,
+                force=args.force,
+            )
+            _report_passes(frf.info.get("passes", []))
+        else:
+            if args.speed is not None:
+                raise InputError(
+                    "--speed is for a drive (--find-humps); a hump test carries its speed column."
+                )
+            frf = calibrate(
+                recordings,
+                wheelbase_m=args.wheelbase,
+                hump_shape=shape,
+                method=args.method,
+                sensors=sensors,
+                force=args.force,
+            )
+    except UnexplainedData as exc:
+        raise InputError(
+            f"{str(exc)[:-1]}; check them, or write the FRF anyway with --force."
+        ) from None
+    except InputError as exc:
+        raise InputError(_rename(str(exc), exc.parameter), parameter=exc.parameter) from None
+    verdict = frf.info.get("verdict", {})
+    if verdict and not verdict["accepted"]:
+        print(
+            f"{PROG}: warning: written with --force although {verdict['reason']}.",
+            file=sys.stderr,
+        )
+    return frf
+
+
+def _say_fixed(sensors) -> None:
+    """What a calibration from the body channel alone cannot tell, on stderr."""
+    if tuple(sensors) == ("body",):
+        print(
+            f"{PROG}: warning: body sensor alone: the body's modes are identified; the axle "
+            "and tyre parameters only as far as the body feels them (the FRF is for the body "
+            "channel alone).",
+            file=sys.stderr,
+        )
+
+
+def _report_passes(passes) -> None:
+    """Which passes were used, at which speeds, and why others were left out."""
+    for p in passes:
+        what = "used" if p["used"] else f"left out: {p['reason']}"
+        print(
+            f"{PROG}: pass at t = {p['time_s']:.2f} s, {abs(p['speed_m_s']):.3g} m/s, matched "
+            f"filter {p['level']:.3g}: {what}",
+            file=sys.stderr,
+        )

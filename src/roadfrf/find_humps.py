@@ -1,0 +1,550 @@
+"""Hump passes found in an ordinary drive, aligned to a fraction of a sample, and the FRF from them.
+
+A drive that crosses the calibration hump several times (at whatever
+speeds, the ``speed`` column varying as recorded) holds hump tests; they
+only need finding, timing and checking.
+
+1. **Find.** A matched filter per speed: the response of a generic half
+   car (the paper's, on this wheelbase) to the hump at speed ``v``,
+   ``T_v = IFFT(H R_v)``, correlated with each channel; each sample takes
+   the filter of the speed recorded there. The channels' outputs, each in
+   units of its robust spread over the drive (median absolute deviation),
+   are summed; a pass is a peak above :data:`DETECTION_LEVEL`. The peak's
+   time is refined by a parabola through its three samples.
+2. **Cut.** Each pass from :data:`PRE_S` before the leading wheel meets the
+   hump to :data:`POST_S` after the trailing wheel has left it: the car's
+   settling. The speeds at which each wheel crosses the hump and the
+   delay between them (``int v dt = L``) come from the speed column, so a
+   speed that changes during the pass is handled on the distance axis.
+3. **Check.** A pass is left out, with a reason, when it runs off the
+   record or into another pass, its speed changes by more than
+   :data:`MAX_SPEED_CHANGE` within it (braking pitches the body), or the
+   peaks of the two axle channels are not one wheelbase apart at that
+   speed (:data:`DELAY_TOLERANCE`).
+4. **Fit and refine.** The FRF is fitted to the passes kept
+   (:func:`roadfrf.identify.fit_passes`, the hump's exact spectrum
+   delayed to each wheel's crossing); each pass is then re-timed by the
+   cross-correlation of its record with the response the FRF predicts
+   (weighted by the background noise, peak refined by a parabola on an
+   8-times finer lag grid), and the FRF refitted, :data:`REFINE_ROUNDS`
+   times. A pass whose residual stays far above the noise while the
+   others fit (:data:`MISMATCH_RATIO`) is not this hump (an obstacle, a
+   pothole, another bump) and is left out.
+
+The noise each pass should leave is the drive's own background: the
+channels' Welch PSD ``S(f)`` away from the passes, ``E |N|^2 = n fs S / 2``
+per bin of an ``n``-sample cut.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.fft
+import scipy.signal
+
+from .errors import InputError
+from .frf import output_frf
+from .humps import HumpData, HumpPass, _sampled_spectrum, pass_data
+from .records import Recording
+
+__all__ = [
+    "DETECTION_LEVEL",
+    "PRE_S",
+    "POST_S",
+    "MAX_SPEED_CHANGE",
+    "DELAY_TOLERANCE",
+    "MISMATCH_RATIO",
+    "REFINE_ROUNDS",
+    "PassReport",
+    "HumpSearch",
+    "find_humps",
+    "calibrate_drive",
+]
+
+#: Matched-filter peak a pass needs, in robust standard deviations of the
+#: filter's output over the drive.
+DETECTION_LEVEL = 12.0
+#: Record kept before the leading wheel meets the hump (s).
+PRE_S = 0.3
+#: Record kept after the trailing wheel has left the hump (s): the settling.
+POST_S = 3.0
+#: Largest relative change of speed within a pass.
+MAX_SPEED_CHANGE = 0.15
+#: Largest difference between the axle peaks' delay and the wheelbase's at
+#: the recorded speed, relative (with at least 2 samples allowed).
+DELAY_TOLERANCE = 0.15
+#: A pass whose residual exceeds this many times the noise, while the fit
+#: as a whole explains its data, is not a pass of this hump.
+MISMATCH_RATIO = 4.0
+#: Re-timing and refitting rounds after the first fit.
+REFINE_ROUNDS = 3
+#: Matched-filter speeds: one per this relative step of speed.
+SPEED_STEP = 0.03
+#: Channels the generic car of the matched filter knows.
+_KNOWN = ("body", "rear_axle", "front_axle")
+
+
+@dataclass(frozen=True)
+class PassReport:
+    """One candidate pass: when, how fast, whether it is used and why not.
+
+    Attributes
+    ----------
+    time_s : float
+        When the leading wheel met the hump (s, the drive's time axis).
+    speed_m_s : float
+        Speed there (m/s).
+    level : float
+        Matched-filter peak, in robust standard deviations.
+    used : bool
+        Whether the pass is used.
+    reason : str
+        Why it is left out (empty when used).
+    """
+
+    time_s: float
+    speed_m_s: float
+    level: float
+    used: bool
+    reason: str = ""
+
+
+@dataclass(frozen=True, eq=False)
+class HumpSearch:
+    """The passes found in a drive (:func:`find_humps`).
+
+    Attributes
+    ----------
+    passes : list of HumpPass
+        The passes used, cut from the drive.
+    reports : list of PassReport
+        Every candidate, used or not, in time order.
+    background_psd : ndarray, shape (q, nf)
+        One-sided PSD of each channel away from the passes ((m/s^2)^2/Hz).
+    psd_freq_hz : ndarray, shape (nf,)
+        Its frequencies (Hz).
+    sensors : tuple of str
+        The channels, in the order of the PSD's rows.
+    """
+
+    passes: list
+    reports: list
+    background_psd: np.ndarray
+    psd_freq_hz: np.ndarray
+    sensors: tuple[str, ...]
+    notes: list = field(default_factory=list)
+
+    def noise_power(self, data: HumpData) -> np.ndarray:
+        """Expected noise power per bin of each pass, ``n fs S(f) / 2``.
+
+        Parameters
+        ----------
+        data : HumpData
+            The passes' spectra, in the order of ``passes``.
+
+        Returns
+        -------
+        ndarray, shape (k, q, nf)
+            ((m/s^2)^2, unnormalised FFT units).
+        """
+        S = np.stack([np.interp(data.freq_hz, self.psd_freq_hz, s) for s in self.background_psd])
+        n = np.array([p.recording.time_s.size for p in self.passes], dtype=float)
+        return n[:, None, None] * data.fs_hz * S[None] / 2.0
+
+
+def _generic_car(wheelbase_m: float):
+    from .vehicle import HalfCar
+
+    return HalfCar(rear_distance_m=wheelbase_m / 2, front_distance_m=wheelbase_m / 2)
+
+
+def _speeds(rec: Recording, speed_m_s: float | None) -> np.ndarray:
+    """The drive's speed per sample (m/s), from its column or ``speed_m_s``."""
+    if speed_m_s is not None:
+        return np.full(rec.time_s.size, float(speed_m_s))
+    if rec.speed_m_s is None:
+        raise InputError(
+            f"{rec.source}: no 'speed' column and no speed given; the hump passes cannot be "
+            "timed without the speed they were driven at.",
+            parameter="speed_m_s",
+        )
+    return np.asarray(rec.speed_m_s, dtype=float)
+
+
+def _crossing(t: np.ndarray, travel: np.ndarray, v: np.ndarray, t_lead: float, L: float):
+    """Trailing wheel's delay (s) and speed (m/s) for a lead crossing at ``t_lead``."""
+    s0 = np.interp(t_lead, t, travel)
+    t_trail = float(np.interp(s0 + L, travel, t)) if travel[-1] > s0 + L else np.inf
+    return t_trail - t_lead, float(np.interp(t_trail, t, v)) if np.isfinite(t_trail) else np.nan
+
+
+def _parabola(y: np.ndarray, k: int) -> float:
+    """Fractional offset of the peak of ``y`` at ``k`` by a parabola through three samples."""
+    if k <= 0 or k >= y.size - 1:
+        return 0.0
+    a, b, c = y[k - 1], y[k], y[k + 1]
+    den = a - 2 * b + c
+    return 0.0 if den == 0 else float(np.clip(0.5 * (a - c) / den, -0.5, 0.5))
+
+
+def _matched_filter(rec, names, shape, wheelbase_m, v):
+    """Summed, robustly normalised matched-filter output per sample (module docstring, 1)."""
+    fs = rec.fs_hz
+    a = rec.matrix(names)
+    a = a - np.median(a, axis=1, keepdims=True)
+    speeds = np.abs(v)
+    lo, hi = max(speeds.min(), 0.5), max(speeds.max(), 0.5)
+    grid = np.exp(np.arange(np.log(lo), np.log(hi) + SPEED_STEP, SPEED_STEP))
+    n = a.shape[1]
+    known = [c for c in names if c in _KNOWN]
+    car = _generic_car(wheelbase_m).matrices()
+    out = np.zeros(n)
+    which = np.argmin(np.abs(np.log(np.maximum(speeds, 0.5))[:, None] - np.log(grid)[None]), axis=1)
+    for g, vg in enumerate(grid):
+        use = which == g
+        if not use.any():
+            continue
+        span = (wheelbase_m + shape.length_m) / vg + 1.5
+        m = int(np.ceil(span * fs))
+        n_fft = scipy.fft.next_fast_len(n + m, real=True)
+        f = scipy.fft.rfftfreq(n_fft, 1.0 / fs)
+        lead = _sampled_spectrum(shape, f, fs, vg, 0.0, images=0)
+        trail = lead * np.exp(-2j * np.pi * f * wheelbase_m / vg)
+        H = output_frf(car, f, known)  # (q', 2, nf)
+        Tf = H[:, 0] * trail + H[:, 1] * lead  # template spectra, lead at sample 0
+        template = scipy.fft.irfft(Tf, n=n_fft)[:, :m]
+        T = scipy.fft.rfft(template, n=n_fft)
+        A = scipy.fft.rfft(a[[names.index(c) for c in known]], n=n_fft)
+        corr = scipy.fft.irfft(A * np.conj(T), n=n_fft)[:, :n]  # corr[n0] = sum a[n0+k] T[k]
+        mad = np.median(np.abs(corr - np.median(corr, axis=1, keepdims=True)), axis=1)
+        z = (corr / (1.4826 * np.maximum(mad, 1e-30))[:, None]).sum(axis=0) / np.sqrt(len(known))
+        out[use] = z[use]
+    return out
+
+
+def find_humps(
+    recording: Recording,
+    *,
+    wheelbase_m: float,
+    hump_shape,
+    sensors: Sequence[str] | None = None,
+    speed_m_s: float | None = None,
+) -> HumpSearch:
+    """Find, time, cut and check the hump passes of a drive (module docstring, steps 1-3).
+
+    Parameters
+    ----------
+    recording : Recording
+        The drive: accelerations (m/s^2) and its ``speed`` column (m/s).
+    wheelbase_m : float
+        Distance between the contacts (m).
+    hump_shape : CosineHump, TrapezoidHump or MeasuredHump
+        The hump (:mod:`roadfrf.hump_shapes`).
+    sensors : sequence of str, optional
+        Channels to use; all by default.
+    speed_m_s : float, optional
+        One speed for the whole drive (m/s), instead of its column.
+
+    Returns
+    -------
+    HumpSearch
+        The passes used, every candidate with its reason, the background PSD.
+
+    Raises
+    ------
+    InputError
+        When the speed is unknown, no channel is one the matched filter
+        knows (body, rear_axle, front_axle), or no pass is found.
+    """
+    rec = recording
+    names = list(rec.sensors if sensors is None else sensors)
+    missing = [c for c in names if c not in rec.channels]
+    if missing:
+        raise InputError(
+            f"{rec.source}: no channel {missing[0]!r}; it has {', '.join(rec.sensors)}.",
+            parameter="sensors",
+        )
+    if not any(c in _KNOWN for c in names):
+        raise InputError(
+            f"{rec.source}: none of the channels {', '.join(names)} is body, rear_axle or "
+            "front_axle; finding hump passes needs one of them.",
+            parameter="sensors",
+        )
+    v = _speeds(rec, speed_m_s)
+    t, fs = rec.time_s, rec.fs_hz
+    L = float(wheelbase_m)
+    z = _matched_filter(rec, names, hump_shape, L, v)
+    min_gap = int(fs * (PRE_S + POST_S))
+    peaks, props = scipy.signal.find_peaks(z, height=DETECTION_LEVEL, distance=max(min_gap, 1))
+    if peaks.size == 0:
+        top = float(np.max(z)) if z.size else 0.0
+        raise InputError(
+            f"{rec.source}: no pass over the hump found; the matched filter for "
+            f"{hump_shape.describe()} peaks at {top:.3g} robust standard deviations, "
+            f"{DETECTION_LEVEL:g} being needed (is the hump in this drive, its size right?)."
+        )
+    travel = np.concatenate([[0.0], np.cumsum(0.5 * np.abs(v[1:] + v[:-1]) / fs)])
+    reports, passes, windows = [], [], []
+    for k in peaks:
+        t_lead = float(t[0] + (k + _parabola(z, k)) / fs)
+        vk = float(np.interp(t_lead, t, v))
+        delay, v_trail = _crossing(t, travel, np.abs(v), t_lead, L)
+        level = float(z[k])
+        start = t_lead - PRE_S
+        end = t_lead + delay + hump_shape.length_m / max(abs(v_trail), 0.1) + POST_S
+        reason = ""
+        if not np.isfinite(delay) or start < t[0] or end > t[-1]:
+            reason = "it is cut off by the start or end of the record"
+        elif vk == 0 or np.sign(v_trail * np.sign(vk)) < 0:
+            reason = "the car stops on the hump"
+        else:
+            inside = (t >= start) & (t <= end)
+            sv = np.abs(v[inside])
+            change = float(np.ptp(sv) / np.mean(sv))
+            if change > MAX_SPEED_CHANGE:
+                reason = (
+                    f"its speed changes by {change:.0%} within it (at most "
+                    f"{MAX_SPEED_CHANGE:.0%}; braking or accelerating pitches the body)"
+                )
+            else:
+                reason = _delay_check(rec, names, inside, t_lead, delay, vk)
+        if not reason and windows and start < windows[-1][1]:
+            reason = "it overlaps the previous pass"
+        used = not reason
+        reports.append(PassReport(t_lead, vk, level, used, reason))
+        if used:
+            inside = (t >= start) & (t <= end)
+            cut = Recording(
+                t[inside],
+                {c: rec.channels[c][inside] for c in names},
+                v[inside],
+                source=f"{rec.source} at t = {t_lead:.2f} s",
+            )
+            passes.append(HumpPass(cut, t_lead, vk, delay, float(np.sign(vk) * abs(v_trail))))
+            windows.append((start, end))
+    quiet = np.ones(t.size, dtype=bool)
+    for r in reports:
+        quiet &= ~((t >= r.time_s - PRE_S) & (t <= r.time_s + PRE_S + POST_S + 2 * L / 1.0))
+    f_psd, psd = _background_psd(rec, names, quiet)
+    return HumpSearch(passes, reports, psd, f_psd, tuple(names))
+
+
+def _delay_check(rec, names, inside, t_lead, delay, v) -> str:
+    """Why the axle peaks are not a wheelbase apart, or ``""`` when they are (or cannot be told)."""
+    if not {"rear_axle", "front_axle"} <= set(names):
+        return ""
+    fs = rec.fs_hz
+    sos = scipy.signal.butter(4, [3.0, min(40.0, 0.45 * fs)], "bandpass", fs=fs, output="sos")
+    lead_c, trail_c = ("front_axle", "rear_axle") if v > 0 else ("rear_axle", "front_axle")
+    t = rec.time_s[inside]
+    env = {}
+    for c in (lead_c, trail_c):
+        x = scipy.signal.sosfiltfilt(sos, rec.channels[c][inside])
+        env[c] = np.abs(scipy.signal.hilbert(x))
+    a = env[lead_c] * ((t >= t_lead - 0.2) & (t <= t_lead + 0.6 * delay))
+    b = env[trail_c] * ((t >= t_lead + 0.4 * delay) & (t <= t_lead + 1.6 * delay + 0.2))
+    if not (a.any() and b.any()):
+        return ""
+    got = (np.argmax(b) - np.argmax(a)) / fs
+    if abs(got - delay) > max(DELAY_TOLERANCE * delay, 2.0 / fs + 0.03):
+        return (
+            f"its axle peaks are {got:.3g} s apart where the wheelbase at {abs(v):.3g} m/s "
+            f"needs {delay:.3g} s (not this hump, or not both wheels on it)"
+        )
+    return ""
+
+
+def _background_psd(rec, names, quiet):
+    """Welch PSD of each channel over the longest quiet stretches ((m/s^2)^2/Hz)."""
+    fs = rec.fs_hz
+    nper = int(min(4.0 * fs, max(quiet.sum() // 4, 16)))
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], quiet.astype(int), [0]])))
+    runs = [(a, b) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= nper]
+    total, weight = None, 0
+    for a, b in runs:
+        f, p = scipy.signal.welch(rec.matrix(names)[:, a:b], fs=fs, nperseg=nper, axis=-1)
+        total = p * (b - a) if total is None else total + p * (b - a)
+        weight += b - a
+    if total is None:  # no quiet stretch long enough: the whole drive (an overestimate)
+        f, total = scipy.signal.welch(rec.matrix(names), fs=fs, nperseg=nper, axis=-1)
+        weight = 1
+    return f, total / weight
+
+
+def _retime(data: HumpData, H: np.ndarray, noise: np.ndarray, band: np.ndarray) -> np.ndarray:
+    """Time correction of each pass (s): the peak of the noise-weighted cross-correlation.
+
+    ``c(tau) = sum_f Re[Y conj(H R) / E|N|^2 exp(2 pi j f tau)]`` over the
+    band, on a lag grid 8 times finer than the samples, peak refined by a
+    parabola; positive when the pass's record is later than assumed.
+    """
+    P = np.einsum("qcf,kcf->kqf", H, data.R)
+    C = np.sum(data.Y * np.conj(P) / noise, axis=1) * band  # (k, nf)
+    up = 8
+    n_fine = data.n_fft * up
+    c = scipy.fft.irfft(C, n=n_fine, axis=-1)  # c[m] at lag m / (fs up)
+    max_lag = int(0.05 * data.fs_hz * up)
+    lags = np.concatenate([np.arange(0, max_lag + 1), np.arange(-max_lag, 0)])
+    cc = c[:, lags]
+    out = np.empty(cc.shape[0])
+    order = np.argsort(lags)
+    for k in range(cc.shape[0]):  # a handful of passes
+        row = cc[k, order]
+        j = int(np.argmax(row))
+        out[k] = (lags[order][j] + _parabola(row, j)) / (data.fs_hz * up)
+    return out
+
+
+def calibrate_drive(
+    recording: Recording,
+    *,
+    wheelbase_m: float,
+    hump_shape,
+    method: str = "halfcar",
+    sensors: Sequence[str] | None = None,
+    speed_m_s: float | None = None,
+    force: bool = False,
+):
+    """The FRF from the hump passes of a drive (module docstring, steps 1-4).
+
+    Parameters
+    ----------
+    recording : Recording
+        The drive: accelerations (m/s^2) and its ``speed`` column (m/s).
+    wheelbase_m : float
+        Distance between the contacts (m).
+    hump_shape : CosineHump, TrapezoidHump or MeasuredHump
+        The hump (:mod:`roadfrf.hump_shapes`).
+    method : {"halfcar", "modal", "shape", "direct"}
+        The identification method (:mod:`roadfrf.identify`).
+    sensors : sequence of str, optional
+        Channels to use; all by default.
+    speed_m_s : float, optional
+        One speed for the whole drive (m/s), instead of its column.
+    force : bool, default False
+        Return an FRF the verdict refuses instead of raising.
+
+    Returns
+    -------
+    frf : FRF
+        The identified FRF; ``info["passes"]`` lists every candidate pass.
+    search : HumpSearch
+        The passes, as finally timed and kept.
+
+    Raises
+    ------
+    InputError
+        As :func:`find_humps`; when fewer than two passes at distinct speeds
+        remain, or the FRF does not explain them (unless ``force``).
+    """
+    from .identify import fit_passes
+    from .verdict import UnexplainedData
+
+    search = find_humps(
+        recording,
+        wheelbase_m=wheelbase_m,
+        hump_shape=hump_shape,
+        sensors=sensors,
+        speed_m_s=speed_m_s,
+    )
+    reports = list(search.reports)
+    passes = list(search.passes)
+    if len(passes) < 2:
+        raise InputError(
+            f"{recording.source}: {len(passes)} usable pass over the hump "
+            f"({_summary(reports)}); at least two at different speeds are required."
+        )
+    names = tuple(search.sensors)
+    frf = None
+    for round_ in range(REFINE_ROUNDS + 1):
+        data = pass_data(passes, wheelbase_m=wheelbase_m, shape=hump_shape, sensors=names)
+        noise = _searched(search, passes).noise_power(data)
+        last = round_ == REFINE_ROUNDS
+        frf = fit_passes(
+            data,
+            noise,
+            method=method,
+            shape=hump_shape,
+            names=[p.recording.source for p in passes],
+            force=True,
+            coloured=last,  # timing by the white fit (it cannot absorb a delay), then ML weights
+        )
+        ratios = np.array(frf.info["verdict"]["pass_ratios"])
+        if last:
+            break
+        bad = (ratios > MISMATCH_RATIO) & (ratios > 3 * np.median(ratios))
+        if bad.any() and (~bad).sum() >= 2:
+            for k in np.flatnonzero(bad):
+                reports = _drop(
+                    reports,
+                    passes[k],
+                    f"its residual is {ratios[k]:.3g} times the "
+                    "noise where the others fit (not this hump's shape)",
+                )
+            passes = [p for k, p in enumerate(passes) if not bad[k]]
+            continue
+        band = (data.freq_hz > 0.2) & (data.freq_hz <= min(40.0, data.fs_hz / 2.2))
+        H = frf.response(data.freq_hz)
+        shift = _retime(data, H, noise, band)
+        passes = [
+            HumpPass(
+                p.recording, p.lead_time_s + dt, p.speed_m_s, p.trail_delay_s, p.trail_speed_m_s
+            )
+            for p, dt in zip(passes, shift, strict=True)
+        ]
+    if np.unique(np.round(data.speeds_m_s, 1)).size < 2:
+        raise InputError(
+            f"{recording.source}: the passes used are all at {data.speeds_m_s[0]:.3g} m/s; "
+            "passes at two or more different speeds are required."
+        )
+    verdict = frf.info["verdict"]
+    frf.info["passes"] = [
+        {
+            "time_s": r.time_s,
+            "speed_m_s": r.speed_m_s,
+            "level": r.level,
+            "used": r.used,
+            "reason": r.reason,
+        }
+        for r in reports
+    ]
+    if not verdict["accepted"] and not force:
+        from .verdict import Verdict
+
+        v = Verdict(
+            accepted=False,
+            residual_ratio=verdict["residual_ratio"],
+            pass_ratios=tuple(verdict["pass_ratios"]),
+            coherence=verdict["coherence"],
+            best_coherence=verdict["best_coherence"],
+            band_hz=tuple(verdict["band_hz"]),
+            reason=verdict["reason"],
+        )
+        raise UnexplainedData(f"Calibration refused: {verdict['reason']}.", v)
+    final = HumpSearch(passes, reports, search.background_psd, search.psd_freq_hz, names)
+    return frf, final
+
+
+def _searched(search: HumpSearch, passes) -> HumpSearch:
+    return HumpSearch(
+        passes, search.reports, search.background_psd, search.psd_freq_hz, search.sensors
+    )
+
+
+def _drop(reports, p: HumpPass, reason: str):
+    """``reports`` with the pass of ``p`` marked unused for ``reason``."""
+    out = []
+    for r in reports:
+        if r.used and abs(r.time_s - p.lead_time_s) < 0.5:
+            r = PassReport(r.time_s, r.speed_m_s, r.level, False, reason)
+        out.append(r)
+    return out
+
+
+def _summary(reports) -> str:
+    """Why candidates were left out, in a phrase."""
+    left = [f"t = {r.time_s:.1f} s: {r.reason}" for r in reports if not r.used]
+    return "; ".join(left) if left else "no other candidate"
