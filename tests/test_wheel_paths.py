@@ -277,3 +277,46 @@ def test_missing_sensor_column(drive, tmp_path, capsys):
         == 2
     )
     assert "front_left_axle" in _one_error_line(capsys)
+
+
+def test_varying_speed_in_windows():
+    # Measured 0.057 to 0.094 over five seeds (500 m of class B, 8 to 14 m/s, 200 Hz).
+    left, right = two_track_roads("B", road_length_m=520.0, seed=1)
+    rec, truth = simulate_fullcar_drive(
+        CAR,
+        left,
+        right,
+        road_length_m=500.0,
+        speed_m_s=8.0,
+        end_speed_m_s=14.0,
+        fs_hz=FS_HZ,
+        seed=11,
+    )
+    profile = roadfrf.estimate(rec, FRF_FULL)
+    assert profile.diagnostics.method == "windows" and profile.diagnostics.windows > 2
+    for est, true in ((profile.left_m, truth.left_m), (profile.right_m, truth.right_m)):
+        eps = relative_error(
+            est,
+            true,
+            fs_hz=FS_HZ,
+            band_m=EVALUATION_BAND_M,
+            drop_s=10.0,
+            distance_m=truth.distance_m,
+        )
+        assert eps < 0.14
+
+
+def test_half_car_recording_with_a_full_car_frf_is_refused(drive):
+    rec, _ = drive
+    half = Recording(rec.time_s, {"body": rec.channels["body"]}, rec.speed_m_s)
+    with pytest.raises(InputError, match="half car"):
+        roadfrf.estimate(half, FRF_FULL)
+
+
+def test_two_path_profile_to_pandas(drive):
+    pytest.importorskip("pandas")
+    rec, truth = drive
+    assert list(truth.to_pandas().columns) == PROFILE_HEADER.split(",")
+    x = truth.distance_m
+    report = iri_wheel_paths(x, truth.left_m, truth.right_m)
+    assert list(report.to_pandas().columns) == IRI_HEADER.split(",")
