@@ -320,3 +320,26 @@ def test_two_path_profile_to_pandas(drive):
     x = truth.distance_m
     report = iri_wheel_paths(x, truth.left_m, truth.right_m)
     assert list(report.to_pandas().columns) == IRI_HEADER.split(",")
+
+
+def test_drive_with_a_stop_is_estimated_stretch_by_stretch(tmp_path):
+    left, right = two_track_roads("B", road_length_m=320.0, seed=1)
+    kwargs = dict(road_length_m=300.0, speed_m_s=SPEED_M_S, fs_hz=FS_HZ)
+    a, _ = simulate_fullcar_drive(CAR, left, right, seed=2, **kwargs)
+    b, _ = simulate_fullcar_drive(CAR, right, left, seed=3, **kwargs)
+    stop = int(10 * FS_HZ)
+    rng = np.random.default_rng(0)
+    channels = {
+        k: np.concatenate([a.channels[k], 0.01 * rng.standard_normal(stop), b.channels[k]])
+        for k in a.sensors
+    }
+    speed = np.concatenate([a.speed_m_s, np.zeros(stop), b.speed_m_s])
+    rec = Recording(np.arange(speed.size) / FS_HZ, channels, speed)
+    profile = roadfrf.estimate(rec, FRF_FULL)
+    assert profile.is_two_track
+    still = speed == 0
+    assert np.all(np.isnan(profile.left_m[still])) and np.all(np.isnan(profile.right_m[still]))
+    assert np.all(np.isfinite(profile.left_m[~still]))
+    report = iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m)
+    assert np.sum(np.isnan(report.mri_m_km)) == 1  # the row over the stop
+    assert "no data" in report.ride_category
