@@ -49,6 +49,7 @@ FLAGS = {
     "rate_hz": "--rate",
     "sensor": "--sensor",
     "gps_path": "--gps",
+    "frf_map": "--frf-map",
 }
 
 

@@ -20,6 +20,7 @@ from .cli_commands import (
 )
 from .cli_fullcar import cmd_calibrate, cmd_simulate_drive, cmd_simulate_hump
 from .errors import InputError
+from .survey.command import cmd_survey
 
 __all__ = ["build_parser"]
 
@@ -169,6 +170,7 @@ EXAMPLES = {
     "iri": "roadfrf iri profile.csv --segment 100 --out iri.csv",
     "reproduce": "roadfrf reproduce --out-dir study",
     "import": "roadfrf import accel.csv --gps gps.csv --sensor body --out drive.csv",
+    "survey": "roadfrf survey drives/*.csv --frf car.frf --segment 100 --out-dir survey",
 }
 
 
@@ -272,6 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_analysis_commands(sub)
     _add_import_command(sub)
+    _add_survey_command(sub)
     return parser
 
 
@@ -325,6 +328,13 @@ def _add_analysis_commands(sub) -> None:
         action="store_true",
         help="the recording is one drive over the hump several times: find each pass, time it "
         "and use those it trusts (which, and why others not, on stderr)",
+    )
+    cal.add_argument(
+        "--reference-profile",
+        default=None,
+        metavar="PROFILE.csv",
+        help="calibrate from one drive over a stretch whose profile was measured instead of a "
+        "hump: the profile CSV (distance, elevation) or a distance/elevation text file",
     )
     cal.add_argument(
         "--speed", type=_nonzero, default=None, help="speed for a drive with no speed column (m/s)"
@@ -512,3 +522,56 @@ def _add_import_command(sub) -> None:
     )
     imp.add_argument("--out", required=True, help="recording CSV to write")
     imp.set_defaults(run=_cmd_import)
+
+
+def _add_survey_command(sub) -> None:
+    """survey: many drives over one road, one IRI per segment on a map."""
+    sur = _sub(
+        sub,
+        "survey",
+        "survey",
+        "Survey a road with many drives (recordings with lat/lon, one road, one direction): "
+        "each estimated, put on the road's reference line (the first drive's track or "
+        "--centreline) and aligned by its profile; per segment the IRI of each pass, their "
+        "mean, spread and 95-percent interval, and the ISO 8608 class. Writes segments.geojson, "
+        "segments.csv, segments.parquet, passes.csv, repeatability.csv, survey.json, "
+        "map.html and map.png.",
+    )
+    sur.add_argument("drives", nargs="*", metavar="DRIVE.csv", help="drive recordings")
+    sur.add_argument("--frf", default=None, help="FRF file of the car (for drives --frf-map lacks)")
+    sur.add_argument(
+        "--frf-map",
+        default=None,
+        metavar="CARS.csv",
+        help="CSV with columns drive,frf: each drive's FRF, for a fleet of cars",
+    )
+    sur.add_argument(
+        "--segment", type=_positive, default=100.0, help="segment length (m, default 100)"
+    )
+    sur.add_argument(
+        "--scheduler",
+        default="local",
+        metavar="local|processes|tcp://HOST:PORT",
+        help="where the drives are estimated: threads here (default), worker processes here, "
+        "or a dask.distributed scheduler's address",
+    )
+    sur.add_argument(
+        "--centreline",
+        default=None,
+        metavar="FILE.geojson|FILE.gpx",
+        help="the road's centreline as reference line (default: the first drive's track)",
+    )
+    sur.add_argument(
+        "--road", default=None, help="the road's name in the Parquet outputs (default: from files)"
+    )
+    sur.add_argument(
+        "--dataset",
+        default=None,
+        metavar="DIR",
+        help="also add the segments to this Parquet dataset, DIR/road=ROAD/survey=ID/",
+    )
+    sur.add_argument(
+        "--progress", action="store_true", help="progress bar on stderr even when not a terminal"
+    )
+    sur.add_argument("--out-dir", required=True, help="folder for the outputs")
+    sur.set_defaults(run=cmd_survey)

@@ -1,0 +1,275 @@
+"""One answer per segment of the reference line, from every pass over it.
+
+Segments are ``[k s, (k + 1) s)`` of the reference line's chainage
+(:func:`segment_edges`). A pass's IRI in a segment (:func:`pass_segment_iri`)
+is the golden car's (ASTM E1926, :func:`roadfrf.golden_car.rectified_slope`)
+run once over each stretch of the pass's profile on the chainage grid, the
+mean rectified slope of the steps whose midpoints fall in the segment
+times 1000 (m/km); a pass counts in a segment only where its profile covers
+the whole segment. Per segment (:func:`segment_statistics`): the number of
+passes ``n``, their mean ``m``, their standard deviation ``s`` (the spread
+between passes) and the 95 % interval of the mean,
+``m -+ t_{0.975, n-1} s / sqrt(n)`` (Student's t; none with one pass). The
+ISO 8608 class is that of the geometric mean over passes of each pass's
+fitted ``Gd(n0)`` in the segment (:func:`roadfrf.roads.iso8608_class`).
+
+The repeatability of two passes (:func:`repeatability`) is ProVAL's
+cross-correlation of their IRI-filtered profiles (Karamihas, "Development
+of cross-correlation for objective comparison of profiles", UMTRI 2002):
+the golden car's signed slope response ``p`` and ``q`` over the chainage
+both cover, zero-mean, and
+``rho = sum p q / sqrt(sum p^2 sum q^2) * min(sd_p, sd_q) / max(sd_p, sd_q)``,
+taken at zero lag since the passes are already aligned.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..golden_car import INIT_LENGTH_M, rectified_slope, transition_matrices
+from .align import GRID_STEP_M
+
+__all__ = [
+    "COVER_TOLERANCE_M",
+    "FILTERED_STEP",
+    "iri_filtered",
+    "pass_segment_iri",
+    "repeatability",
+    "segment_edges",
+    "segment_statistics",
+]
+
+#: A pass covers a segment "whole" when its profile reaches within this of both edges (m):
+#: the tyre's moving average and the resampling take a few centimetres off each end.
+COVER_TOLERANCE_M = 1.0
+#: The IRI-filtered profile is kept at every FILTERED_STEP-th grid point (0.25 m).
+FILTERED_STEP = 5
+
+
+def segment_edges(length_m: float, segment_m: float) -> np.ndarray:
+    """Edges of the segments of a reference line.
+
+    ``0, s, 2 s, ...`` up to ``length_m``; a last partial segment shorter
+    than ``s / 2`` joins the one before it.
+
+    Parameters
+    ----------
+    length_m : float
+        Length of the reference line (m).
+    segment_m : float
+        Segment length (m).
+
+    Returns
+    -------
+    ndarray, shape (n_segment + 1,)
+        The edges (m).
+    """
+    whole = int(np.floor(length_m / segment_m + 1e-9))
+    edges = np.arange(whole + 1) * segment_m
+    rest = length_m - edges[-1]
+    if whole == 0:
+        return np.array([0.0, float(length_m)])
+    if rest >= 0.5 * segment_m:
+        edges = np.append(edges, length_m)
+    elif rest > 0:
+        edges[-1] = length_m
+    return edges
+
+
+def _runs(finite: np.ndarray) -> list[tuple[int, int]]:
+    """Start and stop (exclusive) of each run of True."""
+    padded = np.concatenate([[False], finite, [False]])
+    change = np.flatnonzero(np.diff(padded.astype(np.int8)))
+    return list(zip(change[::2].tolist(), change[1::2].tolist(), strict=True))
+
+
+def pass_segment_iri(first: int, elevation_m: np.ndarray, edges_m: np.ndarray):
+    """IRI and ``Gd(n0)`` of one pass in each segment it covers whole.
+
+    Parameters
+    ----------
+    first : int
+        Grid index of the first value (chainage ``first * GRID_STEP_M``).
+    elevation_m : ndarray
+        The pass's profile on the chainage grid (m), NaN where none.
+    edges_m : ndarray, shape (n_segment + 1,)
+        Segment edges (m).
+
+    Returns
+    -------
+    iri_m_km : ndarray, shape (n_segment,)
+        IRI (m/km), NaN where the pass does not cover the segment.
+    gd_n0_m3 : ndarray, shape (n_segment,)
+        The fitted ``Gd(0.1 cycle/m)`` (m^3), NaN likewise.
+    """
+    from ..roads import iso8608_class, profile_psd
+
+    dx = GRID_STEP_M
+    n_seg = edges_m.size - 1
+    iri = np.full(n_seg, np.nan)
+    gd = np.full(n_seg, np.nan)
+    for lo, hi in _runs(np.isfinite(elevation_m)):
+        if (hi - lo - 1) * dx < INIT_LENGTH_M:
+            continue
+        y = elevation_m[lo:hi]
+        rs = rectified_slope(y, dx)
+        k = y.size - rs.size  # samples of the tyre's moving average
+        mid = (first + lo + np.arange(rs.size) + 0.5 * k) * dx  # chainage of each step
+        index = np.searchsorted(edges_m, mid, side="right") - 1
+        inside = (index >= 0) & (index < n_seg)
+        total = np.bincount(index[inside], weights=rs[inside], minlength=n_seg)
+        count = np.bincount(index[inside], minlength=n_seg)
+        tol = COVER_TOLERANCE_M
+        whole = (edges_m[:-1] >= mid[0] - tol) & (edges_m[1:] <= mid[-1] + tol)
+        whole &= count > 0
+        iri[whole] = 1000.0 * total[whole] / count[whole]
+        for j in np.flatnonzero(whole):  # segments of the stretch: a few dozen
+            a = int(round(edges_m[j] / dx)) - first - lo
+            b = int(round(edges_m[j + 1] / dx)) - first - lo
+            part = y[max(a, 0) : b]
+            n_cycles, psd = profile_psd((np.arange(part.size)) * dx, part)
+            gd[j] = iso8608_class(n_cycles, psd)[1]
+    return iri, gd
+
+
+def _modal_filter(slope: np.ndarray, z0: np.ndarray, dx: float) -> np.ndarray:
+    """Signed ``Z1 - Z3`` of ``Z_{i+1} = S Z_i + P s_i`` run in the eigenbasis of ``S``."""
+    import scipy.signal
+
+    ST, PR = transition_matrices(dx)
+    m, V = np.linalg.eig(ST)
+    q = np.linalg.solve(V, PR.astype(complex))
+    w0 = np.linalg.solve(V, z0.astype(complex))
+    g = V[0, :] - V[2, :]
+    out = np.zeros(slope.shape, dtype=complex)
+    u = slope.astype(complex)
+    for k in range(4):  # the golden car's four modes
+        w, _ = scipy.signal.lfilter([q[k]], [1.0, -m[k]], u, zi=[m[k] * w0[k]])
+        out += g[k] * w
+    return out.real
+
+
+def iri_filtered(first: int, elevation_m: np.ndarray) -> tuple[int, np.ndarray]:
+    """A pass's IRI-filtered profile: the golden car's signed slope, at 0.25 m.
+
+    Each stretch (no NaN, at least 11 m) is smoothed by the 250 mm tyre
+    base and run through the golden car from the slope of its first 11 m,
+    as for the IRI; the signed ``Z1 - Z3`` is averaged over
+    :data:`FILTERED_STEP` grid points.
+
+    Parameters
+    ----------
+    first : int
+        Grid index of the first value.
+    elevation_m : ndarray
+        The profile on the chainage grid (m).
+
+    Returns
+    -------
+    first : int
+        Index of the first value on the coarse grid ``k * FILTERED_STEP * GRID_STEP_M``.
+    slope : ndarray
+        The filtered profile (m/m), NaN outside the stretches.
+    """
+    dx = GRID_STEP_M
+    k_base = max(1, int(np.ceil(0.25 / dx - 0.5 - 1e-9)))
+    out = np.full(elevation_m.size, np.nan)
+    for lo, hi in _runs(np.isfinite(elevation_m)):
+        if (hi - lo - 1) * dx < INIT_LENGTH_M:
+            continue
+        y = elevation_m[lo:hi]
+        ys = np.convolve(y - y[0], np.full(k_base, 1.0 / k_base), mode="valid")
+        i11 = int(min(np.floor(INIT_LENGTH_M / dx + 0.5), ys.size - 1))
+        s0 = (ys[i11] - ys[0]) / (i11 * dx)
+        rel = _modal_filter(np.diff(ys) / dx, np.array([s0, 0.0, s0, 0.0]), dx)
+        out[lo + k_base // 2 : lo + k_base // 2 + rel.size] = rel
+    start = -(-first // FILTERED_STEP) * FILTERED_STEP  # first coarse point on the grid
+    body = out[start - first :]
+    n = body.size // FILTERED_STEP
+    coarse = body[: n * FILTERED_STEP].reshape(n, FILTERED_STEP).mean(axis=1)
+    return start // FILTERED_STEP, coarse
+
+
+def repeatability(a: tuple[int, np.ndarray], b: tuple[int, np.ndarray]) -> tuple[float, float]:
+    """ProVAL's cross-correlation of two IRI-filtered profiles over what both cover.
+
+    Parameters
+    ----------
+    a, b : (int, ndarray)
+        First coarse index and values, from :func:`iri_filtered`.
+
+    Returns
+    -------
+    rho : float
+        The agreement (1 for identical profiles), NaN without common profile.
+    overlap_m : float
+        Length compared (m).
+    """
+    (ia, pa), (ib, pb) = a, b
+    lo, hi = max(ia, ib), min(ia + pa.size, ib + pb.size)
+    if hi - lo < 2:
+        return float("nan"), 0.0
+    p, q = pa[lo - ia : hi - ia], pb[lo - ib : hi - ib]
+    both = np.isfinite(p) & np.isfinite(q)
+    if both.sum() < 2:
+        return float("nan"), 0.0
+    p, q = p[both] - p[both].mean(), q[both] - q[both].mean()
+    sp, sq = np.sqrt(np.mean(p**2)), np.sqrt(np.mean(q**2))
+    if sp == 0 or sq == 0:
+        return float("nan"), float(both.sum() * FILTERED_STEP * GRID_STEP_M)
+    rho = np.sum(p * q) / np.sqrt(np.sum(p**2) * np.sum(q**2)) * min(sp, sq) / max(sp, sq)
+    return float(rho), float(both.sum() * FILTERED_STEP * GRID_STEP_M)
+
+
+def segment_statistics(iri_m_km: np.ndarray, gd_n0_m3: np.ndarray) -> dict[str, np.ndarray]:
+    """Passes, mean, spread, 95 % interval of the mean and ISO class per segment.
+
+    Parameters
+    ----------
+    iri_m_km : ndarray, shape (n_pass, n_segment)
+        IRI of each pass in each segment (m/km), NaN where it has none.
+    gd_n0_m3 : ndarray, shape (n_pass, n_segment)
+        Each pass's ``Gd(n0)`` there (m^3).
+
+    Returns
+    -------
+    dict
+        ``passes`` (int), ``iri``, ``iri_std``, ``iri_low``, ``iri_high``
+        (m/km, NaN where undefined), ``gd_n0`` (m^3) and ``iso8608_class``
+        (letters, ``""`` without passes), each of shape (n_segment,).
+    """
+    from scipy.stats import t as student_t
+
+    from ..roads import ISO8608_GD_N0_M3
+
+    x = np.atleast_2d(np.asarray(iri_m_km, dtype=float))
+    have = np.isfinite(x)
+    n = have.sum(axis=0)
+    filled = np.where(have, x, 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = np.where(n > 0, filled.sum(axis=0) / np.maximum(n, 1), np.nan)
+        dev = np.where(have, x - mean, 0.0)
+        std = np.where(n > 1, np.sqrt((dev**2).sum(axis=0) / np.maximum(n - 1, 1)), np.nan)
+        half = np.where(
+            n > 1,
+            student_t.ppf(0.975, np.maximum(n - 1, 1)) * std / np.sqrt(np.maximum(n, 1)),
+            np.nan,
+        )
+        g = np.atleast_2d(np.asarray(gd_n0_m3, dtype=float))
+        g_have = np.isfinite(g) & (g > 0)
+        log_g = np.where(g_have, np.log(np.where(g_have, g, 1.0)), 0.0).sum(axis=0)
+        gd = np.where(g_have.any(axis=0), np.exp(log_g / np.maximum(g_have.sum(axis=0), 1)), np.nan)
+    letters = list(ISO8608_GD_N0_M3)
+    means = np.log([ISO8608_GD_N0_M3[c] for c in letters])
+    classes = [
+        letters[int(np.argmin(np.abs(means - np.log(v))))] if np.isfinite(v) else "" for v in gd
+    ]
+    return {
+        "passes": n.astype(int),
+        "iri": mean,
+        "iri_std": std,
+        "iri_low": mean - half,
+        "iri_high": mean + half,
+        "gd_n0": gd,
+        "iso8608_class": np.array(classes, dtype=object),
+    }

@@ -1,0 +1,85 @@
+"""What ``roadfrf survey`` does once its arguments are parsed.
+
+The parser is :mod:`roadfrf.cli_parser`; running the command as one
+transaction (all outputs or none, exit 2 on bad input) is
+:func:`roadfrf.cli.main`. Everything heavy is imported when the command runs.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from ..errors import InputError
+
+__all__ = ["cmd_survey"]
+
+PROG = "roadfrf"
+
+
+def cmd_survey(args) -> int:
+    """Run ``roadfrf survey``: estimate every drive, aggregate per segment, write the maps.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed command line.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+    """
+    from ..files import check_folder
+    from .core import run_survey
+    from .outputs import survey_inputs, write_survey_files
+
+    if not args.drives:
+        raise InputError("no DRIVE.csv given; a survey needs at least one drive.")
+    out = check_folder(args.out_dir)
+    if args.dataset is not None:
+        check_folder(args.dataset)
+    if args.frf is None and args.frf_map is None:
+        raise InputError("--frf or --frf-map is required: the FRF of each drive's car.")
+    if args.centreline is not None and not Path(args.centreline).is_file():
+        raise InputError(f"--centreline {args.centreline}: no such file.")
+    for option, path in (("--frf", args.frf), ("--frf-map", args.frf_map)):
+        if path is not None and not Path(path).is_file():
+            raise InputError(f"{option} {path}: no such file.")
+    outside = [d for d in args.drives if Path(d).resolve().parent == Path(out).resolve()]
+    for d in outside:
+        if Path(d).name in ("segments.csv", "passes.csv", "repeatability.csv"):
+            raise InputError(f"--out-dir {out}: it would overwrite the input {d}.")
+    show = args.progress or sys.stderr.isatty()
+    try:
+        result = run_survey(
+            args.drives,
+            frf=args.frf,
+            frf_map=args.frf_map,
+            segment_m=args.segment,
+            scheduler=args.scheduler,
+            centreline=args.centreline,
+            progress=show,
+        )
+    except InputError as exc:
+        if exc.parameter != "scheduler":
+            raise
+        raise InputError(f"--{exc}") from None  # "scheduler X: ..." named as the option
+    written = write_survey_files(
+        result,
+        out,
+        inputs=survey_inputs(result, frf_map=args.frf_map, centreline=args.centreline),
+        road=args.road,
+        dataset=args.dataset,
+    )
+    for warning in result.warnings:
+        print(f"{PROG}: warning: {warning}", file=sys.stderr)
+    for path in written:
+        print(path)
+    seg = result.segments
+    rated = int((seg["passes"] > 0).sum())
+    print(
+        f"{len(result.passes)} passes over {result.reference.line.length_m:.0f} m: "
+        f"{rated} of {seg['passes'].size} segments rated"
+    )
+    return 0

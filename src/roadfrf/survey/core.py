@@ -1,0 +1,245 @@
+"""A survey: many drives over one road, one answer per segment of it.
+
+:func:`run_survey` checks the drives and their FRFs, makes the reference
+line and the reference pass from the first drive
+(:func:`roadfrf.survey.passes.reference_pass`), runs every other drive on
+the engine (:func:`roadfrf.survey.engine.map_drives` with
+:func:`roadfrf.survey.passes.survey_pass`), gathers the passes in the order
+the drives were given, and aggregates them per segment
+(:mod:`roadfrf.survey.aggregate`). The result is the same bits whichever
+scheduler ran the drives.
+"""
+
+from __future__ import annotations
+
+import csv
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from .aggregate import repeatability, segment_statistics
+from .passes import DriveJob, PassResult, Reference, reference_pass, survey_pass
+
+__all__ = ["SurveyResult", "read_frf_map", "run_survey"]
+
+
+@dataclass(frozen=True, eq=False)
+class SurveyResult:
+    """A road surveyed by several passes.
+
+    Attributes
+    ----------
+    reference : Reference
+        Reference line, segment edges and reference pass.
+    passes : list of PassResult
+        Every pass, in the order the drives were given (the first is the
+        reference pass).
+    segments : dict
+        Per segment: ``start_m``, ``end_m`` and what
+        :func:`roadfrf.survey.aggregate.segment_statistics` gives.
+    pairs : list of dict
+        ``pass_a``, ``pass_b`` (drive names), ``overlap_m`` and ``rho``
+        (ProVAL cross-correlation) for each pair of passes.
+    segment_m : float
+        Nominal segment length (m).
+    warnings : tuple of str
+        Everything the user should know, one sentence each.
+    """
+
+    reference: Reference
+    passes: list
+    segments: dict
+    pairs: list
+    segment_m: float
+    warnings: tuple = ()
+
+    @property
+    def iri_matrix(self) -> np.ndarray:
+        """IRI of every pass in every segment, shape (n_pass, n_segment) (m/km)."""
+        return np.array([p.iri_m_km for p in self.passes])
+
+
+def read_frf_map(path) -> dict[str, str]:
+    """A fleet's FRF map: which FRF file belongs to which drive.
+
+    A CSV with a header naming columns ``drive`` and ``frf``; relative
+    paths are relative to the map's folder.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The map.
+
+    Returns
+    -------
+    dict of str to str
+        Resolved drive path to FRF path.
+    """
+    p = Path(path)
+    try:
+        with open(p, newline="", encoding="utf-8") as fh:
+            rows = list(csv.DictReader(line for line in fh if not line.startswith("#")))
+    except (OSError, UnicodeDecodeError) as exc:
+        why = getattr(exc, "strerror", None) or "it is not UTF-8 text"
+        raise InputError(f"frf_map {p}: cannot be read ({why}).", parameter="frf_map") from None
+    if not rows or not {"drive", "frf"} <= set(rows[0]):
+        raise InputError(
+            f"frf_map {p}: a CSV with columns drive and frf (one row per drive) is required.",
+            parameter="frf_map",
+        )
+    out = {}
+    for row in rows:
+        drive, frf = (row.get("drive") or "").strip(), (row.get("frf") or "").strip()
+        if not drive or not frf:
+            raise InputError(f"frf_map {p}: a row has an empty drive or frf.", parameter="frf_map")
+        out[str((p.parent / drive).resolve())] = str(p.parent / frf)
+    return out
+
+
+def _jobs(drives, frf, frf_map) -> list[DriveJob]:
+    if not drives:
+        raise InputError(
+            "no drives given; a survey needs at least one DRIVE.csv.", parameter="drives"
+        )
+    mapped = read_frf_map(frf_map) if frf_map is not None else {}
+    jobs, seen = [], set()
+    for k, drive in enumerate(drives):
+        key = str(Path(drive).resolve())
+        if key in seen:
+            raise InputError(f"{drive}: given twice; name each drive once.", parameter="drives")
+        seen.add(key)
+        if not Path(drive).is_file():
+            raise InputError(f"{drive}: no such file.", parameter="drives")
+        car = mapped.get(key, frf)
+        if car is None:
+            raise InputError(
+                f"{drive}: no FRF for it; give frf, or a row for it in frf_map.",
+                parameter="frf_map",
+            )
+        if not Path(car).is_file():
+            raise InputError(f"{car}: no such FRF file (for {drive}).", parameter="frf")
+        jobs.append(DriveJob(index=k, drive=str(drive), frf=str(car)))
+    return jobs
+
+
+def run_survey(
+    drives,
+    *,
+    frf=None,
+    frf_map=None,
+    segment_m: float = 100.0,
+    scheduler="local",
+    centreline=None,
+    window: int | None = None,
+    progress: bool = False,
+) -> SurveyResult:
+    """Survey one road with many drives.
+
+    Parameters
+    ----------
+    drives : sequence of str or os.PathLike
+        Recording CSVs with ``lat`` and ``lon``, all on one road in one
+        direction; the first is the reference pass.
+    frf : str or os.PathLike, optional
+        FRF file of the car, for drives the map does not name.
+    frf_map : str or os.PathLike, optional
+        CSV ``drive,frf`` naming each drive's FRF (a fleet of cars).
+    segment_m : float
+        Segment length along the reference line (m).
+    scheduler : str or distributed.Client
+        Where the drives are estimated (:func:`roadfrf.survey.engine.map_drives`).
+    centreline : str or os.PathLike, optional
+        GeoJSON or GPX of the road's centreline, the reference line; the
+        first drive's track by default.
+    window : int, optional
+        Drives in flight at most.
+    progress : bool
+        A progress bar on stderr.
+
+    Returns
+    -------
+    SurveyResult
+        Passes, segments and repeatability.
+    """
+    from .engine import SCHEDULERS, connect, map_drives
+    from .geometry import read_centreline
+
+    if not (np.isfinite(segment_m) and segment_m >= 1.0):
+        raise InputError(
+            f"segment_m={segment_m!r}: a segment of at least 1 m is required.",
+            parameter="segment_m",
+        )
+    jobs = _jobs([str(d) for d in drives], None if frf is None else str(frf), frf_map)
+    line = None
+    if centreline is not None:
+        lat, lon = read_centreline(centreline)
+        line = (lat, lon, str(centreline))
+    client = None
+    if isinstance(scheduler, str) and scheduler not in SCHEDULERS:
+        client = connect(scheduler)  # an unreachable cluster is refused before any work
+    try:
+        reference, first = reference_pass(jobs[0], segment_m=segment_m, centreline=line)
+        others = map_drives(
+            survey_pass,
+            jobs[1:],
+            reference,
+            scheduler=scheduler if client is None else client,
+            window=window,
+            progress=progress,
+        )
+    finally:
+        if client is not None:
+            client.close()
+    passes: list[PassResult] = sorted([first, *others], key=lambda p: p.index)
+    return aggregate_passes(reference, passes, segment_m)
+
+
+def aggregate_passes(reference: Reference, passes, segment_m: float) -> SurveyResult:
+    """The survey's segments and pairs from its passes.
+
+    Parameters
+    ----------
+    reference : Reference
+        The reference line and segments.
+    passes : list of PassResult
+        In the survey's order.
+    segment_m : float
+        Nominal segment length (m).
+
+    Returns
+    -------
+    SurveyResult
+        With per-segment statistics and pairwise repeatability.
+    """
+    from .passes import drive_name
+
+    edges = reference.edges_m
+    stats = segment_statistics(
+        np.array([p.iri_m_km for p in passes]), np.array([p.gd_n0_m3 for p in passes])
+    )
+    segments = {"start_m": edges[:-1], "end_m": edges[1:], **stats}
+    pairs = []
+    for i, a in enumerate(passes):
+        for b in passes[i + 1 :]:
+            rho, overlap = repeatability(a.filtered, b.filtered)
+            pairs.append(
+                {
+                    "pass_a": drive_name(a.drive),
+                    "pass_b": drive_name(b.drive),
+                    "overlap_m": overlap,
+                    "rho": rho,
+                }
+            )
+    warnings = tuple(w for p in passes for w in p.warnings)
+    if not np.any(stats["passes"] > 0):
+        warnings += ("no pass covers a whole segment; the survey has no IRI.",)
+    return SurveyResult(
+        reference=reference,
+        passes=list(passes),
+        segments=segments,
+        pairs=pairs,
+        segment_m=float(segment_m),
+        warnings=warnings,
+    )

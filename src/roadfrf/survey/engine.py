@@ -1,0 +1,221 @@
+"""Running the per-drive work of a survey: in this process, on local workers, or on a cluster.
+
+:func:`map_drives` calls ``work(job, common)`` for every job and returns
+the results in the jobs' order, whatever ran them and whenever each
+finished, so a survey's result does not depend on its scheduler:
+
+- ``"serial"``: one after the other in this process (no dask);
+- ``"local"`` (the default): dask's threaded scheduler in this process,
+  no set-up (numpy and scipy release the GIL in their kernels);
+- ``"processes"``: dask's process scheduler, one pool of worker processes
+  for the whole survey;
+- ``"tcp://HOST:PORT"`` (any address a ``dask.distributed`` scheduler
+  listens on) or a ``distributed.Client``: the cluster's workers, which
+  must be able to read the drive and FRF files.
+
+Memory is bounded by the drives in flight, not by the survey: dask's
+local schedulers get the jobs in batches of ``window`` (by default two per
+worker), a cluster gets ``window`` jobs at first and one more as each
+finishes (``distributed.as_completed``). Progress goes to stderr through
+tqdm when asked for.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+from collections.abc import Callable, Sequence
+
+from ..errors import InputError
+
+__all__ = ["SCHEDULERS", "connect", "map_drives", "scheduler_label"]
+
+#: Schedulers named by a word; anything else must be a dask.distributed address.
+SCHEDULERS = ("serial", "local", "processes")
+
+
+def _optional(module: str):
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise InputError(
+            f"the survey's scheduler needs the optional package {module.split('.')[0]} "
+            "(pip install 'roadfrf[survey]').",
+            parameter="scheduler",
+        ) from None
+
+
+def scheduler_label(scheduler) -> str:
+    """A scheduler as a short text, for messages.
+
+    Parameters
+    ----------
+    scheduler : str or distributed.Client
+        As :func:`map_drives` takes it.
+
+    Returns
+    -------
+    str
+        Its name or address.
+    """
+    if isinstance(scheduler, str):
+        return scheduler
+    return str(getattr(getattr(scheduler, "scheduler", None), "address", "a dask client"))
+
+
+def _progress(total: int, show: bool):
+    tqdm = _optional("tqdm").tqdm
+    return tqdm(total=total, file=sys.stderr, disable=not show, unit="drive", desc="survey")
+
+
+def _batched(jobs, size):
+    for start in range(0, len(jobs), size):
+        yield jobs[start : start + size]
+
+
+def _local(work, jobs, common, *, processes: bool, window: int | None, bar) -> list:
+    dask = _optional("dask")
+    workers = os.cpu_count() or 1
+    size = window or 2 * workers
+    results = []
+    if processes:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"))
+        options = {"scheduler": "processes", "pool": pool}
+    else:
+        pool = None
+        options = {"scheduler": "threads", "num_workers": workers}
+    try:
+        shared = dask.delayed(common, pure=True)
+        for batch in _batched(list(jobs), size):  # memory: one batch of drives in flight
+            tasks = [dask.delayed(work, pure=True)(job, shared) for job in batch]
+            results.extend(dask.compute(*tasks, **options))
+            bar.update(len(batch))
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    return results
+
+
+def connect(address: str):
+    """A client of the dask.distributed scheduler at an address.
+
+    Parameters
+    ----------
+    address : str
+        ``tcp://HOST:PORT`` or any address dask understands.
+
+    Returns
+    -------
+    distributed.Client
+        Connected; close it when done.
+    """
+    if "://" not in address:
+        raise InputError(
+            f"scheduler {address}: unknown; use local, processes or the address of a "
+            "dask scheduler such as tcp://HOST:8786.",
+            parameter="scheduler",
+        )
+    distributed = _optional("distributed")
+    try:
+        return distributed.Client(address, timeout="5s", set_as_default=False)
+    except (OSError, TimeoutError) as exc:
+        raise InputError(
+            f"scheduler {address}: no dask scheduler answers there ({type(exc).__name__}); "
+            "start one (dask scheduler) or use local or processes.",
+            parameter="scheduler",
+        ) from None
+
+
+def _cluster(work, jobs, common, client, *, window: int | None, bar) -> list:
+    distributed = _optional("distributed")
+    workers = sum(client.nthreads().values()) or 1
+    size = window or 2 * workers
+    shared = client.scatter(common, broadcast=True)
+    pending = list(enumerate(jobs))
+    results: dict[int, object] = {}
+    order = {}
+
+    def _submit(k, job):
+        future = client.submit(work, job, shared, pure=False)
+        order[future.key] = k
+        return future
+
+    running = distributed.as_completed(
+        [_submit(*pending.pop(0)) for _ in range(min(size, len(pending)))], loop=client.loop
+    )
+    for future in running:  # one more drive as each finishes
+        results[order.pop(future.key)] = future.result()
+        future.release()
+        bar.update(1)
+        if pending:
+            running.add(_submit(*pending.pop(0)))
+    return [results[k] for k in range(len(jobs))]
+
+
+def map_drives(
+    work: Callable,
+    jobs: Sequence,
+    common,
+    *,
+    scheduler="local",
+    window: int | None = None,
+    progress: bool = False,
+) -> list:
+    """``[work(job, common) for job in jobs]``, run by the scheduler asked for.
+
+    Parameters
+    ----------
+    work : callable
+        A module-level function (a cluster imports it by name).
+    jobs : sequence
+        One argument per call, picklable.
+    common : object
+        The second argument of every call (sent to each worker once).
+    scheduler : {"serial", "local", "processes"}, str or distributed.Client
+        Where the work runs; a string other than those three is the
+        address of a ``dask.distributed`` scheduler (``tcp://HOST:PORT``).
+    window : int, optional
+        Drives in flight at most; two per worker by default.
+    progress : bool
+        Show a progress bar on stderr.
+
+    Returns
+    -------
+    list
+        The results, in the order of ``jobs``.
+    """
+    jobs = list(jobs)
+    if window is not None and window < 1:
+        raise InputError(f"window={window!r}: at least 1 drive in flight.", parameter="window")
+    if isinstance(scheduler, str) and scheduler == "serial":
+        out = []
+        with _progress(len(jobs), progress) as bar:
+            for job in jobs:  # one drive at a time, in this process
+                out.append(work(job, common))
+                bar.update(1)
+        return out
+    if isinstance(scheduler, str) and scheduler in ("local", "processes"):
+        with _progress(len(jobs), progress) as bar:
+            return _local(
+                work, jobs, common, processes=scheduler == "processes", window=window, bar=bar
+            )
+    if isinstance(scheduler, str):
+        client = connect(scheduler)
+        try:
+            with _progress(len(jobs), progress) as bar:
+                return _cluster(work, jobs, common, client, window=window, bar=bar)
+        finally:
+            client.close()
+    if not hasattr(scheduler, "submit"):
+        raise InputError(
+            f"scheduler={scheduler!r}: a name ({', '.join(SCHEDULERS)}), an address or a "
+            "distributed.Client is required.",
+            parameter="scheduler",
+        )
+    with _progress(len(jobs), progress) as bar:
+        return _cluster(work, jobs, common, scheduler, window=window, bar=bar)

@@ -1,0 +1,83 @@
+"""The survey's segments as GeoJSON features (RFC 7946: ``[lon, lat]``, WGS 84).
+
+Shared by the files (:mod:`roadfrf.survey.outputs`) and the web map
+(:mod:`roadfrf.survey.webmap`), so both show the same numbers.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .passes import drive_name
+
+__all__ = ["IRI_DECIMALS", "M_DECIMALS", "output_number", "segment_features"]
+
+#: Decimals of an IRI in the outputs (m/km) and of a chainage (m).
+IRI_DECIMALS = 4
+M_DECIMALS = 3
+
+
+def output_number(value, decimals: int):
+    """A number as the outputs hold it: rounded to ``decimals``, or None for NaN.
+
+    Parameters
+    ----------
+    value : float
+        The number.
+    decimals : int
+        Decimals kept.
+
+    Returns
+    -------
+    float or None
+        ``round(value, decimals)``, None when not finite.
+    """
+    v = float(value)
+    return round(v, decimals) if np.isfinite(v) else None
+
+
+def segment_features(result) -> dict:
+    """The segments as a GeoJSON FeatureCollection.
+
+    Parameters
+    ----------
+    result : SurveyResult
+        The survey.
+
+    Returns
+    -------
+    dict
+        Ready for :func:`json.dumps`.
+    """
+    seg = result.segments
+    line = result.reference.line
+    names = [drive_name(p.drive) for p in result.passes]
+    features = []
+    for j in range(seg["start_m"].size):
+        per_pass = {
+            name: output_number(p.iri_m_km[j], IRI_DECIMALS)
+            for name, p in zip(names, result.passes, strict=True)
+            if np.isfinite(p.iri_m_km[j])
+        }
+        features.append(
+            {
+                "type": "Feature",
+                "properties": {
+                    "segment": j,
+                    "start_m": output_number(seg["start_m"][j], M_DECIMALS),
+                    "end_m": output_number(seg["end_m"][j], M_DECIMALS),
+                    "iri": output_number(seg["iri"][j], IRI_DECIMALS),
+                    "iri_low": output_number(seg["iri_low"][j], IRI_DECIMALS),
+                    "iri_high": output_number(seg["iri_high"][j], IRI_DECIMALS),
+                    "iri_std": output_number(seg["iri_std"][j], IRI_DECIMALS),
+                    "passes": int(seg["passes"][j]),
+                    "iso8608_class": seg["iso8608_class"][j] or None,
+                    "iri_passes": per_pass,
+                },
+                "geometry": {
+                    "type": "LineString",
+                    "coordinates": line.lonlat_between(seg["start_m"][j], seg["end_m"][j]),
+                },
+            }
+        )
+    return {"type": "FeatureCollection", "features": features}

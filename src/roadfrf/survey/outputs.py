@@ -1,0 +1,332 @@
+"""A survey's files: GeoJSON, CSV and Parquet per segment, passes, pairs and provenance.
+
+Written atomically through :mod:`roadfrf.files` (inside a command's
+:class:`~roadfrf.files.OutputSet`, all of them or none), and reproducible
+to the byte: numbers are rounded to fixed decimals (IRI to 1e-4 m/km,
+chainage to 1 mm, positions to 1e-7 degree), nothing holds a time of
+writing or the scheduler, so the same drives give the same files on one
+machine or a cluster.
+
+- ``segments.geojson``: a FeatureCollection, one LineString per segment
+  along the reference line (``[lon, lat]``, WGS 84, RFC 7946), properties
+  ``segment``, ``start_m``, ``end_m``, ``iri`` (mean over passes, m/km),
+  ``iri_low``, ``iri_high`` (95 % interval of the mean), ``iri_std``
+  (spread between passes), ``passes``, ``iso8608_class`` and
+  ``iri_passes`` (each pass's IRI there, by drive); null where undefined.
+- ``segments.csv``: the same per segment, with the ends' positions.
+- ``segments.parquet``: the same table with ``road`` and ``survey`` keys
+  (pyarrow); with ``dataset`` it is also added to a Hive-partitioned
+  dataset ``DATASET/road=ROAD/survey=ID/segments.parquet``, one file per
+  survey, so a year of surveys is appended file by file and read as one
+  table (``pyarrow.dataset.dataset(DATASET, partitioning="hive")``).
+- ``passes.csv``: one row per pass and segment with IRI; ``repeatability.csv``:
+  one row per pair of passes; ``survey.json``: inputs with their SHA-256,
+  settings, each pass's alignment and the warnings.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+
+from ..files import atomic_path, atomic_write, make_folder
+from .features import IRI_DECIMALS as _IRI_DECIMALS
+from .features import M_DECIMALS as _M_DECIMALS
+from .features import output_number as _num
+from .features import segment_features
+from .passes import drive_name
+
+__all__ = [
+    "survey_inputs",
+    "survey_id",
+    "survey_summary",
+    "write_survey_files",
+]
+
+
+def _csv_field(value, decimals: int) -> str:
+    v = _num(value, decimals)
+    return "" if v is None else f"{v:.{decimals}f}"
+
+
+def survey_id(result, inputs: dict) -> str:
+    """A key of the survey: SHA-256 of its inputs' hashes and its settings, 16 hex digits.
+
+    Parameters
+    ----------
+    result : SurveyResult
+        The survey.
+    inputs : dict
+        Each input's facts as :func:`roadfrf.formats.provenance` records them.
+
+    Returns
+    -------
+    str
+        The same for the same drives, FRFs and settings.
+    """
+    digest = hashlib.sha256()
+    for role in sorted(inputs):
+        digest.update(f"{role}:{inputs[role]['sha256']}\n".encode())
+    digest.update(f"segment {result.segment_m!r}\n".encode())
+    return digest.hexdigest()[:16]
+
+
+def survey_inputs(result, *, frf_map=None, centreline=None) -> dict:
+    """Each input of a survey by role, with its name, size and SHA-256, in a fixed order.
+
+    Parameters
+    ----------
+    result : SurveyResult
+        The survey: its drives and their FRFs.
+    frf_map : str or os.PathLike, optional
+        The fleet's FRF map, when one was used.
+    centreline : str or os.PathLike, optional
+        The centreline, when one was given.
+
+    Returns
+    -------
+    dict
+        ``drive 1``, ``drive 2``, ..., ``frf NAME`` for each FRF file, and
+        ``frf map`` and ``centreline`` when given.
+    """
+    from ..formats import provenance
+
+    roles = {f"drive {k + 1}": p.drive for k, p in enumerate(result.passes)}
+    for frf in sorted({p.frf for p in result.passes}):
+        roles[f"frf {Path(frf).name}"] = frf
+    if frf_map is not None:
+        roles["frf map"] = frf_map
+    if centreline is not None:
+        roles["centreline"] = centreline
+    return provenance(inputs=roles)["inputs"]
+
+
+def survey_summary(result, inputs: dict, *, road: str, survey: str) -> dict:
+    """What ``survey.json`` holds: inputs, settings, passes and their alignment, warnings.
+
+    Parameters
+    ----------
+    result : SurveyResult
+        The survey.
+    inputs : dict
+        Each input's name, size and SHA-256 by role.
+    road : str
+        The road's key.
+    survey : str
+        The survey's key.
+
+    Returns
+    -------
+    dict
+        JSON-able, without times or the scheduler.
+    """
+    from .. import __version__
+
+    line = result.reference.line
+    passes = []
+    for p in result.passes:
+        a = p.alignment
+        passes.append(
+            {
+                "drive": drive_name(p.drive),
+                "frf": drive_name(p.frf),
+                "start_m": _num(p.start_m, _M_DECIMALS),
+                "end_m": _num(p.end_m, _M_DECIMALS),
+                "offset_m": _num(a.offset_m, _M_DECIMALS),
+                "scale": _num(a.scale, 7),
+                "position_rms_m": _num(a.position_rms_m, _M_DECIMALS),
+                "refined": bool(a.refined),
+                "refine_windows": int(a.windows),
+                "refine_correlation": _num(a.correlation, 4),
+                "refine_shift_m": _num(a.shift_m, _M_DECIMALS),
+                "segments_rated": int(np.sum(np.isfinite(p.iri_m_km))),
+            }
+        )
+    return {
+        "roadfrf": __version__,
+        "road": road,
+        "survey": survey,
+        "segment_m": result.segment_m,
+        "reference": {
+            "from": drive_name(line.source),
+            "length_m": _num(line.length_m, _M_DECIMALS),
+            "plane": {"proj": "tmerc", "lat_0": line.plane.lat0_deg, "lon_0": line.plane.lon0_deg},
+        },
+        "inputs": inputs,
+        "passes": passes,
+        "warnings": list(result.warnings),
+    }
+
+
+def _segment_columns(result, road: str, survey: str) -> dict:
+    seg = result.segments
+    line = result.reference.line
+    lon0, lat0 = line.plane.to_lonlat(*line.point_at(seg["start_m"]))
+    lon1, lat1 = line.plane.to_lonlat(*line.point_at(seg["end_m"]))
+    n = seg["start_m"].size
+    return {
+        "road": [road] * n,
+        "survey": [survey] * n,
+        "segment": np.arange(n),
+        "start_m": np.round(seg["start_m"], _M_DECIMALS),
+        "end_m": np.round(seg["end_m"], _M_DECIMALS),
+        "iri": np.round(seg["iri"], _IRI_DECIMALS),
+        "iri_low": np.round(seg["iri_low"], _IRI_DECIMALS),
+        "iri_high": np.round(seg["iri_high"], _IRI_DECIMALS),
+        "iri_std": np.round(seg["iri_std"], _IRI_DECIMALS),
+        "passes": np.asarray(seg["passes"], dtype=np.int64),
+        "iso8608_class": list(seg["iso8608_class"]),
+        "start_lat": np.round(lat0, 7),
+        "start_lon": np.round(lon0, 7),
+        "end_lat": np.round(lat1, 7),
+        "end_lon": np.round(lon1, 7),
+    }
+
+
+_CSV_DECIMALS = {
+    "start_m": _M_DECIMALS,
+    "end_m": _M_DECIMALS,
+    "iri": _IRI_DECIMALS,
+    "iri_low": _IRI_DECIMALS,
+    "iri_high": _IRI_DECIMALS,
+    "iri_std": _IRI_DECIMALS,
+    "start_lat": 7,
+    "start_lon": 7,
+    "end_lat": 7,
+    "end_lon": 7,
+    "overlap_m": 2,
+    "rho": 4,
+}
+
+
+def _write_csv(path, columns: dict) -> None:
+    names = list(columns)
+    n = len(next(iter(columns.values()))) if columns else 0
+    lines = [",".join(names)]
+    for i in range(n):  # rows of a table of segments or pairs
+        fields = []
+        for name in names:
+            value = columns[name][i]
+            if name in _CSV_DECIMALS:
+                fields.append(_csv_field(value, _CSV_DECIMALS[name]))
+            else:
+                fields.append(str(value))
+        lines.append(",".join(fields))
+    with atomic_write(path) as fh:
+        fh.write("\n".join(lines) + "\n")
+
+
+def _write_parquet(path, columns: dict, metadata: dict) -> None:
+    import pyarrow
+    import pyarrow.parquet
+
+    arrays = {}
+    for name, values in columns.items():
+        if isinstance(values, list):
+            arrays[name] = pyarrow.array(values, type=pyarrow.string())
+        elif np.issubdtype(np.asarray(values).dtype, np.integer):
+            arrays[name] = pyarrow.array(np.asarray(values), type=pyarrow.int64())
+        else:
+            arrays[name] = pyarrow.array(np.asarray(values, dtype=float), type=pyarrow.float64())
+    table = pyarrow.table(arrays)
+    text = json.dumps(metadata, sort_keys=True, allow_nan=False).encode("utf-8")
+    table = table.replace_schema_metadata({b"roadfrf": text})
+    with atomic_path(path, suffix=".parquet") as tmp:
+        pyarrow.parquet.write_table(table, tmp, compression="zstd")
+
+
+def _safe_key(text: str) -> str:
+    """A value usable as a Hive partition folder: letters, digits, ``-``, ``_``, ``.``."""
+    key = re.sub(r"[^A-Za-z0-9._-]+", "_", text).strip("._") or "road"
+    return key[:80]
+
+
+def write_survey_files(
+    result, out_dir, *, inputs: dict, road: str | None = None, dataset=None, figures: bool = True
+) -> list[Path]:
+    """Write every output of a survey into ``out_dir``.
+
+    Parameters
+    ----------
+    result : SurveyResult
+        The survey.
+    out_dir : str or os.PathLike
+        The folder (created, as part of the command's outputs).
+    inputs : dict
+        Each input's facts by role (name, bytes, sha256).
+    road : str, optional
+        The road's key; the reference line's file name by default.
+    dataset : str or os.PathLike, optional
+        A Parquet dataset folder the segments are added to.
+    figures : bool
+        Also write ``map.html`` and ``map.png``.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    out = make_folder(out_dir)
+    road_key = _safe_key(road or Path(result.reference.line.source).stem)
+    key = survey_id(result, inputs)
+    summary = survey_summary(result, inputs, road=road_key, survey=key)
+    written = []
+
+    path = out / "segments.geojson"
+    with atomic_write(path) as fh:
+        json.dump(segment_features(result), fh, separators=(",", ":"), allow_nan=False)
+        fh.write("\n")
+    written.append(path)
+
+    columns = _segment_columns(result, road_key, key)
+    csv_columns = {k: v for k, v in columns.items() if k not in ("road", "survey")}
+    _write_csv(out / "segments.csv", csv_columns)
+    written.append(out / "segments.csv")
+
+    seg = result.segments
+    rows = {"segment": [], "start_m": [], "end_m": [], "drive": [], "iri": []}
+    for j in range(seg["start_m"].size):
+        for p in result.passes:
+            if np.isfinite(p.iri_m_km[j]):
+                rows["segment"].append(j)
+                rows["start_m"].append(seg["start_m"][j])
+                rows["end_m"].append(seg["end_m"][j])
+                rows["drive"].append(drive_name(p.drive))
+                rows["iri"].append(p.iri_m_km[j])
+    _write_csv(out / "passes.csv", rows)
+    written.append(out / "passes.csv")
+
+    pairs = {
+        k: [pair[k] for pair in result.pairs] for k in ("pass_a", "pass_b", "overlap_m", "rho")
+    }
+    _write_csv(out / "repeatability.csv", pairs)
+    written.append(out / "repeatability.csv")
+
+    metadata = {"road": road_key, "survey": key, "segment_m": result.segment_m}
+    _write_parquet(out / "segments.parquet", columns, metadata)
+    written.append(out / "segments.parquet")
+    if dataset is not None:
+        part = make_folder(Path(dataset) / f"road={road_key}" / f"survey={key}")
+        partition_columns = {k: v for k, v in columns.items() if k not in ("road", "survey")}
+        _write_parquet(part / "segments.parquet", partition_columns, metadata)
+        written.append(part / "segments.parquet")
+
+    path = out / "survey.json"
+    with atomic_write(path) as fh:
+        json.dump(summary, fh, indent=1, sort_keys=False, allow_nan=False)
+        fh.write("\n")
+    written.append(path)
+
+    if figures:
+        from .mapplot import write_map_png
+        from .webmap import write_map_html
+
+        write_map_html(result, out / "map.html")
+        written.append(out / "map.html")
+        write_map_png(result, out / "map.png")
+        written.append(out / "map.png")
+    return written

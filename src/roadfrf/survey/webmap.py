@@ -1,0 +1,204 @@
+"""The survey as a web map (``map.html``): Leaflet through folium, a colour per IRI class.
+
+Each segment is a line along the reference line coloured by its mean IRI
+(:data:`IRI_CLASSES_M_KM`), with a popup of its figures and of every pass's
+IRI there, and a legend. The page works offline: Leaflet 1.9.4 (BSD-2-Clause,
+its licence in ``static/LEAFLET_LICENSE``) is inlined from the copy shipped
+with roadfrf instead of loaded from a CDN, and folium's other default
+scripts (jQuery, Bootstrap, Awesome Markers), which the page does not use,
+are left out. Only the OpenStreetMap background tiles need the network;
+without it the segments show on a blank background.
+
+Element names are numbered in order instead of folium's random ones, so
+the same survey gives the same bytes.
+"""
+
+from __future__ import annotations
+
+import html
+from importlib import resources
+
+import numpy as np
+
+from ..files import atomic_write
+from .features import segment_features
+from .passes import drive_name
+
+__all__ = ["IRI_CLASSES_M_KM", "iri_colour", "map_document", "write_map_html"]
+
+#: Upper bounds of the map's IRI classes (m/km) and their colours: FHWA's "good"
+#: below 1.5 m/km (95 in/mi) and "acceptable" to 2.68 m/km (170 in/mi), then
+#: 4 and 6 m/km; the last colour is for anything above.
+IRI_CLASSES_M_KM = (
+    (1.5, "#1a9850", "good"),
+    (2.68, "#91cf60", "acceptable"),
+    (4.0, "#fee08b", "fair"),
+    (6.0, "#fc8d59", "poor"),
+    (np.inf, "#d73027", "very poor"),
+)
+NO_DATA_COLOUR = "#888888"
+
+
+def iri_colour(iri_m_km: float) -> str:
+    """The map's colour for an IRI.
+
+    Parameters
+    ----------
+    iri_m_km : float
+        IRI (m/km); NaN for none.
+
+    Returns
+    -------
+    str
+        A CSS colour.
+    """
+    if not np.isfinite(iri_m_km):
+        return NO_DATA_COLOUR
+    for upper, colour, _ in IRI_CLASSES_M_KM:
+        if iri_m_km < upper:
+            return colour
+    return IRI_CLASSES_M_KM[-1][1]
+
+
+def _static(name: str) -> str:
+    return resources.files("roadfrf.survey").joinpath("static", name).read_text(encoding="utf-8")
+
+
+def _fmt(value, unit: str = "") -> str:
+    v = float(value)
+    return f"{v:.2f}{unit}" if np.isfinite(v) else "no data"
+
+
+def _popup_html(result, j: int) -> str:
+    seg = result.segments
+    rows = [
+        f"<b>Segment {j}</b>: {seg['start_m'][j]:.0f} to {seg['end_m'][j]:.0f} m",
+        f"IRI {_fmt(seg['iri'][j], ' m/km')} (95 % interval {_fmt(seg['iri_low'][j])} to "
+        f"{_fmt(seg['iri_high'][j])})",
+        f"spread between passes {_fmt(seg['iri_std'][j], ' m/km')}",
+        f"passes {int(seg['passes'][j])}, ISO 8608 class {seg['iso8608_class'][j] or '-'}",
+    ]
+    passes = [
+        f"{html.escape(drive_name(p.drive))}: {p.iri_m_km[j]:.2f}"
+        for p in result.passes
+        if np.isfinite(p.iri_m_km[j])
+    ]
+    body = "<br>".join(rows)
+    if passes:
+        body += "<br><i>IRI per pass (m/km)</i><br>" + "<br>".join(passes)
+    return f"<div style='font: 12px sans-serif; min-width: 220px'>{body}</div>"
+
+
+def _legend_html() -> str:
+    items = []
+    lower = 0.0
+    for upper, colour, name in IRI_CLASSES_M_KM:
+        span = f"{lower:g} to {upper:g}" if np.isfinite(upper) else f"above {lower:g}"
+        items.append(
+            f"<div><span style='display:inline-block;width:18px;height:4px;background:{colour};"
+            f"vertical-align:middle;margin-right:6px'></span>{name} ({span} m/km)</div>"
+        )
+        lower = upper
+    items.append(
+        f"<div><span style='display:inline-block;width:18px;height:4px;background:"
+        f"{NO_DATA_COLOUR};vertical-align:middle;margin-right:6px'></span>no data</div>"
+    )
+    return (
+        "<div id='roadfrf-legend' style='position:fixed;bottom:24px;left:12px;z-index:1000;"
+        "background:white;padding:6px 10px;border:1px solid #999;font:12px sans-serif'>"
+        "<b>IRI (m/km)</b>" + "".join(items) + "</div>"
+    )
+
+
+def _style(feature) -> dict:
+    return {"color": feature["properties"]["colour"], "weight": 6, "opacity": 0.9}
+
+
+def _highlight(feature) -> dict:
+    return {"weight": 9}
+
+
+def _numbered(element, counter=None) -> None:
+    """Every element's id replaced by its number in the tree, depth first."""
+    counter = counter if counter is not None else [0]
+    counter[0] += 1
+    element._id = f"{counter[0]:08d}"
+    for child in list(element._children.values()):
+        _numbered(child, counter)
+
+
+def map_document(result, *, tiles: bool = True):
+    """The survey's map as a folium Map, ready to render.
+
+    Parameters
+    ----------
+    result : SurveyResult
+        The survey.
+    tiles : bool
+        Add the OpenStreetMap background.
+
+    Returns
+    -------
+    folium.Map
+        The map.
+    """
+    import folium
+
+    line = result.reference.line
+    lon, lat = line.plane.to_lonlat(line.x_m, line.y_m)
+    fmap = folium.Map(
+        location=[float(np.mean(lat)), float(np.mean(lon))],
+        tiles="OpenStreetMap" if tiles else None,
+        zoom_start=14,
+        control_scale=True,
+    )
+    fmap.default_js = []  # Leaflet is inlined below; nothing else is used
+    fmap.default_css = []
+    fmap.glyphicons_css = ""  # for markers, which the map has none of
+    root = fmap.get_root()
+    root.header.add_child(
+        folium.Element(f"<style>{_static('leaflet.css')}</style>"), name="leaflet_css"
+    )
+    root.header.add_child(
+        folium.Element(f"<script>{_static('leaflet.js')}</script>"), name="leaflet_js"
+    )
+    seg = result.segments
+    doc = segment_features(result)
+    for j, feature in enumerate(doc["features"]):  # what the popup and the tooltip show
+        props = feature["properties"]
+        props["colour"] = iri_colour(seg["iri"][j])
+        props["popup"] = _popup_html(result, j)
+        props["tooltip"] = (
+            f"{seg['start_m'][j]:.0f}-{seg['end_m'][j]:.0f} m: IRI {_fmt(seg['iri'][j])}"
+        )
+    folium.GeoJson(
+        doc,
+        name="segments",
+        style_function=_style,
+        highlight_function=_highlight,
+        popup=folium.GeoJsonPopup(fields=["popup"], labels=False, max_width=360),
+        tooltip=folium.GeoJsonTooltip(fields=["tooltip"], labels=False),
+    ).add_to(fmap)
+    fmap.fit_bounds(
+        [[float(np.min(lat)), float(np.min(lon))], [float(np.max(lat)), float(np.max(lon))]]
+    )
+    root.html.add_child(folium.Element(_legend_html()), name="legend")
+    _numbered(root)
+    return fmap
+
+
+def write_map_html(result, path, *, tiles: bool = True) -> None:
+    """Write the survey's map as one self-contained HTML file, atomically.
+
+    Parameters
+    ----------
+    result : SurveyResult
+        The survey.
+    path : str or os.PathLike
+        The file (``map.html``).
+    tiles : bool
+        Add the OpenStreetMap background (the only part that needs the network).
+    """
+    text = map_document(result, tiles=tiles).get_root().render()
+    with atomic_write(path) as fh:
+        fh.write(text)
