@@ -1,7 +1,8 @@
 """Run every benchmark and print its figures beside their references.
 
 ``python benchmarks/run.py [name ...]`` runs the named ones (``simulate``,
-``identify``, ``estimate``, ``cut``, ``online``, ``iri``, ``fullcar``) or all of them.
+``identify``, ``estimate``, ``cut``, ``online``, ``iri``, ``fullcar``,
+``uncertainty``) or all of them.
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _scenario import table  # noqa: E402
 
-ALL = ("simulate", "identify", "estimate", "cut", "online", "iri", "fullcar")
+ALL = ("simulate", "identify", "estimate", "cut", "online", "iri", "fullcar", "uncertainty")
 
 
 def main(argv: list[str]) -> int:

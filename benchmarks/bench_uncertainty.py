@@ -1,0 +1,205 @@
+"""How honest the IRI intervals are, and how exact the IRI is.
+
+Coverage: for sensor cases A (body, rear and front axle) and D (body only),
+drives of 1000 m at 10 m/s on ISO 8608 roads of classes A, B and C (seven
+seeds each, 5 % noise), estimated with the FRF calibrated from the Case 1
+hump tests (the scenario's default method). Each 100 m segment's nominal
+90 % interval (``roadfrf.posterior``, 200 draws from the posterior built on
+the noise and road spectrum estimated from the drive) is checked against
+the IRI of the true profile: the share covered, beside the 85-95 % target.
+Beside it, for case A, the same with the exact FRF, and the mean error of
+the estimate's own IRI (what the interval has to reach).
+
+IRI: the lengths of TP46's test table (5 to 30 m at 0.25 m) of a simulated
+road, and a 200 m irregularly spaced one, against an independent numerical
+integration of the golden car (``solve_ivp``, DOP853, rtol 1e-12) over the
+profile linear between samples; beside them what resampling to the median
+step (roadfrf's former rule) was off by. Speed: the IRI of 200 drawn
+profiles at once against one call per profile.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from roadfrf.frf import model_frf
+from roadfrf.golden_car import IRI_SPEED_M_S, golden_car_state_space
+from roadfrf.pipeline import estimate
+from roadfrf.posterior import central_interval, iri_draws
+from roadfrf.roads import iso8608_road
+from roadfrf.roughness import iri
+from roadfrf.stretches import stretch_iri
+
+sys.path.insert(0, __file__.rsplit("/", 1)[0])
+from _scenario import PAPER_CAR, SENSOR_CASES, calibrated, drive  # noqa: E402
+
+CLASSES = ("A", "B", "C")
+SEEDS = tuple(range(40, 47))
+LENGTH_M = 1000.0
+LEVEL = 0.9
+N_DRAWS = 200
+
+
+def _coverage(frf, sensors) -> dict:
+    """Share of 100 m segments whose interval holds the true IRI, overall and per class."""
+    covered, errors, widths, per_class = [], [], [], {}
+    for road_class in CLASSES:
+        hits = []
+        for seed in SEEDS:
+            rec, truth, _, _ = drive(road_class=road_class, length_m=LENGTH_M, seed=seed)
+            profile = estimate(rec, frf, sensors=sensors)
+            true_iri = iri(truth.distance_m, truth.elevation_m, iso_classes=False).iri_m_km
+            est_iri = iri(profile.distance_m, profile.elevation_m, iso_classes=False).iri_m_km
+            draws = profile.posterior.draw(N_DRAWS, seed)
+            low, high = central_interval(iri_draws(profile.distance_m, draws), LEVEL)
+            hits.append((low <= true_iri) & (true_iri <= high))
+            errors.append(est_iri / true_iri - 1)
+            widths.append((high - low) / true_iri)
+        per_class[road_class] = float(np.mean(np.concatenate(hits)))
+        covered.extend(hits)
+    covered = np.concatenate(covered)
+    return {
+        "coverage": float(np.mean(covered)),
+        "segments": int(covered.size),
+        "per_class": per_class,
+        "bias": float(np.mean(np.concatenate(errors))),
+        "spread": float(np.std(np.concatenate(errors))),
+        "width": float(np.mean(np.concatenate(widths))),
+    }
+
+
+def _reference_steps(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Rectified slope after each step by numerical integration (displacement form)."""
+    A, B = golden_car_state_space()
+    v = IRI_SPEED_M_S
+    y = y - y[0]
+    init_m = min(11.0, x[-1] - x[0])
+    s0 = (np.interp(x[0] + init_m, x, y) - y[0]) / init_m
+    state = np.array([0.0, v * s0, 0.0, v * s0])
+    rs = np.empty(x.size - 1)
+    for i in range(x.size - 1):  # one smooth piece per step
+        dt = (x[i + 1] - x[i]) / v
+        rate = (y[i + 1] - y[i]) / dt
+
+        def _rhs(t, z, i=i, rate=rate):
+            return A @ z + B * (y[i] + rate * t)
+
+        state = solve_ivp(_rhs, (0.0, dt), state, method="DOP853", rtol=1e-12, atol=1e-15).y[:, -1]
+        rs[i] = abs(state[1] - state[3]) / v
+    return rs
+
+
+def _iri_exactness() -> list[dict]:
+    road = iso8608_road("C", road_length_m=300.0, seed=5)
+    x = np.arange(121) * 0.25
+    y = road.evaluate(x)
+    whole = np.cumsum(_reference_steps(x, y)) * 0.25
+    worst = 0.0
+    for length in 5.0 + 0.25 * np.arange(101):
+        n = int(round(length / 0.25)) + 1
+        ours = iri(x[:n], y[:n]).iri_m_km[0]
+        ref = (
+            1000.0 * np.sum(_reference_steps(x[:n], y[:n]) * 0.25) / length
+            if length < 11.0
+            else 1000.0 * whole[n - 2] / length
+        )
+        worst = max(worst, abs(ours / ref - 1))
+    rng = np.random.default_rng(8)
+    xi = np.concatenate([[0.0], np.cumsum(rng.uniform(0.17, 0.33, 800))])
+    yi = road.evaluate(xi)
+    rs = _reference_steps(xi, yi)
+    step = np.diff(xi)
+    seg = np.minimum(((0.5 * (xi[1:] + xi[:-1])) // 20.0).astype(int), int(xi[-1] // 20.0) - 1)
+    ref20 = 1000.0 * np.bincount(seg, rs * step) / np.bincount(seg, step)
+    ours20 = iri(xi, yi, segment_m=20.0).iri_m_km
+    xu = np.arange(0.0, xi[-1], np.median(step))
+    resampled = iri(xu, np.interp(xu, xi, yi), segment_m=20.0).iri_m_km
+    n = min(ref20.size, ours20.size, resampled.size) - 1  # whole segments only
+    irregular = float(np.max(np.abs(ours20[:n] / ref20[:n] - 1)))
+    former = float(np.max(np.abs(resampled[:n] / ref20[:n] - 1)))
+    return [
+        {
+            "name": "IRI, TP46 lengths 5-30 m at 0.25 m, vs reference",
+            "value": worst,
+            "goal": "<= 1e-4 rel",
+            "passed": worst <= 1e-4,
+        },
+        {
+            "name": "IRI per 20 m, irregular steps 0.17-0.33 m, vs ref",
+            "value": irregular,
+            "baseline": former,
+            "ratio": irregular / former,
+            "goal": "<= 1e-6 rel (baseline: resampled)",
+            "passed": irregular <= 1e-6,
+        },
+    ]
+
+
+def _batch_speed() -> dict:
+    x = np.arange(0.0, LENGTH_M, 0.025)
+    rng = np.random.default_rng(0)
+    draws = np.cumsum(rng.standard_normal((N_DRAWS, x.size)), axis=1) * 1e-5
+    start = time.perf_counter()
+    iri_draws(x, draws)
+    batch = time.perf_counter() - start
+    start = time.perf_counter()
+    for z in draws:
+        stretch_iri(x, z, iso_classes=False)
+    single = time.perf_counter() - start
+    return {
+        "name": f"IRI of {N_DRAWS} draws of 1 km at 0.025 m, batch",
+        "value": batch,
+        "unit": "s",
+        "baseline": single,
+        "ratio": batch / single,
+        "goal": "< 1 (baseline: one call each)",
+        "passed": batch < single,
+    }
+
+
+def run() -> list[dict]:
+    """The benchmark's rows (see the module docstring)."""
+    rows = []
+    fitted = calibrated()
+    for case in ("A", "D"):
+        c = _coverage(fitted, SENSOR_CASES[case])
+        rows.append(
+            {
+                "name": f"90 % IRI interval coverage, case {case}, {c['segments']} segments",
+                "value": c["coverage"],
+                "goal": "0.85-0.95",
+                "passed": 0.85 <= c["coverage"] <= 0.95,
+            }
+        )
+        for road_class, share in c["per_class"].items():
+            rows.append({"name": f"  class {road_class}", "value": share})
+        rows.append(
+            {
+                "name": f"  case {case}: estimate's IRI error, mean (spread)",
+                "value": c["bias"],
+                "baseline": c["spread"],
+            }
+        )
+        rows.append({"name": f"  case {case}: mean interval width / IRI", "value": c["width"]})
+    exact = model_frf(PAPER_CAR.matrices(), PAPER_CAR.wheelbase_m)
+    c = _coverage(exact, SENSOR_CASES["A"])
+    rows.append(
+        {
+            "name": f"  case A with the exact FRF, {c['segments']} segments",
+            "value": c["coverage"],
+            "baseline": c["bias"],
+        }
+    )
+    rows.extend(_iri_exactness())
+    rows.append(_batch_speed())
+    return rows
+
+
+if __name__ == "__main__":
+    from _scenario import table
+
+    print(table(run()))
