@@ -235,7 +235,11 @@ READINGS = (
     _r("window: Hann", "Hann window over each hump record", window="hann"),
     # Eq. 20 prints R^T
     _r("Eq. 20: R^T", "Eq. 20 as printed, plain transpose", weighting="transpose"),
-    _r("Eq. 20: speeds equal", "each speed's spectra normalised by |R_i|", weighting="normalised"),
+    _r(
+        "Eq. 20: speeds equal",
+        "each speed's spectra divided by the norm of its R_i",
+        weighting="normalised",
+    ),
     _r("Eq. 20: noise-weighted", "each test weighted by 1/its noise std", weighting="noise"),
     # "The vehicle FRF curve is divided into 80 segments"
     _r("shape: 0-200 Hz", "80 segments over the whole curve, to Nyquist", shape_band_hz=(0, 200)),
@@ -246,7 +250,7 @@ READINGS = (
     _r("shape: joint threshold", "one beta^1 for real and imaginary", shape_threshold="joint"),
     _r(
         "shape: complex residual",
-        "one weight per bin, |complex residual|",
+        "one weight per bin, from the complex residual",
         shape_threshold="complex",
     ),
     _r("shape: Eq. 22 printed", "slope functions with Eq. 22's signs", shape_basis="printed"),

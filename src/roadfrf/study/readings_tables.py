@@ -132,7 +132,8 @@ def readings_markdown(results: dict, command: str = _COMMAND) -> str:
         median = float(np.median(_ratios(r)))
         shift = "" if base_median is None else f"{median - base_median:+.2f}"
         a = r["agreement"]
-        row = [name, r["what"], form, f"{a['within']}/{a['cells']}", f"{median:.2f}", shift]
+        what = r["what"].replace("|", "\\|")  # a bar would end the cell
+        row = [name, what, form, f"{a['within']}/{a['cells']}", f"{median:.2f}", shift]
         for c in show:
             row += [_cell(r[m][c][lead][form], PAPER_EPS[m][c][lead]) for m in PAPER_METHODS]
         row += [
