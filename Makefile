@@ -5,7 +5,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 OUT ?= study
 
-.PHONY: demo test bench lint clean
+.PHONY: demo test browser-test bench lint clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +24,20 @@ demo: $(VENV)/.stamp-base
 
 test: $(VENV)/.stamp-test
 	$(BIN)/python -m pytest
+
+# The survey's map.html in headless Chromium (Debian's chromium and
+# chromium-driver, installed here when missing and apt-get can be used); the
+# test skips, saying why, when they are not there.
+browser-test: $(VENV)/.stamp-test
+	@if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
+	    apt-get update -qq && apt-get install -y -qq chromium chromium-driver >/dev/null; \
+	  elif command -v sudo >/dev/null && sudo -n true 2>/dev/null; then \
+	    sudo apt-get update -qq && sudo apt-get install -y -qq chromium chromium-driver >/dev/null; \
+	  else echo "browser-test: chromium or chromedriver missing and apt-get not usable"; fi; \
+	fi
+	$(BIN)/python -m pip install --quiet -e '.[test,browser]'
+	$(BIN)/python -m pytest -m browser tests/test_survey_browser.py
 
 bench: $(VENV)/.stamp-test
 	$(BIN)/python benchmarks/run.py

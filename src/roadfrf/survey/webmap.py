@@ -156,6 +156,7 @@ def map_document(result, *, tiles: bool = True):
     fmap.default_css = []
     fmap.glyphicons_css = ""  # for markers, which the map has none of
     root = fmap.get_root()
+    root.header.add_child(folium.Element('<link rel="icon" href="data:,">'), name="no_icon")
     root.header.add_child(
         folium.Element(f"<style>{_static('leaflet.css')}</style>"), name="leaflet_css"
     )
