@@ -15,7 +15,10 @@ Accuracy (each figure against its reference measured in the same run):
 - a car slowing from 12 to 8 m/s: error over the error of a steady drive at
   10 m/s of the same car on the same road (goal 1.3), both judged in the
   band of waves on the distance axis, and the distance error over 1.6 km
-  (goal 1 m).
+  (goal 1 m);
+- a car braking from 12 to 2 m/s over 300 m of class C road: the worst
+  relative IRI error per 50 m (goal 10 %), beside the windows inverted at
+  their mean speed that varying speed used before (:mod:`roadfrf.spatial`).
 
 Speed: one hour (1.44 M samples, 3 channels) estimated, against the bare FFT
 work of the same length (rfft of the 3 channels and one irfft) in the same
@@ -33,7 +36,9 @@ import scipy.fft
 from roadfrf.inversion import pad_length
 from roadfrf.pipeline import estimate
 from roadfrf.records import Profile, Recording
+from roadfrf.roughness import iri
 from roadfrf.vehicle import HalfCar
+from roadfrf.windows import varying_speed as windows_at_mean_speed
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import (  # noqa: E402
@@ -172,6 +177,42 @@ def varying_speed() -> list[dict]:
     ]
 
 
+def _worst_iri_error(distance_m, elevation_m, truth: Profile, segment_m: float) -> float:
+    """Largest relative IRI error over the segments of a profile, against the truth's."""
+    ours = iri(distance_m, elevation_m, segment_m=segment_m).iri_m_km
+    true = iri(truth.distance_m, truth.elevation_m, segment_m=segment_m).iri_m_km
+    return float(np.max(np.abs(ours / true - 1.0)))
+
+
+def braking() -> list[dict]:
+    """A car braking from 12 to 2 m/s over 300 m: IRI per 50 m, against the windows."""
+    car = HalfCar.paper()
+    frf = calibrated(car)
+    rows = []
+    for sc in ("A", "D"):
+        rec, truth, _, _ = drive(car, "C", 300.0, 12.0, 2.0, seed=11)
+        sensors = SENSOR_CASES[sc]
+        profile = estimate(rec, frf, sensors=sensors)
+        a = rec.matrix(sensors)
+        fs = 1.0 / float(rec.time_s[1] - rec.time_s[0])
+        old = windows_at_mean_speed(a, fs, rec.speed_m_s, frf, sensors).elevation_m
+        ours = _worst_iri_error(profile.distance_m, profile.elevation_m, truth, 50.0)
+        windows = _worst_iri_error(profile.distance_m, old, truth, 50.0)
+        rows.append(
+            {
+                "name": f"braking 12 -> 2 m/s, case {sc}, worst IRI error per 50 m "
+                "(baseline: windows at their mean speed)",
+                "value": ours,
+                "unit": "",
+                "baseline": windows,
+                "ratio": ours / windows,
+                "goal": "<= 0.10",
+                "passed": ours <= 0.10,
+            }
+        )
+    return rows
+
+
 def speed() -> list[dict]:
     car = HalfCar.paper()
     frf = calibrated(car)
@@ -210,7 +251,7 @@ def speed() -> list[dict]:
 
 
 def run() -> list[dict]:
-    return accuracy() + cut_record() + varying_speed() + speed()
+    return accuracy() + cut_record() + varying_speed() + braking() + speed()
 
 
 if __name__ == "__main__":

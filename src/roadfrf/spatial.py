@@ -59,7 +59,7 @@ import scipy.sparse.linalg
 
 from .ends import detrend
 from .errors import InputError
-from .frf import FRF
+from .frf import FRF, time_shift_frf
 from .inversion import (
     EVALUATION_BAND_M,
     USABLE_NYQUIST_FRACTION,
@@ -70,7 +70,7 @@ from .inversion import (
 
 __all__ = [
     "PRE_S",
-    "GRID_STEP_M",
+    "GRID_OVERSAMPLING",
     "LONGEST_PRIOR_WAVE_M",
     "PRIOR_WINDOW_S",
     "RoadPrior",
@@ -83,8 +83,9 @@ __all__ = [
 #: there is the response to this road (the body's slowest mode decays in
 #: well under 5 s).
 PRE_S = 5.0
-#: Step of the distance grid the road is solved on (m), or less at low rates.
-GRID_STEP_M = 0.05
+#: Step of the distance grid as a fraction of the shortest wave the data show
+#: at the top speed (``|v|max / (0.4 fs)``): a quarter, the band held twice over.
+GRID_OVERSAMPLING = 0.25
 #: Waves longer than this have the prior's PSD at this wavelength (m).
 LONGEST_PRIOR_WAVE_M = 100.0
 #: Windows the prior's road spectrum is estimated on (s).
@@ -294,7 +295,11 @@ def invert_spatial(
     x_rear = np.concatenate([v[0] * np.arange(-n_pre, 0) / fs_hz, _travel_m(v, fs_hz)])
     L = frf.wheelbase_m
     contacts = np.stack([x_rear, x_rear + L])  # (2, n_pre + n)
-    step = min(GRID_STEP_M, 0.5 * float(np.max(np.abs(v))) / fs_hz)
+    # The road is band-limited to what the data show at the top speed, so that no
+    # wave on the grid aliases when the contacts are sampled at the record's rate;
+    # the grid holds that band twice over.
+    top_cyc_m = top_hz / float(np.max(np.abs(v)))
+    step = GRID_OVERSAMPLING / top_cyc_m
     lo, hi = float(contacts.min()) - 2 * step, float(contacts.max()) + 2 * step
     # the circulant prior wraps round: pad by its longest correlated wave
     n_x = scipy.fft.next_fast_len(int(np.ceil((hi - lo + LONGEST_PRIOR_WAVE_M) / step)) + 1)
@@ -303,7 +308,7 @@ def invert_spatial(
     wavenumber = scipy.fft.rfftfreq(n_x, step)
     # eigenvalues of C: G_d(n_k) / (2 dx); zero at the mean (a level the data cannot see)
     c_sqrt = np.sqrt(prior.psd(wavenumber) / (2.0 * step))
-    c_sqrt[0] = 0.0
+    c_sqrt[(wavenumber == 0) | (wavenumber > top_cyc_m)] = 0.0
 
     n_t = scipy.fft.next_fast_len(2 * n_pre + n)
     f = scipy.fft.rfftfreq(n_t, 1.0 / fs_hz)
@@ -334,8 +339,26 @@ def invert_spatial(
         return w + _adjoint(_forward(w))
 
     operator = scipy.sparse.linalg.LinearOperator((n_x, n_x), matvec=_normal, dtype=float)
+    # Preconditioner: the normal operator at the mean speed, diagonal in the grid's
+    # Fourier basis: 1 + lambda_k g(|v| n_k) dx fs / |v| (samples per grid step).
+    v_mean = float(np.mean(np.abs(v)))
+    f_k = v_mean * wavenumber
+    g_k = np.zeros(f_k.size)
+    seen = (f_k >= frf.band_hz[0]) & (f_k <= min(frf.band_hz[1], top_hz))
+    h1 = time_shift_frf(frf.response(f_k[seen], sensors), f_k[seen], L, v_mean)
+    g_k[seen] = np.sum(np.abs(h1 / sigma[:, None]) ** 2, axis=0)
+    inverse = 1.0 / (1.0 + c_sqrt**2 * g_k * step * fs_hz / v_mean)
+
+    def _precondition(w):
+        return scipy.fft.irfft(inverse * scipy.fft.rfft(w), n=n_x)
+
+    preconditioner = scipy.sparse.linalg.LinearOperator(
+        (n_x, n_x), matvec=_precondition, dtype=float
+    )
     rhs = _adjoint(y / sigma[:, None])
-    w, _ = scipy.sparse.linalg.cg(operator, rhs, rtol=CG_RTOL, maxiter=CG_MAXITER)
+    w, _ = scipy.sparse.linalg.cg(
+        operator, rhs, rtol=CG_RTOL, maxiter=CG_MAXITER, M=preconditioner
+    )
     R = c_sqrt * scipy.fft.rfft(w)
     resolved = narrowed_band_m(band_m, float(np.max(np.abs(v))), top_hz)
     if band_m is not None:
