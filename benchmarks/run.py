@@ -2,7 +2,7 @@
 
 ``python benchmarks/run.py [name ...]`` runs the named ones (``simulate``,
 ``identify``, ``estimate``, ``cut``, ``online``, ``iri``, ``fullcar``,
-``uncertainty``) or all of them.
+``uncertainty``, ``survey``) or all of them.
 """
 
 from __future__ import annotations
@@ -15,7 +15,17 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _scenario import table  # noqa: E402
 
-ALL = ("simulate", "identify", "estimate", "cut", "online", "iri", "fullcar", "uncertainty")
+ALL = (
+    "simulate",
+    "identify",
+    "estimate",
+    "cut",
+    "online",
+    "iri",
+    "fullcar",
+    "uncertainty",
+    "survey",
+)
 
 
 def main(argv: list[str]) -> int:
