@@ -104,6 +104,15 @@ def test_iri_per_100_m_and_distance_from_a_phone_log(tmp_path, drive, frf, gps_s
     assert (tmp_path / "iri.csv.json").exists()
 
 
+def test_iri_of_a_profile_with_positions_carries_them(tmp_path, drive, frf):
+    """``roadfrf iri`` on the profile gives the segments' positions as ``--report`` does."""
+    profile, report = _run(tmp_path, drive, frf, gps_speed="m/s")
+    _ok("iri", tmp_path / "profile.csv", "--out", tmp_path / "again.csv")
+    again = _table(tmp_path / "again.csv")
+    for name in ("start", "end", "start_lat", "start_lon", "end_lat", "end_lon"):
+        assert_allclose(again[name], report[name], rtol=0, atol=1e-7, err_msg=name)
+
+
 @pytest.mark.parametrize(
     "log", [{"units": "m/s2"}, {"units": "m/s2", "gravity": False}], ids=["m/s2", "no gravity"]
 )

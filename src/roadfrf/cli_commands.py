@@ -441,7 +441,7 @@ def _write_estimate(args, out, report, profile, table, positions) -> None:
 
 
 def _cmd_iri(args) -> int:
-    from .io import read_profile, write_iri
+    from .io import read_profile, read_profile_positions, write_iri
     from .roughness import MAX_GAP_M, iri
 
     out = _out_folder(args.out)
@@ -452,6 +452,9 @@ def _cmd_iri(args) -> int:
     if paths is not None:  # two wheel paths: their IRI and MRI (roadfrf.iri_paths)
         return _iri_wheel_paths(args, out, *paths)
     distance, elevation = read_profile(args.profile)
+    positions = read_profile_positions(args.profile)
+    if positions is not None:  # every row's position, the stops' included
+        positions = (distance, *positions)
     known = np.isfinite(elevation)  # an empty field: no estimate there, left out
     if not known.all():
         print(
@@ -467,7 +470,12 @@ def _cmd_iri(args) -> int:
         raise InputError(f"{args.profile}: {_lower_first(str(exc))}") from None
     for warning in table.warnings:
         print(f"{PROG}: warning: {args.profile}: {_lower_first(warning)}", file=sys.stderr)
-    write_iri(out, table)
+    if positions is not None:  # segment start and end positions, as estimate --report has
+        from .gps import segment_positions
+
+        located = np.isfinite(positions[1]) & np.isfinite(positions[2])
+        positions = segment_positions(*(p[located] for p in positions), table.start_m, table.end_m)
+    write_iri(out, table, positions=positions)
     print(out)
     with_data = int(np.sum(np.isfinite(table.iri_m_km)))
     print(f"overall IRI {table.overall_iri_m_km:.3f} m/km over {with_data} segments")

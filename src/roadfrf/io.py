@@ -306,6 +306,31 @@ def read_wheel_paths(path) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     return tuple(data[:, header.index(c)] for c in ("distance", "left", "right"))
 
 
+def read_profile_positions(path) -> tuple[np.ndarray, np.ndarray] | None:
+    """Latitude and longitude of each row of a profile CSV, or ``None``.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A profile CSV (method.md section 9).
+
+    Returns
+    -------
+    (lat_deg, lon_deg) or None
+        The columns ``lat`` and ``lon`` (degrees; NaN for an empty field), row
+        for row with :func:`read_profile`; ``None`` when the file has not
+        both (a profile without positions or a two-column text file).
+    """
+    name, lines = _read_lines(path)
+    first = next((ln for ln in lines if not _is_comment(ln)), "")
+    header = [h.strip() for h in first.split(",")]
+    if "lat" not in header or "lon" not in header:
+        return None
+    empty = tuple(c for c in ("elevation", "left", "right", "lat", "lon") if c in header)
+    _, header, data, _ = _numeric_table(path, empty=empty, text=(name, lines))
+    return data[:, header.index("lat")], data[:, header.index("lon")]
+
+
 def write_profile(path, profile: Profile, *, comments: Iterable[str] = ()) -> None:
     """Write a profile CSV: ``time`` (s), ``distance`` (m), ``elevation`` (m), ``lat``, ``lon``.
 
