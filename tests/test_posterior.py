@@ -192,3 +192,29 @@ def test_profile_plot_shows_the_band(car, exact):
     profile = estimate(rec, exact)
     ax = profile.plot()
     assert any(c.get_label() == "90 % band" for c in ax.collections)
+
+
+def test_drive_with_a_stop_has_each_stretchs_posterior(car, exact):
+    # The speed column says the car stood for 20 s in the middle: two
+    # stretches estimated on their own, their posteriors joined; the draws
+    # are NaN where the profile is, and the interval rows match the report.
+    from roadfrf.posterior import JoinedPosterior
+    from roadfrf.records import Recording
+
+    rec, _ = _drive(car, seed=7, length=800.0)
+    v = rec.speed_m_s.copy()
+    v[(rec.time_s > 35.0) & (rec.time_s < 55.0)] = 0.0
+    stopped = Recording(rec.time_s, rec.channels, v, source="stop.csv")
+    profile = estimate(stopped, exact)
+    post = profile.posterior
+    assert isinstance(post, JoinedPosterior) and len(post.pieces) == 2
+    draws = post.draw(5, seed=1)
+    assert np.array_equal(np.isnan(draws[0]), np.isnan(profile.elevation_m))
+    assert np.array_equal(draws, post.draw(5, seed=1), equal_nan=True)
+    std = profile.elevation_std_m
+    assert np.array_equal(np.isnan(std), np.isnan(profile.elevation_m))
+    report = stretch_iri(profile.distance_m, profile.elevation_m)
+    with_interval = with_iri_interval(report, profile.distance_m, post, n_draws=20)
+    has_data = np.isfinite(report.iri_m_km)
+    assert np.all(np.isnan(with_interval.iri_low_m_km[~has_data]))
+    assert np.all(with_interval.iri_low_m_km[has_data] <= with_interval.iri_high_m_km[has_data])

@@ -43,7 +43,7 @@ from .inversion import (
 )
 from .inversion_tracks import is_full_car
 from .online import stream_batch
-from .posterior import posterior_from_inversion
+from .posterior import joined_posterior, posterior_from_inversion
 from .records import Diagnostics, Profile, Recording, travel_m
 from .spatial import invert_spatial
 from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
@@ -54,6 +54,9 @@ __all__ = ["ONLINE_METHODS", "SPEED_VARIATION", "estimate", "estimate_profile"]
 
 OnlineMethod = Literal["stream", "paper"]
 ONLINE_METHODS: tuple[OnlineMethod, ...] = ("stream", "paper")
+#: Samples this close to a bridged interval are not taken as measured (s): the
+#: resampling filter spreads the interpolated stretch over its length.
+BRIDGE_MARGIN_S = 0.1
 #: Relative speed change above which a drive is inverted window by window.
 SPEED_VARIATION = 0.01
 #: A live accelerometer's samples mostly differ from their median (a dead or
@@ -150,6 +153,7 @@ def estimate_profile(
     parameter_choice: ParameterChoice | None = None,
     form: Form = "track",
     band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+    measured: np.ndarray | None = None,
     **settings,
 ) -> Profile:
     """Road profile under the rear wheel from accelerations given as arrays.
@@ -180,6 +184,10 @@ def estimate_profile(
         Road's band of waves the estimate covers (m); by default
         :data:`roadfrf.inversion.EVALUATION_BAND_M`, narrowed at its short
         end to what the sampling rate resolves (the diagnostics say so).
+    measured : ndarray of bool, shape (n,), optional
+        Which samples are measurements (``Recording.measured``); the
+        varying-speed inversion leaves the others out, the other forms use
+        them as they are and say so.
     **settings
         Settings of the online estimator: those of
         :class:`roadfrf.online.StreamingEstimator` for the stream,
@@ -209,6 +217,11 @@ def estimate_profile(
     if np.any(~np.isfinite(v)) or np.any(v == 0) or np.any(np.sign(v) != np.sign(v[0])):
         raise InputError(
             "speed_m_s must be finite, non-zero and of one sign (m/s).", parameter="speed_m_s"
+        )
+    if measured is not None and np.shape(measured) != (n,):
+        raise InputError(
+            f"measured has shape {np.shape(measured)}; one flag per sample, ({n},), is required.",
+            parameter="measured",
         )
     fs = float((n - 1) / (t[-1] - t[0]))
     if band_m is not None:
@@ -292,7 +305,8 @@ def estimate_profile(
     elif np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v))) and (
         regularization == "wiener" and form == "track"
     ):
-        spatial = invert_spatial(y, fs, v, frf, names, band_m=band_m)
+        spatial = invert_spatial(y, fs, v, frf, names, band_m=band_m, measured=measured)
+        measured = None  # used
         elevation = spatial.elevation_m
         resolved = spatial.band_m
         diag = Diagnostics(
@@ -357,6 +371,16 @@ def estimate_profile(
             posterior = posterior_from_inversion(elevation, inv, frf, names, mean_v, fs, n)
     if not (online and online_method == "stream") and band_m is not None:
         diag = _narrowing(diag, band_m, resolved, fs, float(np.max(np.abs(v))))
+    if measured is not None and not np.all(measured):
+        bridged_s = float(np.sum(~np.asarray(measured, dtype=bool))) / fs
+        diag = dataclasses.replace(
+            diag,
+            warnings=(
+                *diag.warnings,
+                f"{bridged_s:.3g} s of samples bridged across dropped ones were used as "
+                f"measured: the {diag.method} inversion needs every sample.",
+            ),
+        )
     return Profile(t, travel_m(t, v), elevation, diagnostics=diag, posterior=posterior)
 
 
@@ -419,7 +443,9 @@ def _by_stretches(recording: Recording, frf: FRF, names, **options) -> Profile:
         estimate(sub_recording(recording, piece), frf, sensors=names, **options)
         for piece in stretches  # loop over stretches of the drive
     ]
-    return join_profiles(recording, stretches, profiles, speed_m_s=v)
+    joined = join_profiles(recording, stretches, profiles, speed_m_s=v)
+    posterior = joined_posterior(v.size, stretches, profiles)  # None unless every stretch has one
+    return dataclasses.replace(joined, posterior=posterior)
 
 
 def estimate(
@@ -580,4 +606,5 @@ def estimate(
         regularization=regularization,
         parameter_choice=parameter_choice,
         form=form,
+        measured=recording.measured(BRIDGE_MARGIN_S) if recording.bridged_s else None,
     )

@@ -50,6 +50,8 @@ __all__ = [
     "DEFAULT_DRAWS",
     "DEFAULT_LEVEL",
     "Posterior",
+    "JoinedPosterior",
+    "joined_posterior",
     "error_spectrum",
     "posterior_from_inversion",
     "iri_draws",
@@ -191,6 +193,89 @@ class Posterior:
             Elevations (m).
         """
         return self.mean_m + self.draw_errors(n_draws, seed)
+
+
+@dataclass(frozen=True, eq=False)
+class JoinedPosterior:
+    """Posteriors of the moving stretches of a drive with stops, on the drive's samples.
+
+    Each stretch was estimated on its own (:func:`roadfrf.stretches.join_profiles`),
+    so its errors are drawn on their own; outside the stretches there is no
+    estimate and the draws are NaN, as the profile is.
+
+    Attributes
+    ----------
+    n_samples : int
+        Samples of the drive.
+    pieces : tuple of (int, int, Posterior)
+        ``(start, stop, posterior)`` of each stretch, samples ``start:stop``.
+    """
+
+    n_samples: int
+    pieces: tuple
+
+    @property
+    def band_m(self) -> tuple[float, float] | None:
+        """The narrowest band of waves over the stretches (m)."""
+        bands = [q.band_m for _, _, q in self.pieces if q.band_m is not None]
+        return (max(b[0] for b in bands), min(b[1] for b in bands)) if bands else None
+
+    @property
+    def elevation_std_m(self) -> np.ndarray:
+        """Standard deviation per sample (m): each stretch's, NaN between them."""
+        out = np.full(self.n_samples, np.nan)
+        for start, stop, q in self.pieces:
+            out[start:stop] = q.std_m
+        return out
+
+    def draw(self, n_draws: int = DEFAULT_DRAWS, seed=0) -> np.ndarray:
+        """Profiles drawn from each stretch's posterior, NaN between the stretches.
+
+        Parameters
+        ----------
+        n_draws : int
+            Number of draws, >= 1.
+        seed : int or numpy.random.Generator
+            Source of the random numbers: the same seed, the same draws.
+
+        Returns
+        -------
+        ndarray, shape (n_draws, n_samples)
+            Elevations (m).
+        """
+        count = _count(n_draws)
+        rng = np.random.default_rng(seed)
+        out = np.full((count, self.n_samples), np.nan)
+        for start, stop, q in self.pieces:  # one stretch after the other, one generator
+            out[:, start:stop] = q.draw(count, rng)
+        return out
+
+
+def joined_posterior(n_samples: int, stretches, profiles) -> JoinedPosterior | None:
+    """Every stretch's posterior on a drive's samples, when each stretch has one; else None.
+
+    Parameters
+    ----------
+    n_samples : int
+        Samples of the drive.
+    stretches : sequence of slice
+        Each stretch's samples of the drive.
+    profiles : sequence of roadfrf.records.Profile
+        Each stretch's estimate.
+
+    Returns
+    -------
+    JoinedPosterior or None
+        None when a stretch has no posterior: no interval rather than a wrong one.
+    """
+    if not profiles or any(p.posterior is None for p in profiles):
+        return None
+    index = np.arange(n_samples)
+    pieces = []
+    for sl, p in zip(stretches, profiles, strict=True):
+        idx = index[sl]
+        pieces.append((int(idx[0]), int(idx[-1]) + 1, p.posterior))
+    return JoinedPosterior(int(n_samples), tuple(pieces))
 
 
 def _count(n_draws) -> int:
