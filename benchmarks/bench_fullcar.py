@@ -17,7 +17,13 @@ per class), estimated with the exact full-car FRF by ``roadfrf.estimate``
 Each figure twice: with the exact FRF, and with the FRF calibrated from
 simulated hump passes (:func:`roadfrf.fullcar_fit.calibrate_full_car`; full
 width at 20, 15, 11 and 5 m/s, under each path alone at 15 and 8 m/s, 5 %
-noise), judged against the same bound.
+noise), judged against the same bound. Then two harder cases: records of
+140 s cut out of each drive (the car moving at both ends, judged against
+the bound on the same cut record; the goal on the errors pooled over the
+classes and paths), and another car (lighter, tyre
+damping, e1 != e2, another track) with five sensors only (body and the
+four axles), calibrated from passes that include reversing, on class C at
+14 m/s.
 """
 
 from __future__ import annotations
@@ -36,6 +42,7 @@ from roadfrf.frf import model_frf
 from roadfrf.fullcar_fit import calibrate_full_car
 from roadfrf.inversion import pad_length
 from roadfrf.iri_paths import iri_wheel_paths
+from roadfrf.records import Profile, Recording
 from roadfrf.simulate_fullcar import (
     simulate_fullcar_drive,
     simulate_fullcar_hump,
@@ -49,6 +56,27 @@ NOISE = 0.05
 LENGTH_M = 1600.0
 SPEED_M_S = 10.0
 CLASSES = {"A": 21, "B": 22, "C": 23}  # road class: seed
+OTHER_CAR = FullCar(
+    body_mass_kg=900.0,
+    pitch_inertia_kg_m2=1300.0,
+    roll_inertia_kg_m2=350.0,
+    rear_axle_mass_kg=30.0,
+    front_axle_mass_kg=38.0,
+    rear_spring_n_m=15_000.0,
+    front_spring_n_m=19_000.0,
+    rear_tyre_n_m=180_000.0,
+    front_tyre_n_m=190_000.0,
+    rear_damper_n_s_m=1100.0,
+    front_damper_n_s_m=1300.0,
+    rear_distance_m=1.3,
+    front_distance_m=1.1,
+    track_m=1.45,
+    rear_tyre_damping_n_s_m=50.0,
+    front_tyre_damping_n_s_m=60.0,
+)
+FIVE_SENSORS = ("body", "rear_left_axle", "rear_right_axle", "front_left_axle", "front_right_axle")
+OTHER_PASSES = [("both", v) for v in (18.0, 12.0, 7.0, -3.0)] + [("left", 10.0), ("right", -4.0)]
+CUT_S = (10.0, 150.0)
 RATIO_GOAL = 1.15
 IRI_GOAL = 0.05
 MRI_GOAL = 0.03
@@ -59,46 +87,52 @@ PASSES = [("both", v) for v in (20.0, 15.0, 11.0, 5.0)] + [
 ]
 
 
-def calibrated():
-    """The FRF identified from simulated hump passes of both kinds (seed 1)."""
-    seeds = np.random.SeedSequence(1).spawn(len(PASSES))
+def calibrated(car=CAR, passes=PASSES, sensors=None, seed: int = 1):
+    """The FRF identified from simulated hump passes of both kinds."""
+    seeds = np.random.SeedSequence(seed).spawn(len(passes))
     recs = [
         simulate_fullcar_hump(
-            CAR, v, under=u, fs_hz=FS_HZ, noise=NOISE, seed=np.random.default_rng(s)
+            car,
+            v,
+            under=u,
+            fs_hz=FS_HZ,
+            noise=NOISE,
+            sensors=sensors,
+            seed=np.random.default_rng(s),
         )
-        for (u, v), s in zip(PASSES, seeds, strict=True)
+        for (u, v), s in zip(passes, seeds, strict=True)
     ]
     return calibrate_full_car(
         recs,
-        [u for u, _ in PASSES],
-        wheelbase_m=CAR.wheelbase_m,
+        [u for u, _ in passes],
+        wheelbase_m=car.wheelbase_m,
         hump_height_m=0.02,
         hump_length_m=0.5,
     )
 
 
-def _band_error(est, truth) -> float:
+def _band_error(est, truth, speed_m_s: float = SPEED_M_S) -> float:
     return relative_error(
-        est, truth, fs_hz=FS_HZ, speed_m_s=SPEED_M_S, band_m=EVALUATION_BAND_M, drop_s=10.0
+        est, truth, fs_hz=FS_HZ, speed_m_s=speed_m_s, band_m=EVALUATION_BAND_M, drop_s=10.0
     )
 
 
-def _scenario(road_class: str, seed: int):
+def _scenario(road_class: str, seed: int, car=CAR, speed_m_s=SPEED_M_S, sensors=None):
     road_seed, noise_seed = np.random.SeedSequence(seed).spawn(2)
     left, right = two_track_roads(
         road_class,
-        road_length_m=LENGTH_M + CAR.wheelbase_m,
+        road_length_m=LENGTH_M + car.wheelbase_m,
         seed=np.random.default_rng(road_seed),
     )
-    kwargs = dict(road_length_m=LENGTH_M, speed_m_s=SPEED_M_S, fs_hz=FS_HZ)
+    kwargs = dict(road_length_m=LENGTH_M, speed_m_s=speed_m_s, fs_hz=FS_HZ, sensors=sensors)
     rec, truth = simulate_fullcar_drive(
-        CAR, left, right, noise=NOISE, seed=np.random.default_rng(noise_seed), **kwargs
+        car, left, right, noise=NOISE, seed=np.random.default_rng(noise_seed), **kwargs
     )
-    clean, _ = simulate_fullcar_drive(CAR, left, right, noise=0.0, **kwargs)
+    clean, _ = simulate_fullcar_drive(car, left, right, noise=0.0, **kwargs)
     return rec, truth, clean, (left, right)
 
 
-def _bound(rec, clean, roads, frf) -> np.ndarray:
+def _bound(rec, clean, roads, frf, speed_m_s: float = SPEED_M_S) -> np.ndarray:
     names = rec.sensors
     a = rec.matrix(names)
     noise = (a - clean.matrix(names)).std(axis=1)
@@ -106,57 +140,113 @@ def _bound(rec, clean, roads, frf) -> np.ndarray:
     f = scipy.fft.rfftfreq(pad_length(n, FS_HZ), 1.0 / FS_HZ)[1:]
     S = np.zeros((2, 2, f.size))
     for k, road in enumerate(roads):  # independent paths: S is diagonal
-        S[k, k] = process_spectrum(f, n, FS_HZ, road, SPEED_M_S)
-    return wheel_paths_wiener_bound(a, noise, S, FS_HZ, SPEED_M_S, frf, names)
+        S[k, k] = process_spectrum(f, n, FS_HZ, road, speed_m_s)
+    return wheel_paths_wiener_bound(a, noise, S, FS_HZ, speed_m_s, frf, names)
+
+
+def _cut(rec, first: int, last: int):
+    """The samples first..last-1 of a recording, time from 0."""
+    return Recording(
+        rec.time_s[first:last] - rec.time_s[first],
+        {k: v[first:last] for k, v in rec.channels.items()},
+        rec.speed_m_s[first:last],
+    )
+
+
+def _rows(label, profile, truth, bound, speed_m_s=SPEED_M_S, iri_rows=True) -> list[dict]:
+    """Each path's error against its bound, and the worst IRI and MRI per 100 m."""
+    rows = []
+    est_paths = {"left": profile.left_m, "right": profile.right_m}
+    true_paths = {"left": truth.left_m, "right": truth.right_m}
+    for k, side in enumerate(("left", "right")):
+        ours = _band_error(est_paths[side], true_paths[side], speed_m_s)
+        ref = _band_error(bound[k], true_paths[side], speed_m_s)
+        rows.append(
+            {
+                "name": f"{label}, {side} path, band / 2-track bound",
+                "value": ours,
+                "baseline": ref,
+                "ratio": ours / ref,
+                "goal": f"<= {RATIO_GOAL}",
+                "passed": ours / ref <= RATIO_GOAL,
+            }
+        )
+    if not iri_rows:
+        return rows
+    est = iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m)
+    tru = iri_wheel_paths(truth.distance_m, truth.left_m, truth.right_m)
+    for what, a, b, goal in (
+        ("left path IRI", est.iri_left_m_km, tru.iri_left_m_km, IRI_GOAL),
+        ("right path IRI", est.iri_right_m_km, tru.iri_right_m_km, IRI_GOAL),
+        ("MRI", est.mri_m_km, tru.mri_m_km, MRI_GOAL),
+    ):
+        rel = np.abs(a / b - 1)
+        worst = float(np.max(rel))
+        rows.append(
+            {
+                "name": f"{label}, {what} / 100 m, worst of {rel.size}",
+                "value": 100 * worst,
+                "unit": "%",
+                "baseline": 100 * float(np.median(rel)),  # the median segment, for scale
+                "goal": f"<= {100 * goal:g} %",
+                "passed": worst <= goal,
+            }
+        )
+    return rows
 
 
 def run() -> list[dict]:
-    """The figures of every class, each beside its goal."""
+    """The figures of every case, each beside its goal."""
     exact = model_frf(CAR.matrices(), CAR.wheelbase_m)
     frfs = {"exact FRF": exact, "calibrated FRF": calibrated()}
     rows = []
     scenarios = {c: _scenario(c, seed) for c, seed in CLASSES.items()}
-    bounds = {
-        c: _bound(rec, clean, roads, exact) for c, (rec, _, clean, roads) in scenarios.items()
-    }
-    for road_class, (label, frf) in ((c, m) for c in CLASSES for m in frfs.items()):
-        rec, truth, _, _ = scenarios[road_class]
-        profile = roadfrf.estimate(rec, frf)
-        bound = bounds[road_class]
-        est_paths = {"left": profile.left_m, "right": profile.right_m}
-        true_paths = {"left": truth.left_m, "right": truth.right_m}
-        for k, side in enumerate(("left", "right")):
-            ours = _band_error(est_paths[side], true_paths[side])
-            ref = _band_error(bound[k], true_paths[side])
-            rows.append(
-                {
-                    "name": f"{road_class}, {label}, {side} path, band / 2-track bound",
-                    "value": ours,
-                    "baseline": ref,
-                    "ratio": ours / ref,
-                    "goal": f"<= {RATIO_GOAL}",
-                    "passed": ours / ref <= RATIO_GOAL,
-                }
-            )
-        est = iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m)
-        tru = iri_wheel_paths(truth.distance_m, truth.left_m, truth.right_m)
-        for what, a, b, goal in (
-            ("left path IRI", est.iri_left_m_km, tru.iri_left_m_km, IRI_GOAL),
-            ("right path IRI", est.iri_right_m_km, tru.iri_right_m_km, IRI_GOAL),
-            ("MRI", est.mri_m_km, tru.mri_m_km, MRI_GOAL),
-        ):
-            rel = np.abs(a / b - 1)
-            worst = float(np.max(rel))
-            rows.append(
-                {
-                    "name": f"{road_class}, {label}, {what} / 100 m, worst of {rel.size}",
-                    "value": 100 * worst,
-                    "unit": "%",
-                    "baseline": 100 * float(np.median(rel)),  # the median segment, for scale
-                    "goal": f"<= {100 * goal:g} %",
-                    "passed": worst <= goal,
-                }
-            )
+    for road_class, (rec, truth, clean, roads) in scenarios.items():
+        bound = _bound(rec, clean, roads, exact)
+        for label, frf in frfs.items():
+            profile = roadfrf.estimate(rec, frf)
+            rows += _rows(f"{road_class}, {label}", profile, truth, bound)
+    # Records cut out of each drive, moving at both ends: each path's ratio, and
+    # the ratio of the errors pooled over classes and paths (one short record's
+    # ratio is ruled by a few long waves).
+    pooled = np.zeros(2)
+    first, last = (int(round(t * FS_HZ)) for t in CUT_S)
+    for road_class, (rec, truth, clean, roads) in scenarios.items():
+        cut_rec, cut_clean = _cut(rec, first, last), _cut(clean, first, last)
+        cut_truth = Profile.two_track(
+            cut_rec.time_s,
+            truth.distance_m[first:last],
+            truth.left_m[first:last],
+            truth.right_m[first:last],
+        )
+        bound = _bound(cut_rec, cut_clean, roads, exact)
+        profile = roadfrf.estimate(cut_rec, exact)
+        cut_rows = _rows(
+            f"{road_class}, 140 s cut, exact FRF", profile, cut_truth, bound, iri_rows=False
+        )
+        for r in cut_rows:
+            pooled += (r["value"] ** 2, r["baseline"] ** 2)
+            r.update(goal="(pooled below)", passed=None)
+        rows += cut_rows
+    ratio = float(np.sqrt(pooled[0] / pooled[1]))
+    rows.append(
+        {
+            "name": "140 s cuts, A-C, both paths: pooled error / pooled bound",
+            "value": float(np.sqrt(pooled[0] / 6)),
+            "baseline": float(np.sqrt(pooled[1] / 6)),
+            "ratio": ratio,
+            "goal": f"<= {RATIO_GOAL}",
+            "passed": ratio <= RATIO_GOAL,
+        }
+    )
+    # Another car, five sensors, calibrated from passes that include reversing.
+    speed = 14.0
+    other = calibrated(OTHER_CAR, OTHER_PASSES, FIVE_SENSORS, seed=9)
+    rec, truth, clean, roads = _scenario("C", 24, OTHER_CAR, speed, FIVE_SENSORS)
+    other_exact = model_frf(OTHER_CAR.matrices(), OTHER_CAR.wheelbase_m, FIVE_SENSORS)
+    bound = _bound(rec, clean, roads, other_exact, speed)
+    profile = roadfrf.estimate(rec, other)
+    rows += _rows("other car, 5 sensors, C, calibrated", profile, truth, bound, speed)
     return rows
 
 
