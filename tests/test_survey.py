@@ -312,3 +312,36 @@ def test_segments_statistics_and_repeatability():
     # half the amplitude: correlation 1, times the ratio of standard deviations 0.5
     assert repeatability((0, p), (0, 0.5 * p))[0] == pytest.approx(0.5)
     assert repeatability((0, p), (500, p)) == (pytest.approx(np.nan, nan_ok=True), 0.0)
+
+
+def test_every_engine_returns_the_results_in_the_jobs_order():
+    import operator
+
+    from roadfrf.survey.engine import map_drives
+
+    jobs = list(range(7))
+    expected = [j + 10 for j in jobs]
+    for scheduler in ("serial", "local", "processes"):
+        assert map_drives(operator.add, jobs, 10, scheduler=scheduler, window=3) == expected
+    with pytest.raises(InputError, match="at least 1"):
+        map_drives(operator.add, jobs, 10, scheduler="local", window=0)
+
+
+def test_a_given_centreline_is_the_reference_line(survey):
+    sim, files = survey["sim"], survey["files"]
+    drives = files["drives"][:2]
+    result = run_survey(
+        drives, frf_map=files["frf_map"], centreline=files["centreline"], scheduler="serial"
+    )
+    # chainage is the centreline's arc length (its points every 10 m, chords of bends)
+    assert result.reference.line.length_m == pytest.approx(sim.road.length_m, rel=1e-3)
+    errors = []
+    for p, truth in zip(result.passes, sim.passes[:2], strict=True):
+        rec = read_recording(p.drive)
+        error = p.alignment.chainage(travel_m(rec.time_s, rec.speed_m_s)) - truth.chainage_m
+        errors.append(error)
+    # the first pass is placed by its positions alone: their error, averaged along the
+    # road (3 m per coordinate, 20 s correlation, about 50 s of drive), some metres at most
+    assert np.max(np.abs(errors[0])) < 3.0
+    # the second is refined against the first: the same error, within a metre
+    assert np.max(np.abs(errors[1] - np.median(errors[0]))) < 1.0

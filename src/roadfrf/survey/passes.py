@@ -228,11 +228,13 @@ def reference_pass(
 def _by_position(job: DriveJob, rec, profile, line: ReferenceLine) -> Alignment:
     """The drive put on the line by its positions, or an InputError when it is not on it."""
     x, y = line.plane.to_xy(rec.lat_deg, rec.lon_deg)
-    chainage, offset = line.project(x, y)
+    finite = np.isfinite(x) & np.isfinite(y)  # a sample without a fix has no position
+    chainage = np.full(x.shape, np.nan)
+    offset = np.full(x.shape, np.inf)
+    chainage[finite], offset[finite] = line.project(x[finite], y[finite])
     inside = (chainage > 0.5) & (chainage < line.length_m - 0.5)
     near = np.abs(offset) <= MAX_OFFSET_M
     on_road = near & inside
-    finite = np.isfinite(x) & np.isfinite(y)
     share = 100.0 * np.mean(near[finite]) if finite.any() else 0.0
     if share < 100.0 * MIN_ON_ROAD:
         raise InputError(

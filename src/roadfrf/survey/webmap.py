@@ -104,7 +104,7 @@ def _legend_html() -> str:
         f"{NO_DATA_COLOUR};vertical-align:middle;margin-right:6px'></span>no data</div>"
     )
     return (
-        "<div id='roadfrf-legend' style='position:fixed;bottom:24px;left:12px;z-index:1000;"
+        "<div id='roadfrf-legend' style='position:fixed;bottom:28px;right:12px;z-index:1000;"
         "background:white;padding:6px 10px;border:1px solid #999;font:12px sans-serif'>"
         "<b>IRI (m/km)</b>" + "".join(items) + "</div>"
     )
