@@ -154,3 +154,27 @@ def test_cli_calibrates_both_kinds_in_one_call(tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "hump-under" in err[0]
     assert not (tmp_path / "x.frf").exists()
+
+
+def test_python_calibrate_takes_a_full_cars_files(tmp_path, passes):
+    from roadfrf.io import read_recording, write_recording
+
+    recs, under = passes
+    paths = []
+    for i, rec in enumerate(recs):
+        paths.append(tmp_path / f"h{i}.csv")
+        write_recording(paths[-1], rec)
+    read = [read_recording(p) for p in paths]
+    assert [r.hump_under for r in read] == under  # the hump-under line, written and read
+    frf = roadfrf.calibrate(
+        read, wheelbase_m=CAR.wheelbase_m, hump_height_m=0.02, hump_length_m=0.5
+    )
+    assert frf.method == "fullcar" and frf.info["hump_under"] == under
+    with pytest.raises(InputError, match="do not apply"):
+        roadfrf.calibrate(
+            read,
+            wheelbase_m=CAR.wheelbase_m,
+            hump_height_m=0.02,
+            hump_length_m=0.5,
+            method="direct",
+        )

@@ -78,18 +78,20 @@ _UNDER = {
 }
 
 
-def hump_under(path) -> str:
+def hump_under(path, default: str | None = "both") -> str | None:
     """Which wheel paths a hump file's hump lies under: its ``# hump-under:`` line.
 
     Parameters
     ----------
     path : str or os.PathLike
         A hump recording CSV.
+    default : str or None
+        What a file without the line gives.
 
     Returns
     -------
-    {"both", "left", "right"}
-        The value of the comment line before the header; ``"both"`` when
+    {"both", "left", "right"} or None
+        The value of the comment line before the header; ``default`` when
         the file has none.
 
     Raises
@@ -111,7 +113,7 @@ def hump_under(path) -> str:
                         f"allowed: {', '.join(HUMP_UNDER)}."
                     )
                 return value
-    return "both"
+    return default
 
 
 def is_full_car_recording(recording: Recording) -> bool:

@@ -191,6 +191,24 @@ def calibrate(
         raise InputError(
             f"Unknown method {method!r}; allowed: {', '.join(METHODS)}.", parameter="method"
         )
+    from .fullcar_fit import calibrate_full_car, is_full_car_recording
+
+    if isinstance(recordings, list | tuple) and any(
+        isinstance(r, Recording) and is_full_car_recording(r) for r in recordings
+    ):  # a full car's passes: its own parameters fitted (roadfrf.fullcar_fit)
+        if method != "halfcar" or sensors is not None or hump_shape is not None:
+            raise InputError(
+                "a full car's hump passes are fitted by the full car's own parameters; "
+                "method, sensors and hump_shape do not apply.",
+                parameter="method",
+            )
+        return calibrate_full_car(
+            list(recordings),
+            [r.hump_under or "both" for r in recordings],
+            wheelbase_m=wheelbase_m,
+            hump_height_m=hump_height_m,
+            hump_length_m=hump_length_m,
+        )
     from .hump_shapes import hump_shape as _the_shape
 
     shape = _the_shape(hump_shape, hump_height_m=hump_height_m, hump_length_m=hump_length_m)

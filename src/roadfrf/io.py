@@ -151,7 +151,15 @@ def read_recording(path) -> Recording:
         distance_m=_column("distance"),
         lat_deg=_column("lat"),
         lon_deg=_column("lon"),
+        hump_under=_hump_under(path),
     )
+
+
+def _hump_under(path) -> str | None:
+    """The ``# hump-under:`` line of a full car's hump file, or ``None`` without one."""
+    from .fullcar_fit import hump_under  # the full car's hump files (method.md section 9)
+
+    return hump_under(path, default=None)
 
 
 def write_recording(path, recording: Recording, *, comments: Iterable[str] = ()) -> None:
@@ -170,6 +178,10 @@ def write_recording(path, recording: Recording, *, comments: Iterable[str] = ())
         Lines written before the header, each as ``# line``.
     """
     _require(recording, Recording, "recording", "a roadfrf.Recording")
+    comments = list(comments)
+    under = getattr(recording, "hump_under", None)
+    if under is not None and not any(c.strip().startswith("hump-under:") for c in comments):
+        comments.insert(0, f"hump-under: {under}")  # a full car's hump file (method.md 9)
     cols = {"time": recording.time_s, **recording.channels}
     for key, values in (
         ("speed", recording.speed_m_s),

@@ -48,6 +48,10 @@ class Recording:
         track gave it (``roadfrf import``).
     lat_deg, lon_deg : ndarray, shape (n,), or None
         WGS 84 latitude and longitude of each sample (degrees), when known.
+    hump_under : {"both", "left", "right"} or None
+        Which wheel paths the hump of a full car's hump test lay under, from
+        its file's ``# hump-under:`` line (method.md section 9); ``None``
+        when the file says nothing (``"both"`` for a full car).
     """
 
     time_s: np.ndarray
@@ -57,6 +61,7 @@ class Recording:
     distance_m: np.ndarray | None = None
     lat_deg: np.ndarray | None = None
     lon_deg: np.ndarray | None = None
+    hump_under: str | None = None
 
     def __post_init__(self) -> None:
         t = _float_array(self.time_s, "time_s", self.source)
@@ -93,6 +98,12 @@ class Recording:
                 ) from None
             object.__setattr__(self, "speed_m_s", v)
         _optional_columns(self, ("distance_m", "lat_deg", "lon_deg"), t.shape, self.source)
+        if self.hump_under not in (None, "both", "left", "right"):
+            raise InputError(
+                f"{self.source}: hump_under={self.hump_under!r} names no wheel path; "
+                "'both', 'left', 'right' or None is required.",
+                parameter="hump_under",
+            )
 
     @property
     def fs_hz(self) -> float:

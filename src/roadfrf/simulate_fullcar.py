@@ -211,7 +211,8 @@ def simulate_fullcar_hump(
     Returns
     -------
     Recording
-        ``time_s`` from 0, one channel per sensor, constant ``speed_m_s``.
+        ``time_s`` from 0, one channel per sensor, constant ``speed_m_s``,
+        ``hump_under`` as given.
     """
     mat, wheelbase = _full_car(vehicle)
     v = _check_speed(speed_m_s)
@@ -228,7 +229,11 @@ def simulate_fullcar_hump(
     noisy = add_noise(clean, noise, seed)
     names = tuple(mat.sensors) if sensors is None else tuple(sensors)
     return Recording(
-        t, dict(zip(names, noisy, strict=True)), np.full(n, v), source=f"simulated hump ({under})"
+        t,
+        dict(zip(names, noisy, strict=True)),
+        np.full(n, v),
+        source=f"simulated hump ({under})",
+        hump_under=under,
     )
 
 
