@@ -2,7 +2,7 @@
 
 ``python benchmarks/run.py [name ...]`` runs the named ones (``simulate``,
 ``identify``, ``estimate``, ``cut``, ``online``, ``iri``, ``fullcar``,
-``uncertainty``, ``survey``) or all of them.
+``uncertainty``, ``survey``, ``calibrate_drive``) or all of them.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ ALL = (
     "fullcar",
     "uncertainty",
     "survey",
+    "calibrate_drive",
 )
 
 

@@ -121,10 +121,12 @@ def calibrate_command(args, recordings):
     from .identify import calibrate
     from .verdict import UnexplainedData
 
-    shape = shape_from_options(args)
     sensors = None if args.sensors is None else [s.strip() for s in args.sensors.split(",")]
     if sensors is not None:
         _say_fixed(sensors)
+    if args.reference_profile is not None:
+        return _from_profile(args, recordings, sensors)
+    shape = shape_from_options(args)
     try:
         if args.find_humps:
             if len(recordings) != 1:
@@ -189,3 +191,58 @@ def _report_passes(passes) -> None:
             f"filter {p['level']:.3g}: {what}",
             file=sys.stderr,
         )
+
+
+def _from_profile(args, recordings, sensors):
+    """``--reference-profile``: the FRF from one drive over a measured profile."""
+    from pathlib import Path
+
+    from .io import read_profile
+    from .reference_fit import calibrate_reference
+    from .verdict import UnexplainedData
+
+    for value, flag in (
+        (args.find_humps, "--find-humps"),
+        (args.hump_profile, "--hump-profile"),
+        (args.hump_height, "--hump-height"),
+        (args.hump_length, "--hump-length"),
+        (args.hump_ramp, "--hump-ramp"),
+    ):
+        if value not in (None, False):
+            raise InputError(
+                f"{flag} describes a hump; --reference-profile calibrates without one."
+            )
+    if len(recordings) != 1:
+        raise InputError(
+            f"--reference-profile takes one drive over the profiled road; {len(recordings)} "
+            "files were given."
+        )
+    distance, elevation = read_profile(args.reference_profile)
+    try:
+        frf = calibrate_reference(
+            recordings[0],
+            distance,
+            elevation,
+            wheelbase_m=args.wheelbase,
+            method=args.method,
+            sensors=sensors,
+            speed_m_s=args.speed,
+            source=Path(args.reference_profile).name,
+            force=args.force,
+        )
+    except UnexplainedData as exc:
+        raise InputError(
+            f"{str(exc)[:-1]}; check them, or write the FRF anyway with --force."
+        ) from None
+    except InputError as exc:
+        raise InputError(_rename(str(exc), exc.parameter), parameter=exc.parameter) from None
+    ref = frf.info["reference"]
+    h1 = ref.get("h1_difference")
+    print(
+        f"{PROG}: {recordings[0].source} placed on {ref['profile']} at offset "
+        f"{ref['offset_m']:.3f} m, {ref['seconds_used']:.3g} s used; H1 (Welch) estimate "
+        + ("not coherent anywhere" if h1 is None else f"within {h1:.1%} of the fitted FRF")
+        + " where coherent.",
+        file=sys.stderr,
+    )
+    return frf

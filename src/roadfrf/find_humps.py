@@ -52,6 +52,7 @@ from .records import Recording
 
 __all__ = [
     "DETECTION_LEVEL",
+    "BODY_DETECTION_LEVEL",
     "PRE_S",
     "POST_S",
     "MAX_SPEED_CHANGE",
@@ -65,8 +66,13 @@ __all__ = [
 ]
 
 #: Matched-filter peak a pass needs, in robust standard deviations of the
-#: filter's output over the drive.
+#: filter's output over the drive: the road's own peaks reach about 9 with
+#: the three channels of method.md, 6.5 with the body channel alone
+#: (measured on class A drives), whence :data:`BODY_DETECTION_LEVEL` for one
+#: channel.
 DETECTION_LEVEL = 12.0
+#: The same for a single channel (a phone on the floor).
+BODY_DETECTION_LEVEL = 8.0
 #: Record kept before the leading wheel meets the hump (s).
 PRE_S = 0.3
 #: Record kept after the trailing wheel has left the hump (s): the settling.
@@ -278,13 +284,14 @@ def find_humps(
     L = float(wheelbase_m)
     z = _matched_filter(rec, names, hump_shape, L, v)
     min_gap = int(fs * (PRE_S + POST_S))
-    peaks, props = scipy.signal.find_peaks(z, height=DETECTION_LEVEL, distance=max(min_gap, 1))
+    need = DETECTION_LEVEL if len(names) > 1 else BODY_DETECTION_LEVEL
+    peaks, props = scipy.signal.find_peaks(z, height=need, distance=max(min_gap, 1))
     if peaks.size == 0:
         top = float(np.max(z)) if z.size else 0.0
         raise InputError(
             f"{rec.source}: no pass over the hump found; the matched filter for "
             f"{hump_shape.describe()} peaks at {top:.3g} robust standard deviations, "
-            f"{DETECTION_LEVEL:g} being needed (is the hump in this drive, its size right?)."
+            f"{need:g} being needed (is the hump in this drive, its size right?)."
         )
     travel = np.concatenate([[0.0], np.cumsum(0.5 * np.abs(v[1:] + v[:-1]) / fs)])
     reports, passes, windows = [], [], []
@@ -471,6 +478,7 @@ def calibrate_drive(
             names=[p.recording.source for p in passes],
             force=True,
             coloured=last,  # timing by the white fit (it cannot absorb a delay), then ML weights
+            starts=None if frf is None else [_modes(frf)],
         )
         ratios = np.array(frf.info["verdict"]["pass_ratios"])
         if last:
@@ -526,6 +534,11 @@ def calibrate_drive(
         raise UnexplainedData(f"Calibration refused: {verdict['reason']}.", v)
     final = HumpSearch(passes, reports, search.background_psd, search.psd_freq_hz, names)
     return frf, final
+
+
+def _modes(frf) -> tuple:
+    """A fitted FRF's modes as a start of the next modal search (frequencies, damping)."""
+    return tuple(frf.info["poles_hz"]), tuple(frf.info["damping_ratio"])
 
 
 def _searched(search: HumpSearch, passes) -> HumpSearch:

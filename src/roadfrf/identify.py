@@ -235,6 +235,7 @@ def fit_passes(
     info: dict | None = None,
     coloured: bool = False,
     two_speeds: bool = True,
+    starts=None,
 ) -> FRF:
     """The FRF of hump passes on one grid by ``method``, judged against the noise.
 
@@ -263,6 +264,9 @@ def fit_passes(
     two_speeds : bool, default True
         Require passes at two or more distinct speeds (a known road at one
         speed, fitted by a physical model, does not need them).
+    starts : sequence of (freqs_hz, damping_ratios), optional
+        Starting poles of the modal search (:func:`fit_modal`), such as a
+        previous fit's modes when only the passes' timing has changed.
 
     Returns
     -------
@@ -276,7 +280,7 @@ def fit_passes(
         needs them; :class:`~roadfrf.verdict.UnexplainedData` when the FRF
         does not explain them and ``force`` is not set.
     """
-    from .verdict import UnexplainedData, judge_fit
+    from .verdict import MAX_RESIDUAL_RATIO, UnexplainedData, judge_fit
 
     if not isinstance(method, str) or method not in METHODS:
         raise InputError(
@@ -293,7 +297,7 @@ def fit_passes(
     }
     f = data.freq_hz
     if method in ("modal", "halfcar"):
-        fit = fit_modal(data)
+        fit = fit_modal(data, starts=starts)
         model, band = fit.model, MODAL_BAND_HZ
         noise = dict(zip(data.sensors, map(float, fit.noise_std_m_s2), strict=True))
         common.update(
@@ -302,6 +306,15 @@ def fit_passes(
             poles_hz=list(fit.poles_hz),
             damping_ratio=list(fit.damping_ratio),
         )
+        if method == "halfcar" and not force:
+            # The modal model is the freer one: when it does not explain the
+            # data, no half car will; refuse before the slower half-car search.
+            early = judge_fit(
+                data.Y, data.R, model.response(f), noise_power, fit.in_band, f, list(names)
+            )
+            if early.residual_ratio > 2 * MAX_RESIDUAL_RATIO:
+                common["verdict"] = early.as_info()
+                raise UnexplainedData(f"Calibration refused: {early.reason}.", early)
         if method == "halfcar":
             model, method, common["halfcar"] = _prefer_halfcar(
                 data, fit, noise_power if coloured else None

@@ -21,7 +21,7 @@ reference profiler, and fit the car's response to that known road.
    (:func:`scipy.signal.csd`, :func:`scipy.signal.welch`; Bendat and
    Piersol, Random Data, section 9.1), is reported beside the fitted FRF's
    track response, where the coherence ``|S_ry|^2 / (S_rr S_yy)`` exceeds
-   0.5. Its residual spectrum ``S_yy (1 - coherence)`` is the noise the
+   0.9. Its residual spectrum ``S_yy (1 - coherence)`` is the noise the
    verdict (:mod:`roadfrf.verdict`) judges the fit against.
 """
 
@@ -35,6 +35,7 @@ import scipy.signal
 from scipy.interpolate import CubicSpline
 
 from .errors import InputError
+from .find_humps import _modes
 from .frf import output_frf, time_shift_frf
 from .humps import HumpPass, pass_data
 from .records import Recording
@@ -45,6 +46,8 @@ __all__ = ["ALIGN_SPACING_M", "WELCH_SEGMENT_S", "calibrate_reference"]
 ALIGN_SPACING_M = 0.02
 #: Welch segment length of the H1 estimate and the noise spectrum (s).
 WELCH_SEGMENT_S = 8.0
+#: Shortest stretch of the drive over the profiled road (s).
+MIN_ON_PROFILE_S = 20.0
 #: Re-alignment and refitting rounds after the first fit.
 REFINE_ROUNDS = 1
 
@@ -199,10 +202,11 @@ def calibrate_reference(
     for round_ in range(REFINE_ROUNDS + 1):
         x = travel + x0
         on = (x >= road.d0) & (x + wheelbase_m <= road.d1)
-        if on.sum() < 30 * fs:
+        if on.sum() < MIN_ON_PROFILE_S * fs:
             raise InputError(
                 f"{rec.source}: only {on.sum() / fs:.3g} s of the drive lie on {source} (offset "
-                f"{x0:.4g} m found); at least 30 s over the profiled road are required."
+                f"{x0:.4g} m found); at least {MIN_ON_PROFILE_S:g} s over the profiled road are "
+                "required."
             )
         idx = np.flatnonzero(on)
         seg = slice(idx[0], idx[-1] + 1)
@@ -227,6 +231,7 @@ def calibrate_reference(
             force=True,
             coloured=last,
             two_speeds=False,
+            starts=None if frf is None else [_modes(frf)],
         )
         if last:
             break
@@ -288,7 +293,7 @@ def _h1_comparison(frf, h1, v_mean: float, names) -> dict:
     """Relative difference of the H1 estimate and the fitted track FRF where coherent."""
     f, H1, coh = h1
     fitted = frf.track_response(f, v_mean, tuple(names))
-    use = (coh > 0.5) & (f > 0.5) & (f <= 30.0)
+    use = (coh > 0.9) & (f > 0.5) & (f <= 30.0)
     if not use.any():
         return {"h1_difference": None, "h1_coherent_fraction": 0.0}
     diff = float(np.linalg.norm((H1 - fitted)[use]) / np.linalg.norm(fitted[use]))

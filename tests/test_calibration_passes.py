@@ -1,0 +1,338 @@
+"""Calibration from real passes: hump shapes, the verdict, passes found in a drive, a profiled road.
+
+Every record is made by roadfrf's own simulator with a fixed seed.
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import roadfrf
+from roadfrf.cli import main
+from roadfrf.drive_sim import simulate_road_drive
+from roadfrf.errors import InputError
+from roadfrf.find_humps import calibrate_drive, find_humps
+from roadfrf.frf import output_frf
+from roadfrf.halfcar_fit import halfcar_from_theta
+from roadfrf.hump_shapes import CosineHump, MeasuredHump, TrapezoidHump
+from roadfrf.humpfile import read_hump_profile
+from roadfrf.io import write_recording
+from roadfrf.records import Recording
+from roadfrf.reference_fit import calibrate_reference
+from roadfrf.roads import hump_elevation, iso8608_road, level_ends
+from roadfrf.simulate import simulate_drive, simulate_hump
+from roadfrf.vehicle import HalfCar
+from roadfrf.verdict import judge_fit
+
+CAR = HalfCar.paper()
+L = CAR.wheelbase_m
+TRAPEZOID = TrapezoidHump(0.05, 2.0, 0.6)
+
+
+@pytest.fixture(autouse=True)
+def _quiet():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # ill-conditioned trial poles in the modal search
+        yield
+
+
+def _rel(a, b):
+    return np.linalg.norm(a - b) / np.linalg.norm(b)
+
+
+# -- hump shapes -----------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "shape",
+    [
+        CosineHump(0.02, 0.5),
+        TRAPEZOID,
+        TrapezoidHump(0.03, 1.0, 0.5),
+        MeasuredHump([0.0, 0.2, 0.5, 0.9], [0.0, 0.01, 0.012, 0.0]),
+    ],
+    ids=["cosine", "trapezoid", "triangle", "measured"],
+)
+def test_spectrum_is_the_fourier_transform_of_the_elevation(shape):
+    # Z(n) = int r(z) exp(-2 pi j n z) dz, against a fine trapezoidal quadrature.
+    n = np.array([0.0, 1e-5, 0.3, 1.0, 2.0, 5.0, 13.3])
+    z = np.linspace(-0.1, shape.length_m + 0.1, 100_001)
+    numeric = np.trapezoid(
+        shape.elevation(z)[None, :] * np.exp(-2j * np.pi * n[:, None] * z[None, :]), z, axis=1
+    )
+    assert_allclose(shape.spectrum(n), numeric, rtol=0, atol=1e-7 * abs(numeric[0]))
+
+
+def test_cosine_shape_is_the_papers_hump():
+    z = np.linspace(-0.2, 0.8, 1001)
+    assert_allclose(CosineHump(0.02, 0.5).elevation(z), hump_elevation(z, 0.02, 0.5), atol=1e-15)
+    # Eq. 18's area h l / 2 is its spectrum at n = 0.
+    assert_allclose(CosineHump(0.02, 0.5).spectrum(0.0), 0.005, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("d", "h", "needle"),
+    [
+        ([0.0, 0.3, 0.2, 0.5], [0, 0.01, 0.01, 0], "increase strictly"),
+        ([0.0, 0.2, 0.5], [0.0, np.nan, 0.0], "finite"),
+        ([0.0, 0.2, 0.5], [0.0, 0.02, 0.01], "start and end on the level road"),
+    ],
+)
+def test_measured_hump_is_checked(d, h, needle):
+    with pytest.raises(InputError, match=needle):
+        MeasuredHump(d, h, source="bump.csv")
+
+
+def test_trapezoid_ramp_is_checked():
+    with pytest.raises(InputError, match="half the length"):
+        TrapezoidHump(0.05, 2.0, 1.5)
+
+
+def test_hump_profile_file_in_both_forms(tmp_path):
+    csv = tmp_path / "bump.csv"
+    csv.write_text("# measured\ndistance,height\n10,0\n10.6,0.05\n11.4,0.05\n12,0.0004\n")
+    shape = read_hump_profile(csv)
+    assert_allclose(shape.distance_m, [0, 0.6, 1.4, 2.0])
+    assert shape.height_m[-1] == 0 and shape.levelled_ends_m == pytest.approx(0.0004)
+    text = tmp_path / "bump.txt"
+    text.write_text("0 0\n0,6 0,05\n1,4 0,05\n2 0\n")
+    assert_allclose(read_hump_profile(text).spectrum(0.7), shape.spectrum(0.7), rtol=1e-6)
+
+
+# -- hump tests of any shape -----------------------------------------------
+
+
+def _shaped_hump_test(shape, v, seed, decay_s=2.5, car=CAR):
+    """A hump test over ``shape``: t = 0 when the front wheel meets it, at rest before."""
+    pre = 0.5
+    start = v * pre + L  # hump position: the front wheel (at x + L) reaches it at t = pre
+
+    def road(x):
+        return shape.elevation(x - start)
+
+    duration = pre + (L + shape.length_m) / v + decay_s
+    rec, _, _ = simulate_road_drive(
+        car, road, lambda t: np.full_like(t, v), duration_s=duration, noise=0.05, seed=seed
+    )
+    return Recording(rec.time_s - pre, rec.channels, rec.speed_m_s, source=f"hump_{v:g}.csv")
+
+
+@pytest.fixture(scope="module")
+def trapezoid_tests():
+    return [_shaped_hump_test(TRAPEZOID, v, seed) for v, seed in ((12.0, 1), (6.0, 2))]
+
+
+def test_trapezoid_hump_calibrates_with_its_own_spectrum(trapezoid_tests):
+    frf = roadfrf.calibrate(trapezoid_tests, wheelbase_m=L, hump_shape=TRAPEZOID)
+    f = np.linspace(0.2, 30.0, 2000)
+    assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.03
+    assert frf.info["verdict"]["accepted"] and frf.info["hump_ramp_m"] == 0.6
+
+
+def test_verdict_weighs_the_residual_against_the_noise():
+    # Y = H R + N with E|N|^2 known: a right H leaves rho ~ 1, a wrong one far more.
+    rng = np.random.default_rng(0)
+    k, q, nf = 3, 2, 400
+    R = rng.normal(size=(k, 2, nf)) + 1j * rng.normal(size=(k, 2, nf))
+    H = rng.normal(size=(q, 2, nf)) + 1j * rng.normal(size=(q, 2, nf))
+    sigma2 = 0.01
+    N = np.sqrt(sigma2 / 2) * (rng.normal(size=(k, q, nf)) + 1j * rng.normal(size=(k, q, nf)))
+    Y = np.einsum("qcf,kcf->kqf", H, R) + N
+    f = np.linspace(0.0, 50.0, nf)
+    band = f > 0
+    names = ["a.csv", "b.csv", "c.csv"]
+    right = judge_fit(Y, R, H, np.full((1, 1, 1), sigma2), band, f, names)
+    assert right.accepted and right.residual_ratio == pytest.approx(1.0, abs=0.1)
+    wrong = judge_fit(Y, R, 1.1 * H, np.full((1, 1, 1), sigma2), band, f, names)
+    # E|0.1 H R|^2 = 0.01 * 8 per bin (two contacts, unit-variance complex H and R), plus the
+    # noise's 0.01: rho = 9.
+    assert not wrong.accepted and wrong.residual_ratio == pytest.approx(9.0, rel=0.15)
+    assert "does not explain" in wrong.reason and "the worst" in wrong.reason
+
+
+def test_wrong_hump_through_the_cli_exits_2_in_one_sentence(trapezoid_tests, tmp_path, capsys):
+    paths = []
+    for rec in trapezoid_tests:
+        paths.append(tmp_path / rec.source)
+        write_recording(paths[-1], rec)
+    out = tmp_path / "car.frf"
+    argv = ["calibrate", *map(str, paths), "--wheelbase", str(L), "--out", str(out)]
+    status = main([*argv, "--hump-height", "0.05", "--hump-length", "2"])
+    err = capsys.readouterr().err
+    assert status == 2 and not out.exists()
+    assert err.count("\n") == 1 and "--force" in err and "times the noise" in err
+    status = main(
+        [*argv, "--hump-height", "0.05", "--hump-length", "2", "--method", "modal", "--force"]
+    )
+    assert status == 0 and "written with --force" in capsys.readouterr().err
+    saved = json.loads(out.read_text())
+    assert not saved["info"]["verdict"]["accepted"]
+    status = main(
+        [
+            *argv,
+            "--hump-height",
+            "0.05",
+            "--hump-length",
+            "2",
+            "--hump-shape",
+            "trapezoid",
+            "--hump-ramp",
+            "0.6",
+        ]
+    )
+    assert status == 0, capsys.readouterr().err
+    saved = json.loads(out.read_text())
+    assert saved["info"]["verdict"]["accepted"] and "trapezoid" in saved["info"]["hump"]
+
+
+def test_record_ending_a_little_early_is_used_once_settled():
+    # 1.9 s of settling instead of 2 s (the phone snippet of the report): used.
+    tests = [simulate_hump(CAR, v, decay_s=1.9, seed=s) for v, s in ((15.0, 1), (11.0, 2))]
+    frf = roadfrf.calibrate(tests, wheelbase_m=L, hump_height_m=0.02, hump_length_m=0.5)
+    assert frf.info["verdict"]["accepted"]
+    short = [simulate_hump(CAR, 15.0, decay_s=0.8, seed=1), tests[1]]
+    with pytest.raises(InputError, match="settling"):
+        roadfrf.calibrate(short, wheelbase_m=L, hump_height_m=0.02, hump_length_m=0.5)
+
+
+def test_half_car_parameters_stay_a_car_however_far_the_search_goes():
+    # An unbounded search once put the centre of mass on an axle (e2 = 0),
+    # which HalfCar refuses: the fraction is kept off the axles.
+    for end in (-80.0, 80.0):
+        car = halfcar_from_theta(np.r_[np.zeros(11), end], 3.2)
+        assert 0 < car.rear_distance_m < 3.2 and car.front_distance_m > 0
+
+
+# -- passes found in a drive ------------------------------------------------
+
+PASS_TIMES_S = (20.213, 48.707)
+PASS_SPEEDS = (14.0, 7.0)
+HUMP = CosineHump(0.02, 0.5)
+
+
+def _drive(with_humps=True, duration=70.0, seed=3):
+    knots_t = [0, 28, 40, duration]
+    knots_v = [PASS_SPEEDS[0], PASS_SPEEDS[0], PASS_SPEEDS[1], PASS_SPEEDS[1]]
+
+    def speed(t):
+        return np.interp(t, knots_t, knots_v)
+
+    tf = np.linspace(0, duration, 70_001)
+    s = np.concatenate([[0], np.cumsum(0.5 * (speed(tf[1:]) + speed(tf[:-1])) * np.diff(tf))])
+    hump_x = np.interp(PASS_TIMES_S, tf, s)  # rear wheel on the hump at PASS_TIMES_S
+    length = s[-1] + 10
+    road = iso8608_road("A", road_length_m=length + L, seed=seed)
+    spacing = 0.05
+    grid = np.arange(0, length + L + 1, spacing)
+    base = road.sample(0.0, spacing, grid.size) * level_ends(grid, length, L, 10.0)
+
+    def elevation(x):
+        out = np.interp(x, grid, base)
+        if with_humps:
+            for xh in hump_x:
+                out = out + HUMP.elevation(x - xh)
+        return out
+
+    rec, _, _ = simulate_road_drive(CAR, elevation, speed, duration_s=duration, seed=seed + 1)
+    return rec
+
+
+@pytest.fixture(scope="module")
+def hump_drive():
+    return _drive()
+
+
+def test_passes_are_found_at_their_times_and_speeds(hump_drive):
+    search = find_humps(hump_drive, wheelbase_m=L, hump_shape=HUMP)
+    leads = [p.lead_time_s for p in search.passes]
+    # The front wheel meets the hump L / v before the rear one.
+    truth = [t - L / v for t, v in zip(PASS_TIMES_S, PASS_SPEEDS, strict=True)]
+    assert len(leads) == 2 and all(r.used for r in search.reports)
+    assert_allclose(leads, truth, atol=0.01)  # the generic car's timing; refined in the fit
+    assert_allclose([p.speed_m_s for p in search.passes], PASS_SPEEDS, rtol=1e-3)
+
+
+def test_find_humps_through_the_cli(hump_drive, tmp_path, capsys):
+    path = tmp_path / "drive.csv"
+    write_recording(path, hump_drive)
+    out = tmp_path / "car.frf"
+    status = main(
+        [
+            "calibrate",
+            str(path),
+            "--find-humps",
+            "--wheelbase",
+            str(L),
+            "--hump-height",
+            "0.02",
+            "--hump-length",
+            "0.5",
+            "--out",
+            str(out),
+        ]
+    )
+    err = capsys.readouterr().err
+    assert status == 0, err
+    assert err.count("pass at t = ") == 2 and err.count(": used") == 2
+    frf = roadfrf.load_frf(out)
+    f = np.linspace(0.2, 30.0, 2000)
+    assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.1
+    truth = [t - L / v for t, v in zip(PASS_TIMES_S, PASS_SPEEDS, strict=True)]
+    assert frf.info["verdict"]["accepted"]
+    assert_allclose([p["time_s"] for p in frf.info["passes"]], truth, atol=0.01)
+
+
+def test_drive_without_a_hump_is_refused():
+    rec = _drive(with_humps=False, duration=40.0)
+    with pytest.raises(InputError, match="no pass over the hump found"):
+        calibrate_drive(rec, wheelbase_m=L, hump_shape=HUMP)
+
+
+def test_drive_without_a_speed_is_refused(hump_drive, tmp_path, capsys):
+    rec = Recording(hump_drive.time_s, hump_drive.channels, None, source="drive.csv")
+    with pytest.raises(InputError, match="no 'speed' column"):
+        find_humps(rec, wheelbase_m=L, hump_shape=HUMP)
+    path = tmp_path / "drive.csv"
+    write_recording(path, rec)
+    status = main(
+        [
+            "calibrate",
+            str(path),
+            "--find-humps",
+            "--wheelbase",
+            str(L),
+            "--hump-height",
+            "0.02",
+            "--hump-length",
+            "0.5",
+            "--out",
+            str(tmp_path / "car.frf"),
+        ]
+    )
+    err = capsys.readouterr().err
+    assert status == 2 and err.count("\n") == 1 and "speed" in err
+
+
+# -- a profiled road ---------------------------------------------------------
+
+
+def test_reference_profile_aligns_and_identifies(tmp_path, capsys):
+    road = iso8608_road("A", road_length_m=240 + L, seed=11)
+    rec, truth = simulate_drive(CAR, road, road_length_m=240.0, speed_m_s=10.0, seed=12)
+    frf = calibrate_reference(rec, truth.distance_m + 50.0, truth.elevation_m, wheelbase_m=L)
+    assert frf.info["reference"]["offset_m"] == pytest.approx(50.0, abs=0.01)
+    f = np.linspace(0.2, 30.0, 2000)
+    assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.02
+    assert frf.info["verdict"]["accepted"]
+    with pytest.raises(InputError, match="no 'speed' column"):
+        calibrate_reference(
+            Recording(rec.time_s, rec.channels, None),
+            truth.distance_m,
+            truth.elevation_m,
+            wheelbase_m=L,
+        )
