@@ -207,7 +207,12 @@ def test_bad_logs_exit_2_with_one_sentence(tmp_path, capsys, make, needle):
     assert not (tmp_path / "drive.csv").exists()
 
 
-def test_a_log_with_two_stops_is_one_profile_with_the_stops_marked(tmp_path, frf):
+@pytest.mark.parametrize(
+    "seed, dropouts", [(5, 0), (6, 3)], ids=["every sample", "three dropouts bridged"]
+)
+def test_a_log_with_two_stops_is_one_profile_with_the_stops_marked(
+    tmp_path, frf, seed, dropouts
+):
     """import then estimate --report on a log with two stops (the issue's must-show).
 
     The stops have no elevation, the distance runs on across them, and no
@@ -215,8 +220,10 @@ def test_a_log_with_two_stops_is_one_profile_with_the_stops_marked(tmp_path, frf
     car pulling away and braking included (each stretch
     is one inverse problem in distance, :mod:`roadfrf.spatial`).
     """
-    drive = simulate_phone_drive(STOPS_PLAN, seed=5, dropouts=0)
+    drive = simulate_phone_drive(STOPS_PLAN, seed=seed, dropouts=dropouts)
     profile, report = _run(tmp_path, drive, frf, gps_speed="m/s")
+    bridged = read_recording(tmp_path / "drive.csv").bridged_s
+    assert len(bridged) == dropouts  # left out of the fit (roadfrf.spatial)
     stopped = np.isnan(profile["elevation"])
     assert stopped.any() and not stopped.all()
     assert np.all(np.diff(profile["distance"]) >= -1e-9)  # one continuous axis

@@ -50,7 +50,9 @@ MOVING_RMS_FRACTION = 0.3
 
 
 
-def detrend(accel: np.ndarray, degree: int = DETREND_DEGREE) -> np.ndarray:
+def detrend(
+    accel: np.ndarray, degree: int = DETREND_DEGREE, measured: np.ndarray | None = None
+) -> np.ndarray:
     """Each channel less its least-squares polynomial of ``degree`` in time.
 
     ``y_c - V (V^T V)^-1 V^T y_c`` with ``V`` the Legendre polynomials
@@ -65,6 +67,9 @@ def detrend(accel: np.ndarray, degree: int = DETREND_DEGREE) -> np.ndarray:
         Accelerations (m/s^2).
     degree : int
         Highest polynomial degree removed (0: the mean only).
+    measured : ndarray of bool, shape (n,), optional
+        The samples the polynomial is fitted to (all by default); it is
+        removed from every sample.
 
     Returns
     -------
@@ -75,7 +80,8 @@ def detrend(accel: np.ndarray, degree: int = DETREND_DEGREE) -> np.ndarray:
     V = np.polynomial.legendre.legvander(np.linspace(-1.0, 1.0, n), degree)  # (n, d + 1)
     # Normal equations: Legendre polynomials on [-1, 1] are nearly orthogonal, so
     # V^T V is well conditioned and (d + 1) x (d + 1); far faster than an SVD of V.
-    coef = np.linalg.solve(V.T @ V, V.T @ accel.T)
+    Vm, am = (V, accel) if measured is None else (V[measured], accel[:, measured])
+    coef = np.linalg.solve(Vm.T @ Vm, Vm.T @ am.T)
     return accel - coef.T @ V.T
 
 

@@ -117,7 +117,8 @@ def read_recording(path) -> Recording:
         when its content breaks the format. The message names the file, and
         the line and column where there is one.
     """
-    name, header, data, line_no = _numeric_table(path)
+    name, lines = _read_lines(path)
+    name, header, data, line_no = _numeric_table(path, text=(name, lines))
     if "time" not in header:
         raise FileFormatError(f"{name}: no 'time' column; the header has {', '.join(header)}.")
     sensors = [h for h in header if h not in RECORDING_COLUMNS]
@@ -152,6 +153,7 @@ def read_recording(path) -> Recording:
         lat_deg=_column("lat"),
         lon_deg=_column("lon"),
         hump_under=_hump_under(path),
+        bridged_s=_bridged(name, lines),
     )
 
 
@@ -191,7 +193,35 @@ def write_recording(path, recording: Recording, *, comments: Iterable[str] = ())
     ):
         if values is not None:
             cols[key] = values
+    if recording.bridged_s:
+        spans = ", ".join(f"{a:.4f}-{b:.4f}" for a, b in recording.bridged_s)
+        comments = [*comments, f"{BRIDGED_COMMENT} {spans}"]
     write_table(path, cols, comments=comments)
+
+
+#: The comment line that lists a recording's bridged intervals (s).
+BRIDGED_COMMENT = "bridged (s):"
+
+
+def _bridged(name: str, lines) -> tuple:
+    """The intervals of a ``# bridged (s): a-b, c-d`` comment line, if any."""
+    spans = []
+    for line in lines:  # the comment lines before the header
+        if not _is_comment(line):
+            break
+        text = line.lstrip().lstrip("#").strip()
+        if not text.startswith(BRIDGED_COMMENT):
+            continue
+        for item in filter(None, (x.strip() for x in text[len(BRIDGED_COMMENT) :].split(","))):
+            try:
+                start, end = (float(x) for x in item.rsplit("-", 1))
+            except ValueError:
+                raise FileFormatError(
+                    f"{name}: the comment '# {BRIDGED_COMMENT}' holds {item!r}; intervals "
+                    "'start-end' in s are required."
+                ) from None
+            spans.append((start, end))
+    return tuple(spans)
 
 
 def read_profile(path) -> tuple[np.ndarray, np.ndarray]:

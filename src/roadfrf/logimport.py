@@ -114,7 +114,14 @@ def import_log(
     """
     from .orientation import vertical_acceleration
     from .plausibility import recording_warnings
-    from .resampling import bridged_gaps, nice_rate, sort_samples, split_at_gaps, uniform
+    from .resampling import (
+        bridged_gaps,
+        bridged_intervals,
+        nice_rate,
+        sort_samples,
+        split_at_gaps,
+        uniform,
+    )
 
     if not sensor or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", sensor) or sensor in (
         "time", "speed", "distance", "lat", "lon"
@@ -201,6 +208,7 @@ def import_log(
                 lat_deg=on.lat_deg,
                 lon_deg=on.lon_deg,
             )
+        kwargs["bridged_s"] = bridged_intervals(t[sl])  # no measurement there
         recordings.append(Recording(tu, {sensor: vertical}, source=raw.source, **kwargs))
     if short:
         notes.append(

@@ -52,6 +52,10 @@ class Recording:
         Which wheel paths the hump of a full car's hump test lay under, from
         its file's ``# hump-under:`` line (method.md section 9); ``None``
         when the file says nothing (``"both"`` for a full car).
+    bridged_s : tuple of (float, float)
+        Time intervals (s, on ``time_s``'s axis) across which samples were
+        dropped and the channels interpolated (``roadfrf import``): there
+        they hold no measurement.
     """
 
     time_s: np.ndarray
@@ -62,6 +66,7 @@ class Recording:
     lat_deg: np.ndarray | None = None
     lon_deg: np.ndarray | None = None
     hump_under: str | None = None
+    bridged_s: tuple = ()
 
     def __post_init__(self) -> None:
         t = _float_array(self.time_s, "time_s", self.source)
@@ -104,6 +109,33 @@ class Recording:
                 "'both', 'left', 'right' or None is required.",
                 parameter="hump_under",
             )
+        spans = np.asarray(self.bridged_s, dtype=float).reshape(-1, 2)
+        if np.any(~np.isfinite(spans)) or np.any(spans[:, 1] < spans[:, 0]):
+            raise InputError(
+                f"{self.source}: bridged_s holds an interval that is not two finite times in "
+                "order (s).",
+                parameter="bridged_s",
+            )
+        object.__setattr__(self, "bridged_s", tuple(map(tuple, spans.tolist())))
+
+    def measured(self, margin_s: float = 0.0) -> np.ndarray:
+        """Which samples are measurements: outside every bridged interval widened by ``margin_s``.
+
+        Parameters
+        ----------
+        margin_s : float
+            Widening of each interval on both sides (s): the resampling filter
+            spreads an interpolated stretch over its length.
+
+        Returns
+        -------
+        ndarray of bool, shape (n,)
+            ``True`` where the sample was measured.
+        """
+        keep = np.ones(self.time_s.shape, dtype=bool)
+        for start, end in self.bridged_s:  # loop over bridged intervals
+            keep &= (self.time_s < start - margin_s) | (self.time_s > end + margin_s)
+        return keep
 
     @property
     def fs_hz(self) -> float:

@@ -24,7 +24,15 @@ import scipy.signal
 
 from .errors import InputError
 
-__all__ = ["BRIDGE_STEPS", "bridged_gaps", "nice_rate", "sort_samples", "split_at_gaps", "uniform"]
+__all__ = [
+    "BRIDGE_STEPS",
+    "bridged_gaps",
+    "bridged_intervals",
+    "nice_rate",
+    "sort_samples",
+    "split_at_gaps",
+    "uniform",
+]
 
 #: A log at most this fraction faster than the output rate is not filtered (nothing to alias).
 SAME_RATE = 0.02
@@ -50,6 +58,26 @@ def bridged_gaps(time_s) -> tuple[int, float]:
     step = np.diff(np.asarray(time_s, dtype=float))
     long = step > BRIDGE_STEPS * np.median(step)
     return int(long.sum()), float(step.max())
+
+
+def bridged_intervals(time_s) -> tuple[tuple[float, float], ...]:
+    """The steps :func:`uniform` bridges by straight lines, as ``(start, end)`` times (s).
+
+    Parameters
+    ----------
+    time_s : array_like, shape (n,)
+        Strictly increasing times (s).
+
+    Returns
+    -------
+    tuple of (float, float)
+        The sample times before and after each step longer than
+        :data:`BRIDGE_STEPS` median steps.
+    """
+    t = np.asarray(time_s, dtype=float)
+    step = np.diff(t)
+    long = np.nonzero(step > BRIDGE_STEPS * np.median(step))[0]
+    return tuple((float(t[k]), float(t[k + 1])) for k in long)
 
 
 def sort_samples(time_s, values) -> tuple[np.ndarray, np.ndarray, str]:

@@ -38,14 +38,16 @@ before it. The model includes that road: its time axis starts
 :data:`PRE_S` earlier, at the first sample's speed, with no data there, so
 the first samples are explained by the road the car came over rather than
 by the record's own first metres. After the last sample nothing is
-needed.
+needed. Samples that were not measured (bridged across dropped samples on
+import) are left out of ``S`` likewise.
 
 The prior. ``G_d(n) = G_0 (n / n_0)^{-w}`` (an ISO 8608 power law, flat
 beyond :data:`LONGEST_PRIOR_WAVE_M`), fitted in log-log to the road
 spectrum the Wiener filter takes from the data
 (:func:`roadfrf.inversion.block_road_spectrum`) on windows of the drive,
 each at its own mean speed. The noise is the drive's
-(:func:`roadfrf.inversion.block_noise`), a property of the sensors.
+(:func:`roadfrf.inversion.block_noise`), a property of the sensors. Both
+are taken where every sample was measured when the drive allows.
 """
 
 from __future__ import annotations
@@ -172,6 +174,7 @@ def road_prior(
     noise_std_m_s2: np.ndarray,
     *,
     band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+    measured: np.ndarray | None = None,
 ) -> RoadPrior:
     """The drive's road spectrum as a power law (module docstring).
 
@@ -195,6 +198,9 @@ def road_prior(
         Noise of each channel (m/s^2).
     band_m : (float, float) or None
         Road's band of waves (m).
+    measured : ndarray of bool, shape (n,), optional
+        Which samples are measurements: windows holding others are left out
+        while any window is whole.
 
     Returns
     -------
@@ -203,11 +209,13 @@ def road_prior(
     """
     n = accel.shape[1]
     win = min(n, int(round(PRIOR_WINDOW_S * fs_hz)))
+    starts = [k for k in range(0, n - win // 2, win) if min(n, k + win) - k >= win // 2]
+    if measured is not None:
+        whole = [k for k in starts if np.all(measured[k : k + win])]
+        starts = whole or starts
     waves, psds = [], []
-    for start in range(0, n - win // 2, win):  # loop over windows
+    for start in starts:  # loop over windows
         stop = min(n, start + win)
-        if stop - start < win // 2:
-            continue
         v_window = float(np.mean(speed_m_s[start:stop]))
         if abs(v_window) < 1.0:
             continue
@@ -228,6 +236,18 @@ def road_prior(
     psd = np.concatenate(psds)
     slope, intercept = np.polyfit(np.log(k / REFERENCE_CYC_M), np.log(psd), 1, w=k**-0.5)
     return RoadPrior(float(np.exp(intercept)), float(-slope))
+
+
+def _longest_measured(measured: np.ndarray | None, shortest: int) -> slice:
+    """The longest run of measured samples if it holds ``shortest`` of them, else all."""
+    if measured is None or np.all(measured):
+        return slice(None)
+    edges = np.diff(np.concatenate([[0], np.asarray(measured, dtype=np.int8), [0]]))
+    starts, stops = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]
+    if starts.size == 0:
+        return slice(None)
+    k = int(np.argmax(stops - starts))
+    return slice(int(starts[k]), int(stops[k])) if stops[k] - starts[k] >= shortest else slice(None)
 
 
 def _interpolation(positions_m: np.ndarray, origin_m: float, step_m: float, size: int):
@@ -251,6 +271,7 @@ def invert_spatial(
     band_m: tuple[float, float] | None = EVALUATION_BAND_M,
     noise_std_m_s2: np.ndarray | None = None,
     prior: RoadPrior | None = None,
+    measured: np.ndarray | None = None,
 ) -> SpatialInversion:
     """Rear-track elevation of a drive at varying speed (module docstring).
 
@@ -272,6 +293,10 @@ def invert_spatial(
         Known noise (m/s^2); the drive's own estimate when omitted.
     prior : RoadPrior, optional
         Known road spectrum; fitted to the drive when omitted.
+    measured : ndarray of bool, shape (n,), optional
+        Which samples are measurements; the others (bridged across dropped
+        samples) are left out of the fit (``S`` keeps only the measured
+        ones), and the road there follows from its neighbours and the prior.
 
     Returns
     -------
@@ -279,16 +304,19 @@ def invert_spatial(
         The elevation at each sample and what it took.
     """
     v = np.asarray(speed_m_s, dtype=float)
-    y = detrend(np.asarray(accel, dtype=float))
+    keep_mask = None if measured is None else np.asarray(measured, dtype=bool)
+    y = detrend(np.asarray(accel, dtype=float), measured=keep_mask)
     q, n = y.shape
     top_hz = USABLE_NYQUIST_FRACTION * fs_hz
     if noise_std_m_s2 is None:
-        noise = block_noise(y, fs_hz, float(np.mean(v)), frf, sensors, band_m=band_m)
+        run = _longest_measured(measured, int(round(PRIOR_WINDOW_S * fs_hz)))
+        noise = block_noise(y[:, run], fs_hz, float(np.mean(v[run])), frf, sensors, band_m=band_m)
     else:
         noise = np.asarray(noise_std_m_s2, dtype=float)
     if prior is None:
-        prior = road_prior(y, fs_hz, v, frf, sensors, noise, band_m=band_m)
+        prior = road_prior(y, fs_hz, v, frf, sensors, noise, band_m=band_m, measured=measured)
     sigma = np.where(noise > 0, noise, np.finfo(float).tiny)
+    keep = np.ones(n) if measured is None else np.asarray(measured, dtype=float)
 
     # positions of the rear contact, PRE_S before the record at its first speed
     n_pre = int(round(PRE_S * fs_hz))
@@ -323,11 +351,11 @@ def invert_spatial(
         r = _c_half(w)
         U = scipy.fft.rfft(np.stack([m @ r for m in interp]), n=n_t, axis=-1)  # (2, nf)
         out = scipy.fft.irfft(np.einsum("cjf,jf->cf", h, U), n=n_t, axis=-1)
-        return out[:, n_pre : n_pre + n]
+        return out[:, n_pre : n_pre + n] * keep
 
     def _adjoint(z):  # Phi^T z: (q, n) -> (n_x,)
         padded = np.zeros((q, n_t))
-        padded[:, n_pre : n_pre + n] = z
+        padded[:, n_pre : n_pre + n] = z * keep
         Z = scipy.fft.rfft(padded, axis=-1)
         u = scipy.fft.irfft(np.einsum("cjf,cf->jf", np.conj(h), Z), n=n_t, axis=-1)
         return _c_half(interp_t[0] @ u[0, : n_pre + n] + interp_t[1] @ u[1, : n_pre + n])

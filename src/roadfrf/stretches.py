@@ -128,7 +128,8 @@ def sub_recording(recording: Recording, stretch: slice) -> Recording:
     Returns
     -------
     Recording
-        Times, channels, speed, distance and positions of the stretch.
+        Times, channels, speed, distance and positions of the stretch, and the
+        bridged intervals.
     """
 
     def _cut(a):
@@ -142,6 +143,7 @@ def sub_recording(recording: Recording, stretch: slice) -> Recording:
         distance_m=_cut(recording.distance_m),
         lat_deg=_cut(recording.lat_deg),
         lon_deg=_cut(recording.lon_deg),
+        bridged_s=recording.bridged_s,
     )
 
 
