@@ -345,3 +345,24 @@ def test_a_given_centreline_is_the_reference_line(survey):
     assert np.max(np.abs(errors[0])) < 3.0
     # the second is refined against the first: the same error, within a metre
     assert np.max(np.abs(errors[1] - np.median(errors[0]))) < 1.0
+
+
+def test_resampling_keeps_short_waves_and_ends_of_stretches_are_dropped():
+    from roadfrf.survey.align import Alignment, on_grid
+    from roadfrf.survey.passes import trusted_elevation
+
+    d = np.arange(0.0, 300.0, 0.12)  # 12 m/s at 100 Hz
+    y = 0.01 * np.sin(2 * np.pi * d / 1.0)  # a 1 m wave
+    first, grid = on_grid(d, y, Alignment(offset_m=5.0, scale=1.0, position_rms_m=0.0))
+    c = (first + np.arange(grid.size)) * GRID_STEP_M
+    inner = (c > 10) & (c < 290)
+    # a cubic spline keeps the wave to 0.1 % of its amplitude (a straight line: 5 %)
+    np.testing.assert_allclose(grid[inner], 0.01 * np.sin(2 * np.pi * (c[inner] - 5.0)), atol=1e-5)
+    t = np.arange(0.0, 30.0, 0.01)
+    z = np.where((t > 10) & (t < 12), np.nan, 1.0)  # a stop from 10 to 12 s
+    kept = np.isfinite(trusted_elevation(t, z))
+    first_end, second_start = t[t <= 10][-1], t[t >= 12][0]  # the stretches' ends
+    expected = ((t >= 2) & (t <= first_end - 2)) | (
+        (t >= second_start + 2) & (t <= t[-1] - 2)
+    )  # 2 s of taper off each end of each stretch
+    np.testing.assert_array_equal(kept, expected)

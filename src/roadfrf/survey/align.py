@@ -11,9 +11,13 @@ positions put it on the road, but wander by metres. Two steps:
    times with points beyond three robust standard deviations
    (``1.4826 MAD``) of the residual left out.
 2. **By the profile** (:func:`refine_by_profile`): the pass's estimated
-   profile, resampled on the chainage grid and band-passed to
-   :data:`REFINE_BAND_M`, is cross-correlated with the reference pass's in
-   windows of :data:`REFINE_WINDOW_M`; the lag of each window's peak
+   profile, resampled on the chainage grid and band-passed, is
+   cross-correlated with the reference pass's in windows of
+   :data:`REFINE_WINDOW_M`, in :data:`REFINE_ROUNDS`: first the waves of
+   :data:`COARSE_BAND_M` over lags of up to 20 m (long waves stay alike
+   when the positions' scale error shifts a window's ends by a metre or
+   two against each other), then those of :data:`REFINE_BAND_M` over up to
+   2 m and 1 m; the lag of each window's peak
    (normalised correlation above :data:`MIN_CORRELATION`, refined by a
    parabola through the peak and its neighbours) is how far the pass's
    chainage is off there, and an affine correction fitted to those lags
@@ -31,7 +35,9 @@ __all__ = [
     "GRID_STEP_M",
     "MIN_CORRELATION",
     "POSITION_STEP_M",
+    "COARSE_BAND_M",
     "REFINE_BAND_M",
+    "REFINE_ROUNDS",
     "REFINE_WINDOW_M",
     "Alignment",
     "band_pass",
@@ -46,9 +52,13 @@ POSITION_STEP_M = 2.0
 GRID_STEP_M = 0.05
 #: Band of road waves the profiles are cross-correlated in (m).
 REFINE_BAND_M = (1.0, 10.0)
+#: Band of the first, coarse round (m).
+COARSE_BAND_M = (2.0, 20.0)
+#: The rounds of refinement: band of waves (m) and largest lag sought (m).
+REFINE_ROUNDS = ((COARSE_BAND_M, 20.0), (REFINE_BAND_M, 2.0), (REFINE_BAND_M, 1.0))
 #: Length of the windows cross-correlated, and the step between their starts (m).
-REFINE_WINDOW_M = 200.0
-REFINE_STEP_M = 100.0
+REFINE_WINDOW_M = 100.0
+REFINE_STEP_M = 50.0
 #: Largest correction sought by cross-correlation (m).
 REFINE_MAX_LAG_M = 20.0
 #: Smallest peak of the normalised cross-correlation for a window to count.
@@ -154,8 +164,14 @@ def fit_by_position(distance_m, chainage_m, usable) -> tuple[float, float, float
 def on_grid(distance_m, elevation_m, alignment: Alignment) -> tuple[int, np.ndarray]:
     """A pass's profile resampled on the chainage grid ``k * GRID_STEP_M``.
 
-    Linear interpolation in chainage; a grid point next to a sample without
-    elevation (NaN, a stop) gets none.
+    Each stretch of samples with elevation (between stops, which have none)
+    is interpolated by a cubic spline in chainage (``scipy.interpolate.CubicSpline``,
+    not-a-knot ends); grid points outside the stretches get none (NaN).
+    A straight line between samples would damp the short waves: at a
+    spacing ``h`` a wave of length ``lambda`` keeps about
+    ``1 - (pi h / lambda)^2 / 3`` of its amplitude, 95 % for 1 m waves
+    sampled every 0.12 m (12 m/s at 100 Hz), and the IRI with it; the
+    spline's loss is of fourth order in ``h / lambda``.
 
     Parameters
     ----------
@@ -171,15 +187,28 @@ def on_grid(distance_m, elevation_m, alignment: Alignment) -> tuple[int, np.ndar
     elevation_m : ndarray
         Elevation at grid points ``first``, ``first + 1``, ... (m).
     """
+    from scipy.interpolate import CubicSpline
+
     d = np.asarray(distance_m, dtype=float)
     y = np.asarray(elevation_m, dtype=float)
     c = alignment.chainage(d)
-    ahead = np.concatenate([[True], np.diff(c) > 0])  # a stop repeats a distance
+    before = np.maximum.accumulate(np.concatenate([[-np.inf], c[:-1]]))
+    ahead = c > before  # a stop repeats a distance (a speed's noise may step back)
     c, y = c[ahead], y[ahead]
     first = int(np.ceil(c[0] / GRID_STEP_M))
     last = int(np.floor(c[-1] / GRID_STEP_M))
-    grid = np.arange(first, last + 1) * GRID_STEP_M
-    return first, np.interp(grid, c, y)
+    out = np.full(last - first + 1, np.nan)
+    known = np.concatenate([[False], np.isfinite(y), [False]])
+    edges = np.flatnonzero(np.diff(known.astype(np.int8)))
+    for lo, hi in zip(edges[::2], edges[1::2], strict=True):  # stretches between stops
+        if hi - lo < 4:
+            continue
+        k0 = max(int(np.ceil(c[lo] / GRID_STEP_M)), first)
+        k1 = min(int(np.floor(c[hi - 1] / GRID_STEP_M)), last)
+        if k1 >= k0:
+            grid = np.arange(k0, k1 + 1) * GRID_STEP_M
+            out[k0 - first : k1 - first + 1] = CubicSpline(c[lo:hi], y[lo:hi])(grid)
+    return first, out
 
 
 def band_pass(elevation_m, band_m=REFINE_BAND_M) -> np.ndarray:

@@ -21,6 +21,7 @@ from ..errors import InputError
 from .aggregate import iri_filtered, pass_segment_iri, segment_edges
 from .align import (
     GRID_STEP_M,
+    REFINE_ROUNDS,
     Alignment,
     band_pass,
     fit_by_position,
@@ -37,6 +38,7 @@ __all__ = [
     "Reference",
     "reference_pass",
     "survey_pass",
+    "trusted_elevation",
 ]
 
 #: Farthest a position may lie from the reference line to count as on the road (m).
@@ -45,8 +47,6 @@ MAX_OFFSET_M = 30.0
 MIN_ON_ROAD = 0.5
 #: Largest disagreement between a drive's speed and its positions over distance.
 MAX_SCALE_ERROR = 0.05
-#: Largest lag sought in the second, fine round of refinement (m).
-FINE_LAG_M = 2.0
 
 
 @dataclass(frozen=True)
@@ -80,8 +80,9 @@ class Reference:
         Segment edges along it (m).
     first : int
         Grid index of the reference pass's first value.
-    band_passed : ndarray
-        The reference pass's band-passed profile on the grid (m).
+    band_passed : tuple of ndarray
+        The reference pass's profile on the grid band-passed to the band of
+        each round of :data:`roadfrf.survey.align.REFINE_ROUNDS` (m).
     source : str
         The reference pass's file.
     """
@@ -89,7 +90,7 @@ class Reference:
     line: ReferenceLine
     edges_m: np.ndarray
     first: int
-    band_passed: np.ndarray
+    band_passed: tuple
     source: str
 
 
@@ -158,7 +159,41 @@ def _estimated(job: DriveJob):
     frf = load_frf(job.frf)
     t0 = time.perf_counter()
     profile = estimate(rec, frf)
-    return rec, profile, time.perf_counter() - t0
+    elapsed = time.perf_counter() - t0
+    trusted = trusted_elevation(profile.time_s, profile.elevation_m)
+    return rec, replace(profile, elevation_m=trusted), elapsed
+
+
+def trusted_elevation(time_s, elevation_m) -> np.ndarray:
+    """The profile without the first and last :data:`roadfrf.ends.EDGE_TAPER_S` of each stretch.
+
+    An estimate tapers a record's channels where it starts or ends in
+    motion, and a drive with stops is estimated stretch by stretch, each
+    tapered likewise; there the profile is damped, and its IRI too low.
+
+    Parameters
+    ----------
+    time_s : ndarray, shape (n,)
+        Sample times (s).
+    elevation_m : ndarray, shape (n,)
+        The estimated profile (m), NaN where the car stood.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The same, NaN within the taper of each stretch's ends.
+    """
+    from ..ends import EDGE_TAPER_S
+
+    t = np.asarray(time_s, dtype=float)
+    y = np.array(elevation_m, dtype=float)
+    known = np.concatenate([[False], np.isfinite(y), [False]])
+    edges = np.flatnonzero(np.diff(known.astype(np.int8)))
+    for lo, hi in zip(edges[::2], edges[1::2], strict=True):  # stretches between stops
+        inside = slice(lo, hi)
+        tapered = (t[inside] < t[lo] + EDGE_TAPER_S) | (t[inside] > t[hi - 1] - EDGE_TAPER_S)
+        y[inside][tapered] = np.nan
+    return y
 
 
 def _rated(job, alignment, profile, edges, warnings, estimate_s, t_start) -> tuple:
@@ -220,7 +255,11 @@ def reference_pass(
     edges = segment_edges(line.length_m, segment_m)
     result, first, grid = _rated(job, alignment, profile, edges, warnings, estimate_s, t_start)
     reference = Reference(
-        line=line, edges_m=edges, first=first, band_passed=band_pass(grid), source=job.drive
+        line=line,
+        edges_m=edges,
+        first=first,
+        band_passed=tuple(band_pass(grid, band) for band, _ in REFINE_ROUNDS),
+        source=job.drive,
     )
     return reference, result
 
@@ -283,8 +322,9 @@ def survey_pass(job: DriveJob, reference: Reference) -> PassResult:
 
     Its positions put it on the line (:func:`~roadfrf.survey.align.fit_by_position`);
     its profile, cross-correlated with the reference pass's, refines that
-    (:func:`~roadfrf.survey.align.refine_by_profile`, a coarse round of
-    +-20 m and a fine one of +-2 m).
+    (:func:`~roadfrf.survey.align.refine_by_profile`, the rounds of
+    :data:`~roadfrf.survey.align.REFINE_ROUNDS`: +-20 m in long waves,
+    then +-2 m and +-1 m in short ones).
 
     Parameters
     ----------
@@ -303,11 +343,14 @@ def survey_pass(job: DriveJob, reference: Reference) -> PassResult:
     warnings = [f"{job.drive}: {w}" for w in profile.diagnostics.warnings]
     gps = _by_position(job, rec, profile, reference.line)
     alignment = gps
-    for max_lag_m in (None, FINE_LAG_M):  # coarse, then fine
+    for k, (band, max_lag_m) in enumerate(REFINE_ROUNDS):  # coarse, then fine
         first, grid = on_grid(profile.distance_m, profile.elevation_m, alignment)
-        kwargs = {} if max_lag_m is None else {"max_lag_m": max_lag_m}
         correction = refine_by_profile(
-            first, band_pass(grid), reference.first, reference.band_passed, **kwargs
+            first,
+            band_pass(grid, band),
+            reference.first,
+            reference.band_passed[k],
+            max_lag_m=max_lag_m,
         )
         if correction is None:
             break
