@@ -2,7 +2,9 @@
 
 :func:`map_drives` calls ``work(job, common)`` for every job and returns
 the results in the jobs' order, whatever ran them and whenever each
-finished, so a survey's result does not depend on its scheduler:
+finished, so a survey's result does not depend on its scheduler (given the
+same versions of numpy and scipy on every worker, each drive's numbers are
+the same bits wherever it runs):
 
 - ``"serial"``: one after the other in this process (no dask);
 - ``"local"`` (the default): dask's threaded scheduler in this process,
