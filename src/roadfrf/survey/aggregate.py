@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import InputError
 from ..golden_car import INIT_LENGTH_M, rectified_slope, transition_matrices
 from .align import GRID_STEP_M
 
@@ -127,8 +128,11 @@ def pass_segment_iri(first: int, elevation_m: np.ndarray, edges_m: np.ndarray):
             a = int(round(edges_m[j] / dx)) - first - lo
             b = int(round(edges_m[j + 1] / dx)) - first - lo
             part = y[max(a, 0) : b]
-            n_cycles, psd = profile_psd((np.arange(part.size)) * dx, part)
-            gd[j] = iso8608_class(n_cycles, psd)[1]
+            try:
+                n_cycles, psd = profile_psd((np.arange(part.size)) * dx, part)
+                gd[j] = iso8608_class(n_cycles, psd)[1]
+            except InputError:  # a segment too short for a spectrum in the ISO band: no class
+                pass
     return iri, gd
 
 
