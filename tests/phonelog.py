@@ -51,6 +51,7 @@ class PhoneDrive:
     gps_lon: np.ndarray
     gps_speed_m_s: np.ndarray
     rotation: Rotation
+    gyro_rad_s: np.ndarray  # (3, n) the phone's angular rate in its own axes, file order
 
 
 def _ramp(t, t0, t1, v0, v1):
@@ -93,8 +94,15 @@ def simulate_phone_drive(
     gps_noise_m: float = 3.0,
     curve_radius_m: float = 600.0,
     dropouts: int = 3,
+    turn_deg_s: float = 0.0,
 ) -> PhoneDrive:
-    """Simulate the drive and the phone's samples of it."""
+    """Simulate the drive and the phone's samples of it.
+
+    ``turn_deg_s``: the phone turns in its holder at this rate about a fixed
+    axis of its own, swinging back and forth (a sine of 6 s period), so
+    that gravity's low-pass lags its true direction; its gyroscope reads
+    that rate plus the car's yaw along the curve, in the phone's axes.
+    """
     rng = np.random.default_rng(seed)
     car = HalfCar.paper()
     L = car.wheelbase_m
@@ -129,8 +137,19 @@ def simulate_phone_drive(
     v_tau = np.interp(tau, t, v)
     f_car = np.vstack([np.interp(tau, t, accel), v_tau**2 / curve_radius_m, G + a_body])
     rot = Rotation.from_euler("xyz", tilt_deg, degrees=True)
-    f_phone = rot.inv().apply(f_car.T).T
+    axis = np.array([0.6, 0.8, 0.0])
+    period_s = 6.0
+    # phone -> car: rot * R(axis, angle(t)), angle = A sin(2 pi t / P), rate = turn_deg_s peak
+    amplitude = np.radians(turn_deg_s) * period_s / (2 * np.pi)
+    angle = amplitude * np.sin(2 * np.pi * tau / period_s)
+    rate = np.radians(turn_deg_s) * np.cos(2 * np.pi * tau / period_s)
+    phone = rot * Rotation.from_rotvec(angle[:, None] * axis)
+    f_phone = phone.inv().apply(f_car.T).T
     f_phone += noise * np.std(body) * rng.standard_normal(f_phone.shape)
+    yaw = np.zeros((tau.size, 3))
+    yaw[:, 2] = v_tau / curve_radius_m  # the car turning along the curve, in its frame
+    gyro = (rate[:, None] * axis + phone.inv().apply(yaw)).T
+    gyro += 0.002 * rng.standard_normal(gyro.shape)  # rad/s of sensor noise
     stamps = np.round(tau * 1000.0)
     i = len(stamps) // 3
     order = np.arange(len(stamps))
@@ -169,6 +188,7 @@ def simulate_phone_drive(
         gps_lon=np.asarray(lon),
         gps_speed_m_s=gps_speed,
         rotation=rot,
+        gyro_rad_s=gyro[:, order],
     )
 
 
@@ -182,8 +202,10 @@ def write_accel(
     header=("timestamp", "x", "y", "z"),
     time: str = "ms",
     decimal_comma: bool = False,
+    gyro: str | None = None,
+    gyro_unit_in_header: bool = True,
 ) -> None:
-    """Write the phone's samples as a raw log: time, x, y, z."""
+    """Write the phone's samples as a raw log: time, x, y, z (and gyro_x, ... in ``gyro`` units)."""
     f = drive.specific_force.copy()
     if not gravity:
         f -= drive.gravity_phone[:, None]
@@ -204,9 +226,14 @@ def write_accel(
         stamps = [_iso(x) for x in ms]
     else:
         raise ValueError(time)
+    header = list(header)
+    if gyro is not None:
+        header += [f"gyro_{a}" + (f" ({gyro})" if gyro_unit_in_header else "") for a in "xyz"]
+        w = drive.gyro_rad_s * (180.0 / np.pi if gyro == "deg/s" else 1.0)
+        f = np.vstack([f, w])
     lines = [sep.join(header)]
     for k, stamp in enumerate(stamps):
-        values = [f"{f[c, k]:.6f}" for c in range(3)]
+        values = [f"{f[c, k]:.6f}" for c in range(f.shape[0])]
         if decimal_comma:
             values = [x.replace(".", ",") for x in values]
         lines.append(sep.join([stamp, *values]))

@@ -130,6 +130,24 @@ def test_iri_per_100_m_in_traffic(tmp_path, frf):
     assert_allclose(report["iri"], truth, rtol=0.10)
 
 
+@pytest.mark.parametrize(
+    "unit, in_header", [("rad/s", True), ("deg/s", False)], ids=["rad/s declared", "deg/s found"]
+)
+def test_a_swinging_phone_with_a_gyroscope(tmp_path, frf, capsys, unit, in_header):
+    """A phone swinging by up to 30 deg/s in its holder, its gyroscope in the same log."""
+    pytest.importorskip("ahrs")
+    drive = simulate_phone_drive(MOVING_PLAN, seed=5, dropouts=0, turn_deg_s=30.0)
+    profile, report = _run(
+        tmp_path, drive, frf, gps_speed="m/s", gyro=unit, gyro_unit_in_header=in_header
+    )
+    err = capsys.readouterr().err
+    said = next(line for line in err.splitlines() if "gyroscope from columns" in line)
+    assert (f"in {unit} by the header" if in_header else f"taken as {unit}") in said
+    assert "vertical tracked with the gyroscope" in err
+    truth, _ = _segment_truth(drive, profile, report)
+    assert_allclose(report["iri"], truth, rtol=0.10)
+
+
 def test_parquet_holds_the_same_profile_and_report_with_provenance(tmp_path, drive, frf):
     pd = pytest.importorskip("pandas")
     pytest.importorskip("pyarrow")

@@ -52,6 +52,32 @@ def test_a_slowly_turning_sensor_is_followed():
     assert "turning by up to" in note
 
 
+def test_a_swinging_sensor_is_followed_with_its_gyroscope():
+    """A sensor swinging by 30 deg every 6 s: gravity's low-pass lags, the gyroscope does not."""
+    pytest.importorskip("ahrs")
+    t, up, longitudinal = _vibration()
+    axis = np.array([0.6, 0.8, 0.0])
+    angle = np.radians(30.0) * np.sin(2 * np.pi * t / 6.0)
+    rate = np.radians(30.0) * 2 * np.pi / 6.0 * np.cos(2 * np.pi * t / 6.0)
+    phone = Rotation.from_euler("xyz", (25, -40, 70), degrees=True) * Rotation.from_rotvec(
+        angle[:, None] * axis
+    )
+    f_car = np.vstack([longitudinal, np.zeros_like(t), G + up])
+    reading = phone.inv().apply(f_car.T).T
+    gyro = np.outer(axis, rate)  # the swing, in the sensor's own axes
+
+    def _err(vertical):
+        inner = slice(1000, -1000)
+        return np.linalg.norm(vertical[inner] - up[inner]) / np.linalg.norm(up[inner])
+
+    tracked, note = vertical_acceleration(reading, FS, gyro_rad_s=gyro)
+    lagging, _ = vertical_acceleration(reading, FS)
+    assert "gyroscope" in note
+    assert _err(tracked) < 0.03 and _err(lagging) > 3 * _err(tracked)
+    with pytest.raises(InputError, match="gyro_rad_s"):
+        vertical_acceleration(reading, FS, gyro_rad_s=gyro[:2])
+
+
 def test_without_gravity_the_axis_of_strongest_vibration_is_vertical():
     t, up, longitudinal = _vibration()
     f_car = np.vstack([longitudinal, np.zeros_like(t), up])  # a "linear acceleration"

@@ -136,7 +136,11 @@ def import_log(
             raise InputError(f"{key}={value!r}: a finite value > 0 is required.", parameter=key)
     raw = read_accel_log(accel_path, time_unit=time_unit, accel_units=accel_units)
     notes = list(raw.notes)
-    t, accel, sort_note = sort_samples(raw.time_s, raw.accel_m_s2)
+    k = raw.accel_m_s2.shape[0]  # the gyroscope's rows, if any, follow the accelerometer's
+    values = raw.accel_m_s2
+    if raw.gyro_rad_s is not None:
+        values = np.vstack([values, raw.gyro_rad_s])
+    t, accel, sort_note = sort_samples(raw.time_s, values)
     if sort_note:
         notes.append(sort_note)
     origin_s = float(t[0])
@@ -197,7 +201,8 @@ def import_log(
             short.append(span)
             continue
         tu, au = uniform(t[sl], accel[:, sl], rate)
-        vertical, note = vertical_acceleration(au, rate)
+        gyro = au[k:] if au.shape[0] > k else None
+        vertical, note = vertical_acceleration(au[:k], rate, gyro_rad_s=gyro)
         vertical_notes.append(note)
         kwargs = {}
         if track is not None:

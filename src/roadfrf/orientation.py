@@ -17,6 +17,14 @@ principal axis of the band-passed reading), its sign chosen so that it
 points along the sensor's +z side; the estimate's IRI does not depend on
 that sign. A single column is taken as vertical, up where its mean is
 positive.
+
+With a gyroscope (three axes, rad/s) the orientation is tracked by
+Madgwick's filter (the ``ahrs`` package): the gyroscope's rates integrated
+and corrected towards gravity's direction with a small gain
+(:data:`GYRO_GAIN`), so a sensor that turns faster than gravity's low-pass
+can follow keeps its vertical. Each reading is turned into that frame
+(:class:`scipy.spatial.transform.Rotation`); its z component less its
+low-pass is the vertical acceleration, as without a gyroscope.
 """
 
 from __future__ import annotations
@@ -33,6 +41,9 @@ __all__ = ["GRAVITY_CUTOFF_HZ", "VIBRATION_BAND_HZ", "gravity", "vertical_accele
 GRAVITY_CUTOFF_HZ = 0.05
 #: Band in which the axis of strongest vibration is sought when there is no gravity (Hz).
 VIBRATION_BAND_HZ = (0.5, 20.0)
+#: Gain (beta) of Madgwick's filter with a gyroscope: how fast the orientation is
+#: pulled towards gravity's direction (small: a car's accelerations are not gravity).
+GYRO_GAIN = 0.02
 #: A reading whose low-passed magnitude is below this holds no gravity (m/s^2).
 NO_GRAVITY_M_S2 = 2.0
 
@@ -89,8 +100,42 @@ def _to_up(directions: np.ndarray) -> Rotation:
     return Rotation.from_rotvec(unit * angle[:, None])
 
 
+def _vertical_with_gyroscope(
+    a: np.ndarray, gyro_rad_s: np.ndarray, fs_hz: float, cutoff_hz: float
+) -> tuple[np.ndarray, str]:
+    """Vertical acceleration with the orientation tracked by Madgwick's filter (ahrs)."""
+    from ahrs.filters import Madgwick
+
+    w = np.asarray(gyro_rad_s, dtype=float)
+    if w.shape != a.shape:
+        raise InputError(
+            f"gyro_rad_s has shape {w.shape}; three axes like the accelerations, {a.shape}, "
+            "are required.",
+            parameter="gyro_rad_s",
+        )
+    # start from gravity's direction over the first seconds: no settling of the filter
+    first = a[:, : max(2, int(2 * fs_hz))].mean(axis=1)
+    start = _to_up((first / np.linalg.norm(first))[None]).as_quat()[0]  # x, y, z, w
+    track = Madgwick(
+        gyr=w.T, acc=a.T, frequency=fs_hz, gain=GYRO_GAIN, q0=start[[3, 0, 1, 2]]
+    )
+    turn = Rotation.from_quat(track.Q[:, [1, 2, 3, 0]])  # sensor frame -> z up
+    z = turn.apply(a.T)[:, 2]
+    tilt = np.degrees(np.arccos(np.clip(turn.apply([0.0, 0.0, 1.0])[:, 2], -1.0, 1.0)))
+    note = (
+        "vertical tracked with the gyroscope (Madgwick's filter, gain "
+        f"{GYRO_GAIN:g}; turning by up to {float(np.ptp(tilt)):.1f} deg from the sensor's z), "
+        "gravity removed"
+    )
+    return z - _lowpass(z, fs_hz, cutoff_hz), note
+
+
 def vertical_acceleration(
-    accel_m_s2, fs_hz: float, *, cutoff_hz: float = GRAVITY_CUTOFF_HZ
+    accel_m_s2,
+    fs_hz: float,
+    *,
+    cutoff_hz: float = GRAVITY_CUTOFF_HZ,
+    gyro_rad_s=None,
 ) -> tuple[np.ndarray, str]:
     """Vertical acceleration (up positive, gravity removed) from one or three axes.
 
@@ -103,6 +148,9 @@ def vertical_acceleration(
         Sampling rate (Hz).
     cutoff_hz : float
         Cutoff of the low-pass that finds gravity (Hz).
+    gyro_rad_s : array_like, shape (3, n), optional
+        A gyroscope's rates in the same axes (rad/s): the orientation is
+        then tracked by Madgwick's filter (module docstring).
 
     Returns
     -------
@@ -118,6 +166,12 @@ def vertical_acceleration(
             f"accel_m_s2 has {a.shape[0]} rows; three axes or one vertical are required.",
             parameter="accel_m_s2",
         )
+    ignored = ""
+    if gyro_rad_s is not None and a.shape[0] == 3:
+        try:
+            return _vertical_with_gyroscope(a, gyro_rad_s, fs_hz, cutoff_hz)
+        except ModuleNotFoundError:  # the field extra not installed
+            ignored = "; the gyroscope ignored: it needs ahrs (pip install 'roadfrf[field]')"
     g = gravity(a, fs_hz, cutoff_hz=cutoff_hz)
     if a.shape[0] == 1:
         sign = 1.0 if np.mean(a) >= 0 else -1.0
@@ -145,5 +199,6 @@ def vertical_acceleration(
         f"tilted {float(np.median(tilt)):.1f} deg from the sensor's z"
         + (f", turning by up to {float(np.ptp(tilt)):.1f} deg" if np.ptp(tilt) > 5 else "")
         + "), gravity removed"
+        + ignored
     )
     return world[:, 2], note

@@ -16,6 +16,13 @@ or parentheses after the name (``Acceleration x (m/s^2)``, ``gFx``,
   vertical column (``vertical``, ``acc``, ``acceleration``, ``z`` alone).
   In m/s^2 or g: declared in the header, given by the caller, or read off
   gravity's magnitude (about 9.8 or about 1), and stated.
+- gyroscope (optional, in the same file): three axis columns whose name
+  holds ``gyro``, ``rotation_rate`` or ``angular`` (``gyro_x``,
+  ``rotationRateX``, ``gyroX (rad/s)``), in the accelerometer's axes; in
+  rad/s or deg/s, declared in the header or read off their size (a car
+  turns at well under 2 rad/s, so rates whose 99th percentile passes it are
+  deg/s), and stated. The vertical is then tracked with them
+  (:func:`roadfrf.orientation.vertical_acceleration`).
 
 :func:`roadfrf.logimport.import_log` turns such a log (and a GPS track on
 the same clock, :mod:`roadfrf.gps`) into recordings.
@@ -40,6 +47,7 @@ __all__ = [
     "RawAccel",
     "TIME_UNITS",
     "accel_columns",
+    "gyro_columns",
     "normalise",
     "read_accel_log",
     "read_table",
@@ -523,6 +531,9 @@ class RawAccel:
         Whether the times are absolute.
     notes : tuple of str
         What was found and concluded (time unit, acceleration unit).
+    gyro_rad_s : ndarray, shape (3, n), or None
+        The gyroscope's rates in the accelerometer's axes (rad/s), when the
+        log has them.
     """
 
     source: str
@@ -531,6 +542,48 @@ class RawAccel:
     columns: tuple[str, ...]
     absolute: bool
     notes: tuple[str, ...] = field(default_factory=tuple)
+    gyro_rad_s: np.ndarray | None = None
+
+
+_GYRO_WORDS = ("gyro", "rotation_rate", "rotationrate", "rot_rate", "angular")
+#: Rates whose 99th percentile exceeds this are taken as deg/s (a car turns slower, rad/s).
+GYRO_RAD_S_MAX = 2.0
+
+
+def gyro_columns(names) -> tuple[str, ...] | None:
+    """The gyroscope's three axis columns of a header (x, y, z), or ``None``.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Header names as written.
+
+    Returns
+    -------
+    tuple of str or None
+        Three names whose normalised prefix holds ``gyro``, ``rotation_rate``
+        or ``angular``; ``None`` when the header has no such three.
+    """
+    groups: dict[str, dict[str, str]] = {}
+    for n in names:
+        m = _AXIS.match(normalise(n)[0])
+        if m and any(word in m.group("prefix") for word in _GYRO_WORDS):
+            groups.setdefault(m.group("prefix"), {})[m.group("axis")] = n
+    full = [g for _, g in sorted(groups.items()) if len(g) == 3]
+    return tuple(full[0][a] for a in "xyz") if full else None
+
+
+def _gyro_scale(raw: np.ndarray, names) -> tuple[float, str]:
+    """Factor to rad/s, and the sentence that says why."""
+    units = {normalise(n)[1].lower().replace(" ", "").replace("°", "deg") for n in names}
+    if units <= {"rad/s", "rads^-1", "rad/sec"}:
+        return 1.0, "in rad/s by the header"
+    if units <= {"deg/s", "dps", "deg/sec"}:
+        return np.pi / 180.0, "in deg/s by the header"
+    p99 = float(np.percentile(np.linalg.norm(raw, axis=0), 99))
+    if p99 > GYRO_RAD_S_MAX:
+        return np.pi / 180.0, f"taken as deg/s (99 % of the rates below {p99:.3g})"
+    return 1.0, f"taken as rad/s (99 % of the rates below {p99:.3g})"
 
 
 def _units_from_header(names) -> str | None:
@@ -622,7 +675,8 @@ def read_accel_log(
     t, absolute, time_note = time_in_seconds(
         table.text(tcol), unit=time_unit, name=tcol, source=name
     )
-    raw = np.stack([table.numbers(c) for c in acols])
+    gcols = gyro_columns(table.names) if len(acols) == 3 else None
+    raw = np.stack([table.numbers(c) for c in acols + tuple(gcols or ())])
     keep = np.isfinite(t) & np.all(np.isfinite(raw), axis=0)
     notes = [time_note]
     if not keep.all():
@@ -630,7 +684,12 @@ def read_accel_log(
         t, raw = t[keep], raw[:, keep]
     if t.size < 2:
         raise FileFormatError(f"{name}: fewer than 2 complete rows of time and acceleration.")
+    raw, gyro = raw[: len(acols)], (raw[len(acols) :] if gcols else None)
     scale, unit_note = _accel_scale(raw, acols, accel_units, name)
     notes.append(f"acceleration from column{'s' if len(acols) > 1 else ''} "
                  f"{', '.join(acols)}; {unit_note}")  # fmt: skip
-    return RawAccel(name, t, raw * scale, tuple(acols), absolute, tuple(notes))
+    if gyro is not None:
+        gyro_scale, gyro_note = _gyro_scale(gyro, gcols)
+        notes.append(f"gyroscope from columns {', '.join(gcols)}, {gyro_note}")
+        gyro = gyro * gyro_scale
+    return RawAccel(name, t, raw * scale, tuple(acols), absolute, tuple(notes), gyro)
