@@ -6,8 +6,10 @@ here, once, and hand valid ones to the estimator that fits the drive:
 
 - constant speed, offline: one inversion of the whole record by the kernel
   (:func:`roadfrf.inversion.invert_block`);
-- varying speed, offline: windows, each at its own speed
-  (:func:`roadfrf.windows.varying_speed`);
+- varying speed, offline, Wiener and one track: the road solved in
+  distance as one inverse problem (:func:`roadfrf.spatial.invert_spatial`);
+  with Tikhonov, TSVD or the two-track form: windows, each at its own
+  speed (:func:`roadfrf.windows.varying_speed`);
 - online, ``online_method="stream"``: the streaming finite-lag Wiener
   filter (:func:`roadfrf.online.stream_batch`);
 - online, ``online_method="paper"``: the paper's Eq. 28
