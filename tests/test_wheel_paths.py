@@ -195,7 +195,7 @@ def cli_run(tmp_path_factory, drive):
 def test_cli_profile_and_iri_columns(cli_run):
     profile = cli_run["profile.csv"].read_text().splitlines()
     assert profile[0] == PROFILE_HEADER
-    report = cli_run["iri.csv"].read_text().splitlines()
+    report = cli_run["iri2.csv"].read_text().splitlines()  # roadfrf iri: no posterior
     assert report[0] == IRI_HEADER
     # roadfrf iri of the two-path profile gives the report estimate wrote (to the CSV's digits).
     a = np.genfromtxt(cli_run["iri.csv"], delimiter=",", names=True, dtype=None, encoding="utf-8")
@@ -343,3 +343,54 @@ def test_drive_with_a_stop_is_estimated_stretch_by_stretch(tmp_path):
     report = iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m)
     assert np.sum(np.isnan(report.mri_m_km)) == 1  # the row over the stop
     assert "no data" in report.ride_category
+
+
+def test_joint_draws_have_the_posterior_covariance():
+    # Draws of two paths from a flat error spectrum with a given cross-spectrum:
+    # each path's variance integral G dn, and their correlation Re G_lr / sqrt(G_ll G_rr).
+    from roadfrf.posterior import Posterior
+    from roadfrf.posterior_paths import WheelPathsPosterior
+
+    n, dx = 4000, 0.05
+    k = np.linspace(0.02, 1.4, 200)
+    g_l, g_r, g_lr = np.full(k.size, 2e-7), np.full(k.size, 1e-7), np.full(k.size, -1e-7 + 0j)
+    post = WheelPathsPosterior(
+        left=Posterior(np.zeros(n), dx, k, g_l),
+        right=Posterior(np.zeros(n), dx, k, g_r),
+        cross_psd_m2_cyc_m=g_lr,
+    )
+    d = post.draw_paths(400, seed=3)
+    var = np.trapezoid(g_l, k), np.trapezoid(g_r, k)
+    assert_allclose(d[0].var(), var[0], rtol=0.05)
+    assert_allclose(d[1].var(), var[1], rtol=0.05)
+    corr = np.mean(d[0] * d[1]) / np.sqrt(d[0].var() * d[1].var())
+    assert_allclose(corr, -1e-7 / np.sqrt(2e-7 * 1e-7), atol=0.03)
+    # The mean of the two paths: its own error spectrum (G_ll + G_rr + 2 Re G_lr) / 4.
+    assert_allclose(post.mean.std_m**2, 0.25 * (var[0] + var[1] - 2 * 1e-7 * 1.38), rtol=1e-9)
+    assert np.array_equal(post.draw_paths(5, seed=9), post.draw_paths(5, seed=9))
+
+
+def test_cli_report_has_two_path_intervals(cli_run):
+    a = np.genfromtxt(cli_run["iri.csv"], delimiter=",", names=True, dtype=None, encoding="utf-8")
+    names = list(a.dtype.names)
+    assert names == [
+        "start",
+        "end",
+        "iri_left",
+        "iri_right",
+        "mri",
+        "iri_left_low",
+        "iri_left_high",
+        "iri_right_low",
+        "iri_right_high",
+        "mri_low",
+        "mri_high",
+        "iso8608_class",
+        "gd_n0",
+        "ride",
+    ]
+    for name in ("iri_left", "iri_right", "mri"):
+        assert np.all(a[f"{name}_low"] < a[f"{name}_high"])
+        # the interval is about the estimate: it holds it or lies within a few widths of it
+        width = a[f"{name}_high"] - a[f"{name}_low"]
+        assert np.all(np.abs(a[name] - 0.5 * (a[f"{name}_low"] + a[f"{name}_high"])) < 2 * width)

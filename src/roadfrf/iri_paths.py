@@ -21,7 +21,17 @@ import numpy as np
 
 from .errors import InputError
 
-__all__ = ["WheelPathsIRIReport", "iri_wheel_paths", "iso8608_letter"]
+__all__ = ["INTERVAL_COLUMNS", "WheelPathsIRIReport", "iri_wheel_paths", "iso8608_letter"]
+
+#: The interval columns of a two-path IRI CSV (method.md section 9).
+INTERVAL_COLUMNS = (
+    "iri_left_low",
+    "iri_left_high",
+    "iri_right_low",
+    "iri_right_high",
+    "mri_low",
+    "mri_high",
+)
 
 
 def iso8608_letter(gd_n0_m3) -> tuple[str, ...]:
@@ -76,6 +86,14 @@ class WheelPathsIRIReport:
         Nominal segment length (m).
     warnings : tuple of str
         The paths' warnings, each once.
+    iri_left_low_m_km, iri_left_high_m_km, iri_right_low_m_km, iri_right_high_m_km : ndarray or None
+        Central interval of each path's IRI per segment (m/km), when the
+        estimate's posterior gave one
+        (:func:`roadfrf.posterior_paths.with_wheel_paths_interval`).
+    mri_low_m_km, mri_high_m_km : ndarray or None
+        The same for MRI (m/km).
+    interval_level : float or None
+        Probability of the intervals (0.9 for 90 %).
     """
 
     left: object
@@ -91,6 +109,13 @@ class WheelPathsIRIReport:
     overall_mri_m_km: float
     segment_m: float
     warnings: tuple[str, ...] = ()
+    iri_left_low_m_km: np.ndarray | None = None
+    iri_left_high_m_km: np.ndarray | None = None
+    iri_right_low_m_km: np.ndarray | None = None
+    iri_right_high_m_km: np.ndarray | None = None
+    mri_low_m_km: np.ndarray | None = None
+    mri_high_m_km: np.ndarray | None = None
+    interval_level: float | None = None
 
     @property
     def overall_iri_m_km(self) -> float:
@@ -118,18 +143,25 @@ class WheelPathsIRIReport:
         -------
         dict of str to list
             ``start``, ``end`` (m), ``iri_left``, ``iri_right``, ``mri``
-            (m/km), ``iso8608_class``, ``gd_n0`` (m^3), ``ride``.
+            (m/km), with an interval ``iri_left_low``, ``iri_left_high``,
+            ``iri_right_low``, ``iri_right_high``, ``mri_low``,
+            ``mri_high`` (m/km), then ``iso8608_class``, ``gd_n0`` (m^3),
+            ``ride``.
         """
-        return {
+        cols = {
             "start": [float(x) for x in self.start_m],
             "end": [float(x) for x in self.end_m],
             "iri_left": [float(x) for x in self.iri_left_m_km],
             "iri_right": [float(x) for x in self.iri_right_m_km],
             "mri": [float(x) for x in self.mri_m_km],
-            "iso8608_class": list(self.iso_class),
-            "gd_n0": [float(x) for x in self.gd_n0_m3],
-            "ride": list(self.ride_category),
         }
+        if self.mri_low_m_km is not None:
+            for name in INTERVAL_COLUMNS:
+                cols[name] = [float(x) for x in getattr(self, f"{name}_m_km")]
+        cols["iso8608_class"] = list(self.iso_class)
+        cols["gd_n0"] = [float(x) for x in self.gd_n0_m3]
+        cols["ride"] = list(self.ride_category)
+        return cols
 
     def to_pandas(self):
         """The report as a :class:`pandas.DataFrame` with the columns of :meth:`columns`.

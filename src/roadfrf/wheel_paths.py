@@ -21,6 +21,7 @@ from .errors import InputError
 from .frf import FRF
 from .inversion import EVALUATION_BAND_M
 from .inversion_tracks import COHERENCES, WHEEL_PATHS, invert_tracks_block
+from .posterior_paths import wheel_paths_posterior
 from .records import Diagnostics
 from .windows import SPEED_CONTEXT_S, SPEED_WINDOW_S
 
@@ -85,7 +86,7 @@ def estimate_wheel_paths(
     band_m: tuple[float, float] | None = EVALUATION_BAND_M,
     coherence: str = "independent",
     warnings=(),
-) -> tuple[np.ndarray, Diagnostics]:
+) -> tuple[np.ndarray, Diagnostics, object | None]:
     """The left and right rear wheel paths of a full car's drive.
 
     Parameters
@@ -120,6 +121,9 @@ def estimate_wheel_paths(
         Left and right rear wheel paths (m).
     diagnostics : Diagnostics
         ``form="wheel-paths"``; ``settings`` name the paths and the prior.
+    posterior : roadfrf.posterior_paths.WheelPathsPosterior or None
+        The two paths' joint posterior at constant speed; ``None`` for the
+        windows of a varying speed (no interval rather than a wrong one).
     """
     _check(frf, sensors, online, regularization, form, coherence)
     v = np.asarray(speed_m_s, dtype=float)
@@ -146,7 +150,7 @@ def estimate_wheel_paths(
             settings=settings,
             **common,
         )
-        return paths, diag
+        return paths, diag, wheel_paths_posterior(paths, inv, mean_v, fs_hz)
     # Varying speed: windows with context, the noise once from the whole drive.
     _, whole = invert_tracks_block(
         accel, fs_hz, float(np.mean(v)), frf, sensors, band_m=band_m, coherence=coherence
@@ -190,4 +194,4 @@ def estimate_wheel_paths(
         settings={**settings, "window_s": win / fs_hz, "context_s": ctx / fs_hz},
         **common,
     )
-    return paths, diag
+    return paths, diag, None
