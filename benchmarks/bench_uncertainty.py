@@ -3,7 +3,9 @@
 Coverage: for sensor cases A (body, rear and front axle) and D (body only),
 drives of 1000 m at 10 m/s on ISO 8608 roads of classes A, B and C (seven
 seeds each, 5 % noise), estimated with the FRF calibrated from the Case 1
-hump tests (the scenario's default method). Each 100 m segment's nominal
+hump tests (the scenario's default method); each class its own seeds (with
+the noise relative to each channel's signal, one seed in every class would
+give the same drive scaled). Each 100 m segment's nominal
 90 % interval (``roadfrf.posterior``, 200 draws from the posterior built on
 the noise and road spectrum estimated from the drive) is checked against
 the IRI of the true profile: the share covered, beside the 85-95 % target.
@@ -47,9 +49,11 @@ N_DRAWS = 200
 def _coverage(frf, sensors) -> dict:
     """Share of 100 m segments whose interval holds the true IRI, overall and per class."""
     covered, errors, widths, per_class = [], [], [], {}
-    for road_class in CLASSES:
+    for k, road_class in enumerate(CLASSES):
         hits = []
-        for seed in SEEDS:
+        # Seeds of their own per class: with the noise relative to each
+        # channel, one seed in every class gives the same drive scaled.
+        for seed in (s + 100 * k for s in SEEDS):
             rec, truth, _, _ = drive(road_class=road_class, length_m=LENGTH_M, seed=seed)
             profile = estimate(rec, frf, sensors=sensors)
             true_iri = iri(truth.distance_m, truth.elevation_m, iso_classes=False).iri_m_km

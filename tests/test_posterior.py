@@ -102,6 +102,10 @@ def test_batch_iri_of_draws_equals_the_report_of_each():
     values = iri_draws(x, draws, segment_m=50.0)
     for value, z in zip(values, draws, strict=True):
         assert_allclose(value, stretch_iri(x, z, segment_m=50.0).iri_m_km, rtol=1e-10)
+    # A reversed record (distance decreasing) is driven in ascending distance by both.
+    backward = iri_draws(-x, draws, segment_m=50.0)
+    for value, z in zip(backward, draws, strict=True):
+        assert_allclose(value, stretch_iri(-x, z, segment_m=50.0).iri_m_km, rtol=1e-10)
     # A profile with a gap (NaN) goes the per-draw way, with the same rows.
     gap = draws.copy()
     gap[:, 1500:1700] = np.nan
