@@ -12,9 +12,11 @@ For two cars (the paper's, and a heavier one with tyre damping and e1 != e2):
 - **--reference-profile**: one drive at 10 m/s over 500 m of class A road
   whose profile is known (with a distance offset of 123.4 m to be found);
   the same two figures.
-- **body sensor alone**: the hump drive's body channel only, through
-  --find-humps; the body-only band error against the body-only Wiener
-  bound (goal <= 1.5).
+- **body sensor alone**: the body channel only, from the paper's hump
+  tests of Case 3 (20, 15, 11, 5 m/s) and from the hump drive through
+  --find-humps (kept with ``force`` when the verdict refuses it, so that
+  its figure shows); the body-only band error against the body-only
+  Wiener bound (goal <= 1.5).
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from roadfrf.drive_sim import simulate_road_drive
 from roadfrf.find_humps import calibrate_drive
 from roadfrf.frf import output_frf
 from roadfrf.hump_shapes import CosineHump
+from roadfrf.identify import calibrate
 from roadfrf.pipeline import estimate
 from roadfrf.reference_fit import calibrate_reference
 from roadfrf.roads import iso8608_road, level_ends
@@ -37,7 +40,7 @@ from roadfrf.simulate import simulate_drive
 from roadfrf.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
-from _scenario import bound, drive, errors, table  # noqa: E402
+from _scenario import CASES, HUMP_H_M, HUMP_L_M, bound, drive, errors, humps, table  # noqa: E402
 from bench_cut import HEAVY  # noqa: E402
 
 HUMP = CosineHump(0.02, 0.5)
@@ -141,11 +144,28 @@ def run() -> list[dict]:
             ("body", "rear_axle", "front_axle"),
         )
         start = time.perf_counter()
-        frf_body, _ = calibrate_drive(
-            rec, wheelbase_m=car.wheelbase_m, hump_shape=HUMP, sensors=["body"]
+        tests = humps(car)
+        frf_body = calibrate(
+            [tests[v] for v in CASES["Case 3"]],
+            wheelbase_m=car.wheelbase_m,
+            hump_height_m=HUMP_H_M,
+            hump_length_m=HUMP_L_M,
+            sensors=["body"],
         )
         rows += _rows(
-            f"{name}, body alone, --find-humps",
+            f"{name}, body alone, hump tests of Case 3",
+            car,
+            frf_body,
+            time.perf_counter() - start,
+            ("body",),
+        )
+        start = time.perf_counter()
+        frf_body, _ = calibrate_drive(
+            rec, wheelbase_m=car.wheelbase_m, hump_shape=HUMP, sensors=["body"], force=True
+        )
+        verdict = "accepted" if frf_body.info["verdict"]["accepted"] else "REFUSED, forced"
+        rows += _rows(
+            f"{name}, body alone, --find-humps ({verdict})",
             car,
             frf_body,
             time.perf_counter() - start,

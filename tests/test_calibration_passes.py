@@ -336,3 +336,36 @@ def test_reference_profile_aligns_and_identifies(tmp_path, capsys):
             truth.elevation_m,
             wheelbase_m=L,
         )
+
+
+def test_reference_profile_through_the_cli(tmp_path, capsys):
+    road = iso8608_road("A", road_length_m=240 + L, seed=11)
+    rec, truth = simulate_drive(CAR, road, road_length_m=240.0, speed_m_s=10.0, seed=12)
+    drive, profile, out = tmp_path / "drive.csv", tmp_path / "profile.txt", tmp_path / "car.frf"
+    write_recording(drive, rec)
+    np.savetxt(profile, np.c_[truth.distance_m + 7.0, truth.elevation_m])  # distance, elevation
+    argv = ["calibrate", str(drive), "--reference-profile", str(profile), "--wheelbase", str(L)]
+    assert main([*argv, "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "offset 7.00" in err and "H1 (Welch)" in err
+    assert json.loads(out.read_text())["info"]["reference"]["offset_m"] == pytest.approx(
+        7.0, abs=0.01
+    )
+    assert main([*argv, "--hump-height", "0.02", "--out", str(out)]) == 2
+    assert "--hump-height" in capsys.readouterr().err
+
+
+def test_body_sensor_alone_fits_the_body_and_says_what_it_held(tmp_path, capsys):
+    paths = []
+    for v, seed in ((15.0, 1), (5.0, 2)):
+        paths.append(tmp_path / f"hump_{v:g}.csv")
+        write_recording(paths[-1], simulate_hump(CAR, v, decay_s=4.0, seed=seed))
+    out = tmp_path / "phone.frf"
+    argv = ["calibrate", *map(str, paths), "--wheelbase", str(L), "--hump-height", "0.02"]
+    assert main([*argv, "--hump-length", "0.5", "--sensors", "body", "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "body sensor alone" in err and "rear_tyre_n_m 300" in err
+    frf = roadfrf.load_frf(out)
+    assert frf.sensors == ("body",) and frf.info["halfcar"]["fixed"]["rear_axle_mass_kg"] == 0.1
+    f = np.linspace(0.2, 30.0, 2000)
+    assert _rel(frf.response(f), output_frf(CAR.matrices(), f, ["body"])) < 0.02

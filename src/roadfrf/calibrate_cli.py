@@ -174,10 +174,13 @@ def calibrate_command(args, recordings):
 def _say_fixed(sensors) -> None:
     """What a calibration from the body channel alone cannot tell, on stderr."""
     if tuple(sensors) == ("body",):
+        from .halfcar_fit import BODY_ONLY_FIXED
+
+        held = ", ".join(f"{k} {v:g}" for k, v in BODY_ONLY_FIXED.items())
         print(
-            f"{PROG}: warning: body sensor alone: the body's modes are identified; the axle "
-            "and tyre parameters only as far as the body feels them (the FRF is for the body "
-            "channel alone).",
+            f"{PROG}: warning: body sensor alone: the body's modes (pitch inertia, springs, "
+            "dampers, centre of mass) are identified; the axle masses and tyres, which the "
+            f"body hardly feels, are held at a typical car's values per kg of body ({held}).",
             file=sys.stderr,
         )
 

@@ -85,6 +85,8 @@ DELAY_TOLERANCE = 0.15
 #: A pass whose residual exceeds this many times the noise, while the fit
 #: as a whole explains its data, is not a pass of this hump.
 MISMATCH_RATIO = 4.0
+#: Largest change of a pass's timing at the first re-timing (s).
+FIRST_LAG_S = 0.5
 #: Re-timing and refitting rounds after the first fit.
 REFINE_ROUNDS = 3
 #: Matched-filter speeds: one per this relative step of speed.
@@ -381,7 +383,9 @@ def _background_psd(rec, names, quiet):
     return f, total / weight
 
 
-def _retime(data: HumpData, H: np.ndarray, noise: np.ndarray, band: np.ndarray) -> np.ndarray:
+def _retime(
+    data: HumpData, H: np.ndarray, noise: np.ndarray, band: np.ndarray, max_lag_s: float = 0.05
+) -> np.ndarray:
     """Time correction of each pass (s): the peak of the noise-weighted cross-correlation.
 
     ``c(tau) = sum_f Re[Y conj(H R) / E|N|^2 exp(2 pi j f tau)]`` over the
@@ -393,7 +397,7 @@ def _retime(data: HumpData, H: np.ndarray, noise: np.ndarray, band: np.ndarray) 
     up = 8
     n_fine = data.n_fft * up
     c = scipy.fft.irfft(C, n=n_fine, axis=-1)  # c[m] at lag m / (fs up)
-    max_lag = int(0.05 * data.fs_hz * up)
+    max_lag = int(max_lag_s * data.fs_hz * up)
     lags = np.concatenate([np.arange(0, max_lag + 1), np.arange(-max_lag, 0)])
     cc = c[:, lags]
     out = np.empty(cc.shape[0])
@@ -496,7 +500,9 @@ def calibrate_drive(
             continue
         band = (data.freq_hz > 0.2) & (data.freq_hz <= min(40.0, data.fs_hz / 2.2))
         H = frf.response(data.freq_hz)
-        shift = _retime(data, H, noise, band)
+        # The first re-timing may move a pass by up to half a second: a body
+        # channel alone times a pass no better than its slow response.
+        shift = _retime(data, H, noise, band, FIRST_LAG_S if round_ == 0 else 0.05)
         passes = [
             HumpPass(
                 p.recording, p.lead_time_s + dt, p.speed_m_s, p.trail_delay_s, p.trail_speed_m_s

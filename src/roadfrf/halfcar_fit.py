@@ -36,6 +36,32 @@ __all__ = ["HALF_CAR_SENSORS", "fit_halfcar", "halfcar_from_theta"]
 HALF_CAR_SENSORS = ("body", "rear_axle", "front_axle")
 #: Closest the centre of mass may come to an axle, as a fraction of the wheelbase.
 MIN_AXLE_FRACTION = 0.02
+#: What the body channel alone cannot tell, held at a typical passenger car's
+#: values per unit body mass (the paper's car): the axle masses, the tyre
+#: stiffnesses and damping. The body feels them only near wheel hop, where
+#: its response is a few percent of its low-frequency response; the body
+#: modes (pitch inertia, springs, dampers, centre of mass) are fitted.
+BODY_ONLY_FIXED = {
+    "rear_axle_mass_kg": 0.10,
+    "front_axle_mass_kg": 0.15,
+    "rear_tyre_n_m": 300.0,
+    "front_tyre_n_m": 300.0,
+    "rear_tyre_damping_n_s_m": 1e-6,
+    "front_tyre_damping_n_s_m": 1e-6,
+}
+_THETA_INDEX = {
+    "pitch_inertia_kg_m2": 0,
+    "rear_axle_mass_kg": 1,
+    "front_axle_mass_kg": 2,
+    "rear_spring_n_m": 3,
+    "front_spring_n_m": 4,
+    "rear_tyre_n_m": 5,
+    "front_tyre_n_m": 6,
+    "rear_damper_n_s_m": 7,
+    "front_damper_n_s_m": 8,
+    "rear_tyre_damping_n_s_m": 9,
+    "front_tyre_damping_n_s_m": 10,
+}
 
 
 def halfcar_from_theta(theta: np.ndarray, wheelbase_m: float) -> HalfCar:
@@ -119,7 +145,13 @@ def _starts(poles_hz: np.ndarray, damping: np.ndarray, wheelbase_m: float) -> li
 
 
 def fit_halfcar(
-    data, band: np.ndarray, noise_std: np.ndarray, poles_hz, damping, noise_power=None
+    data,
+    band: np.ndarray,
+    noise_std: np.ndarray,
+    poles_hz,
+    damping,
+    noise_power=None,
+    fixed: dict | None = None,
 ) -> tuple[ModelResponse, dict]:
     """Fit a half car to hump data (see the module docstring).
 
@@ -148,6 +180,10 @@ def fit_halfcar(
         Expected ``|N|^2`` per bin ((m/s^2)^2, unnormalised FFT units) of a
         noise that is not white (a drive's road around a hump): the weights
         are then ``1 / noise_power`` bin by bin, and ``noise_std`` is unused.
+    fixed : dict, optional
+        Parameters held at given values (SI units per kg of body mass) by
+        :class:`~roadfrf.vehicle.HalfCar` field name, such as
+        :data:`BODY_ONLY_FIXED`; the others are fitted.
 
     Returns
     -------
@@ -173,14 +209,32 @@ def fit_halfcar(
         r = (Y - np.einsum("qcf,tcf->tqf", H, R)) * sqrt_w
         return np.concatenate([r.real.ravel(), r.imag.ravel()])
 
+    held = {_THETA_INDEX[k]: np.log(v) for k, v in (fixed or {}).items()}
+    free = np.array([i for i in range(12) if i not in held])
+
+    def _full(x):
+        theta = np.empty(12)
+        theta[free] = x
+        for i, value in held.items():
+            theta[i] = value
+        return theta
+
     best = None
     for theta0 in _starts(poles_hz, damping, wheelbase):
         sol = scipy.optimize.least_squares(
-            _residual, theta0, method="lm", xtol=1e-10, ftol=1e-12, max_nfev=4000
+            lambda x: _residual(_full(x)),
+            theta0[free],
+            method="lm",
+            xtol=1e-10,
+            ftol=1e-12,
+            max_nfev=4000,
         )
         if best is None or sol.cost < best.cost:
             best = sol
-    car = halfcar_from_theta(best.x, wheelbase)
+    car = halfcar_from_theta(_full(best.x), wheelbase)
     model = ModelResponse(car.matrices(), tuple(sensors))
     params = {name: float(getattr(car, name)) for name in car.__dataclass_fields__}
-    return model, {"cost": float(best.cost), "half_car_per_unit_body_mass": params}
+    info = {"cost": float(best.cost), "half_car_per_unit_body_mass": params}
+    if fixed:
+        info["fixed"] = {k: float(v) for k, v in fixed.items()}
+    return model, info

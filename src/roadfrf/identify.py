@@ -102,7 +102,7 @@ def _prefer_halfcar(data: HumpData, fit: ModalFit, noise_power=None):
     extra parameter. Returns the model kept, its method name and what to
     record of the comparison.
     """
-    from .halfcar_fit import HALF_CAR_SENSORS, fit_halfcar
+    from .halfcar_fit import BODY_ONLY_FIXED, HALF_CAR_SENSORS, fit_halfcar
 
     modal, band, sigma = fit.model, fit.in_band, fit.noise_std_m_s2
     if not set(data.sensors) <= set(HALF_CAR_SENSORS):
@@ -112,9 +112,12 @@ def _prefer_halfcar(data: HumpData, fit: ModalFit, noise_power=None):
         weights = 1.0 / np.broadcast_to(noise_power, data.Y.shape)[..., band]
     pred = np.einsum("qcf,tcf->tqf", modal.response(data.freq_hz[band]), data.R[..., band])
     modal_cost = 0.5 * float(np.sum(np.abs(data.Y[..., band] - pred) ** 2 * weights))
-    model, info = fit_halfcar(data, band, sigma, fit.poles_hz, fit.damping_ratio, noise_power)
+    fixed = BODY_ONLY_FIXED if tuple(data.sensors) == ("body",) else None
+    model, info = fit_halfcar(
+        data, band, sigma, fit.poles_hz, fit.damping_ratio, noise_power, fixed
+    )
     n_modal = 4 * modal.poles_rad_s.size + data.Y.shape[1] * (2 * modal.poles_rad_s.size - 1)
-    margin = HALFCAR_TOLERANCE * max(n_modal - 12, 1)
+    margin = HALFCAR_TOLERANCE * max(n_modal - 12 + len(fixed or ()), 1)
     used = info["cost"] - modal_cost < margin
     info.update({"used": bool(used), "modal_cost": modal_cost, "margin": margin})
     return (model, "halfcar", info) if used else (modal, "modal", info)
