@@ -13,6 +13,10 @@ per class), estimated with the exact full-car FRF by ``roadfrf.estimate``
 - IRI per 100 m of each path against the IRI of the true path: the worst
   segment's relative error. Goal: <= 5 %.
 - MRI per 100 m against the true MRI, worst segment. Goal: <= 3 %.
+- Coverage of the nominal 90 % intervals of each path's IRI and of MRI
+  (:func:`roadfrf.posterior_paths.with_wheel_paths_interval`) over 144
+  segments of 100 m (classes A-C, three drives each, exact FRF). Goal: 85
+  to 95 %.
 
 Each figure twice: with the exact FRF, and with the FRF calibrated from
 simulated hump passes (:func:`roadfrf.fullcar_fit.calibrate_full_car`; full
@@ -42,6 +46,7 @@ from roadfrf.frf import model_frf
 from roadfrf.fullcar_fit import calibrate_full_car
 from roadfrf.inversion import pad_length
 from roadfrf.iri_paths import iri_wheel_paths
+from roadfrf.posterior_paths import with_wheel_paths_interval
 from roadfrf.records import Profile, Recording
 from roadfrf.simulate_fullcar import (
     simulate_fullcar_drive,
@@ -247,7 +252,44 @@ def run() -> list[dict]:
     bound = _bound(rec, clean, roads, other_exact, speed)
     profile = roadfrf.estimate(rec, other)
     rows += _rows("other car, 5 sensors, C, calibrated", profile, truth, bound, speed)
-    return rows
+    return rows + coverage()
+
+
+#: Drives of the interval coverage check: seeds per class (3 x 3 x 16 segments).
+COVERAGE_SEEDS = (31, 32, 33)
+COVERAGE_GOAL = (0.85, 0.95)
+
+
+def coverage() -> list[dict]:
+    """How often the nominal 90 % intervals of each path's IRI and of MRI hold the truth."""
+    exact = model_frf(CAR.matrices(), CAR.wheelbase_m)
+    hits = {"iri_left": [], "iri_right": [], "mri": []}
+    for road_class in CLASSES:
+        for seed in COVERAGE_SEEDS:
+            rec, truth, _, _ = _scenario(road_class, seed)
+            profile = roadfrf.estimate(rec, exact)
+            report = with_wheel_paths_interval(
+                iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m),
+                profile.distance_m,
+                profile.posterior,
+                seed=seed,
+            )
+            true = iri_wheel_paths(truth.distance_m, truth.left_m, truth.right_m)
+            for name, inside in hits.items():
+                t = getattr(true, f"{name}_m_km")
+                low, high = (getattr(report, f"{name}_{e}_m_km") for e in ("low", "high"))
+                inside.extend((t >= low) & (t <= high))
+    lo, hi = COVERAGE_GOAL
+    return [
+        {
+            "name": f"90 % interval of {name}, coverage over {len(v)} segments (A-C)",
+            "value": 100 * float(np.mean(v)),
+            "unit": "%",
+            "goal": f"{100 * lo:g} to {100 * hi:g} %",
+            "passed": bool(lo <= np.mean(v) <= hi),
+        }
+        for name, v in hits.items()
+    ]
 
 
 if __name__ == "__main__":
