@@ -101,8 +101,9 @@ def test_resampling_a_record_keeps_its_accuracy(cut, exact):
     assert abs(err_200 - err_400) < 0.1 * err_400
 
 
-@pytest.mark.xfail(strict=True, reason="the two estimates differ by 3.1 %; the target is 2 %")
 def test_resampling_a_record_changes_its_estimate_under_two_percent(cut, exact):
+    # Measured 0.02 %, since a bin on a band's edge is inside whatever the rounding
+    # of the rate read off the time stamps (3.1 % before: the 50 m bin went out).
     at_400, at_200, _ = _at_400_and_200(cut, exact)
     assert _band(at_200, at_400[::2], fs_hz=200.0) < 0.02
 

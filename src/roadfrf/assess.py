@@ -19,7 +19,13 @@ import scipy.fft
 
 from .errors import InputError
 from .frf import FRF
-from .inversion import EVALUATION_BAND_M, pad_length, weighted_least_squares, wiener_filter
+from .inversion import (
+    BAND_EDGE_TOLERANCE,
+    EVALUATION_BAND_M,
+    pad_length,
+    weighted_least_squares,
+    wiener_filter,
+)
 
 __all__ = [
     "EVALUATION_BAND_M",
@@ -53,7 +59,8 @@ def band_limit(signal: np.ndarray, fs_hz: float, band_hz: tuple[float, float]) -
     n_fft = scipy.fft.next_fast_len(n, real=True)
     X = scipy.fft.rfft(signal, n=n_fft, axis=-1)
     f = scipy.fft.rfftfreq(n_fft, 1.0 / fs_hz)
-    X[..., (f < band_hz[0]) | (f > band_hz[1])] = 0
+    slack = 1.0 + BAND_EDGE_TOLERANCE  # a bin on an edge is inside
+    X[..., (f * slack < band_hz[0]) | (f > band_hz[1] * slack)] = 0
     return scipy.fft.irfft(X, n=n_fft, axis=-1)[..., :n]
 
 

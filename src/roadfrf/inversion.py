@@ -55,6 +55,7 @@ from .frf import FRF, time_shift_frf
 from .noise import noise_from_data, road_psd_from_data, single_channel_noise
 
 __all__ = [
+    "BAND_EDGE_TOLERANCE",
     "EVALUATION_BAND_M",
     "NOISE_BAND_HZ",
     "REGULARIZATIONS",
@@ -89,6 +90,10 @@ NOISE_BAND_HZ = 60.0
 #: Most bins the noise estimate looks at: a regular subset keeps its
 #: medians exact to a fraction of a percent at a fixed cost.
 NOISE_MAX_BINS = 32768
+#: Relative slack at a band's edges: a bin on an edge is inside whatever the
+#: rounding of ``fs`` (a rate from time stamps, 199.99999999999997 Hz for 200,
+#: moved the 50 m bin out, and 3 % of a record's band energy with it).
+BAND_EDGE_TOLERANCE = 1e-9
 #: Fraction of Nyquist a record is used to, where anti-alias filters start.
 USABLE_NYQUIST_FRACTION = 0.4
 #: Points of the log grid the regularisation parameter is chosen on.
@@ -163,14 +168,16 @@ def bands(
     -------
     trusted, inband : ndarray of bool
         ``0 < f``, ``band_hz[0] <= f <= min(band_hz[1], NOISE_BAND_HZ)``;
-        and within ``|v| / band_m[1] <= f <= |v| / band_m[0]`` as well.
+        and within ``|v| / band_m[1] <= f <= |v| / band_m[0]`` as well
+        (to :data:`BAND_EDGE_TOLERANCE`).
     """
     f = freq_hz
     trusted = (f > 0) & (f >= frf.band_hz[0]) & (f <= min(frf.band_hz[1], NOISE_BAND_HZ))
     inband = trusted.copy()
     if band_m is not None:
         v = abs(speed_m_s)
-        inband &= (f >= v / band_m[1]) & (f <= v / band_m[0])
+        slack = 1.0 + BAND_EDGE_TOLERANCE
+        inband &= (f * slack >= v / band_m[1]) & (f <= slack * v / band_m[0])
     return trusted, inband
 
 

@@ -63,6 +63,7 @@ from .ends import detrend
 from .errors import InputError
 from .frf import FRF, time_shift_frf
 from .inversion import (
+    BAND_EDGE_TOLERANCE,
     EVALUATION_BAND_M,
     USABLE_NYQUIST_FRACTION,
     block_noise,
@@ -390,7 +391,8 @@ def invert_spatial(
     R = c_sqrt * scipy.fft.rfft(w)
     resolved = narrowed_band_m(band_m, float(np.max(np.abs(v))), top_hz)
     if band_m is not None:
-        R[(wavenumber < 1.0 / band_m[1]) | (wavenumber > 1.0 / band_m[0])] = 0.0
+        slack = 1.0 + BAND_EDGE_TOLERANCE
+        R[(wavenumber * slack < 1.0 / band_m[1]) | (wavenumber > slack / band_m[0])] = 0.0
     road = scipy.fft.irfft(R, n=n_x)
     elevation = interp[0][n_pre:] @ road
     return SpatialInversion(elevation, noise, prior, count[0], step, resolved)
