@@ -22,6 +22,15 @@ spectrum ``(G_ll + G_rr + 2 Re G_lr) / 4``), which is what the one-track
 code asks of a profile's posterior. :func:`with_wheel_paths_interval` gives
 a two-path IRI report its central intervals per segment (``iri_left_low``,
 ..., ``mri_high``).
+
+**Not yet honest.** Over 144 simulated segments of 100 m (classes A-C,
+exact FRF, 5 % noise; ``benchmarks/bench_fullcar.py``) the nominal 90 %
+intervals held the true IRI in 69 to 85 % of the segments per path and 71 to
+78 % for MRI, where one track's intervals hold it in 87 to 90 % on the same
+roads: the actual error exceeds the posterior ``P`` 1.3 to 2.2 times at the
+longest waves even with the true spectra and noise. ``roadfrf estimate
+--report`` therefore writes no interval for two paths; the functions are
+kept for that work.
 """
 
 from __future__ import annotations
