@@ -377,11 +377,15 @@ def test_cli_report_writes_no_two_path_interval_yet(cli_run):
 
 def test_two_path_interval_columns(drive):
     from roadfrf.posterior_paths import with_wheel_paths_interval
+    from roadfrf.wheel_paths import estimate_wheel_paths
 
-    rec, _ = drive
-    profile = roadfrf.estimate(rec, FRF_FULL)
-    report = iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m)
-    report = with_wheel_paths_interval(report, profile.distance_m, profile.posterior, n_draws=20)
+    rec, truth = drive
+    assert roadfrf.estimate(rec, FRF_FULL).posterior is None  # not attached (posterior_paths)
+    paths, _, posterior = estimate_wheel_paths(
+        rec.matrix(), FS_HZ, rec.speed_m_s, FRF_FULL, rec.sensors
+    )
+    report = iri_wheel_paths(truth.distance_m, paths[0], paths[1])
+    report = with_wheel_paths_interval(report, truth.distance_m, posterior, n_draws=20)
     names = list(report.columns())
     assert names == [
         "start",

@@ -384,9 +384,7 @@ def _cmd_estimate(args) -> int:
                 )
         except InputError as exc:
             raise InputError(f"--report {args.report}: {_lower_first(str(exc))}") from None
-        # Two wheel paths get no interval yet: roadfrf.posterior_paths' intervals cover
-        # less than they state (benchmarks/bench_fullcar.py), so none is written.
-        if profile.posterior is not None and not profile.is_two_track:  # iri_low, iri_high
+        if profile.posterior is not None:  # iri_low, iri_high (roadfrf.posterior)
             from .posterior import with_iri_interval
 
             table = with_iri_interval(

@@ -28,8 +28,10 @@ exact FRF, 5 % noise; ``benchmarks/bench_fullcar.py``) the nominal 90 %
 intervals held the true IRI in 69 to 85 % of the segments per path and 71 to
 78 % for MRI, where one track's intervals hold it in 87 to 90 % on the same
 roads: the actual error exceeds the posterior ``P`` 1.3 to 2.2 times at the
-longest waves even with the true spectra and noise. ``roadfrf estimate
---report`` therefore writes no interval for two paths; the functions are
+longest waves even with the true spectra and noise. ``roadfrf.estimate``
+therefore attaches no posterior to a two-path profile and ``roadfrf estimate
+--report`` writes no interval for it; the posterior comes from
+:func:`roadfrf.wheel_paths.estimate_wheel_paths`, and these functions are
 kept for that work.
 """
 
