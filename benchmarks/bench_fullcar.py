@@ -16,7 +16,7 @@ per class), estimated with the exact full-car FRF by ``roadfrf.estimate``
 - Coverage of the nominal 90 % intervals of each path's IRI and of MRI
   (:func:`roadfrf.posterior_paths.with_wheel_paths_interval`) over 144
   segments of 100 m (classes A-C, three drives each, exact FRF). Goal: 85
-  to 95 %.
+  to 95 %; until it is met roadfrf writes no interval for two paths.
 
 Each figure twice: with the exact FRF, and with the FRF calibrated from
 simulated hump passes (:func:`roadfrf.fullcar_fit.calibrate_full_car`; full
@@ -54,6 +54,7 @@ from roadfrf.simulate_fullcar import (
     two_track_roads,
 )
 from roadfrf.vehicle import FullCar
+from roadfrf.wheel_paths import estimate_wheel_paths
 
 CAR = FullCar()
 FS_HZ = 400.0
@@ -267,11 +268,13 @@ def coverage() -> list[dict]:
     for road_class in CLASSES:
         for seed in COVERAGE_SEEDS:
             rec, truth, _, _ = _scenario(road_class, seed)
-            profile = roadfrf.estimate(rec, exact)
+            paths, _, posterior = estimate_wheel_paths(
+                rec.matrix(), FS_HZ, rec.speed_m_s, exact, rec.sensors
+            )
             report = with_wheel_paths_interval(
-                iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m),
-                profile.distance_m,
-                profile.posterior,
+                iri_wheel_paths(truth.distance_m, paths[0], paths[1]),
+                truth.distance_m,
+                posterior,
                 seed=seed,
             )
             true = iri_wheel_paths(truth.distance_m, truth.left_m, truth.right_m)
