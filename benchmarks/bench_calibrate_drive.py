@@ -3,7 +3,8 @@
 For two cars (the paper's, and a heavier one with tyre damping and e1 != e2):
 
 - **--find-humps**: one 5-minute drive over a class A road with the
-  paper's hump laid at four places, passed at 6, 9, 13 and 17 m/s (the
+  paper's hump (or a street's trapezoidal road hump, 7 cm x 3.7 m) laid at
+  four places, passed at 6, 9, 13 and 17 m/s (the
   speed changing between the passes, the passes at no sample-aligned
   time), 5 % noise. The FRF found is compared with the exact one
   (relative L2 of all entries over 0.2-30 Hz; goal <= 0.02), and used on
@@ -29,9 +30,10 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from roadfrf.drive_sim import simulate_road_drive
+from roadfrf.errors import InputError
 from roadfrf.find_humps import calibrate_drive
 from roadfrf.frf import output_frf
-from roadfrf.hump_shapes import CosineHump
+from roadfrf.hump_shapes import CosineHump, TrapezoidHump
 from roadfrf.identify import calibrate
 from roadfrf.pipeline import estimate
 from roadfrf.reference_fit import calibrate_reference
@@ -44,11 +46,13 @@ from _scenario import CASES, HUMP_H_M, HUMP_L_M, bound, drive, errors, humps, ta
 from bench_cut import HEAVY  # noqa: E402
 
 HUMP = CosineHump(0.02, 0.5)
+#: A road hump as built in streets: 7 cm high, 3.7 m long with 0.9 m ramps.
+ROAD_HUMP = TrapezoidHump(0.07, 3.7, 0.9)
 PASS_SPEEDS_M_S = (6.0, 9.0, 13.0, 17.0)
 DRIVE_S = 300.0
 
 
-def hump_drive(car: HalfCar, seed: int = 5, body_only: bool = False):
+def hump_drive(car: HalfCar, seed: int = 5, hump=HUMP):
     """A 5-minute drive over a class A road with the hump at four places (module docstring).
 
     The speed holds each pass speed for 16 s around its pass and changes
@@ -77,7 +81,7 @@ def hump_drive(car: HalfCar, seed: int = 5, body_only: bool = False):
     def elevation(x):
         out = spline(x)
         for xh in hump_x:
-            out = out + HUMP.elevation(x - xh)
+            out = out + hump.elevation(x - xh)
         return out
 
     rec, _, _ = simulate_road_drive(
@@ -131,18 +135,24 @@ def run() -> list[dict]:
     warnings.simplefilter("ignore")  # ill-conditioned trial poles in the modal search
     rows = []
     for name, car in (("paper car", HalfCar.paper()), ("heavy car", HEAVY)):
+        for hump_name, hump in (("paper's hump", HUMP), ("road hump", ROAD_HUMP)):
+            start = time.perf_counter()
+            try:
+                frf, search = calibrate_drive(
+                    hump_drive(car, hump=hump), wheelbase_m=car.wheelbase_m, hump_shape=hump
+                )
+            except InputError as exc:  # refused: the figure is the refusal
+                rows.append({"name": f"{name}, {hump_name}: {exc}", "value": np.nan})
+                continue
+            used = sum(r.used for r in search.reports)
+            rows += _rows(
+                f"{name}, {hump_name}, --find-humps ({used} passes)",
+                car,
+                frf,
+                time.perf_counter() - start,
+                ("body", "rear_axle", "front_axle"),
+            )
         rec = hump_drive(car)
-        start = time.perf_counter()
-        frf, search = calibrate_drive(rec, wheelbase_m=car.wheelbase_m, hump_shape=HUMP)
-        seconds = time.perf_counter() - start
-        used = sum(r.used for r in search.reports)
-        rows += _rows(
-            f"{name}, --find-humps ({used} passes)",
-            car,
-            frf,
-            seconds,
-            ("body", "rear_axle", "front_axle"),
-        )
         start = time.perf_counter()
         tests = humps(car)
         frf_body = calibrate(

@@ -20,7 +20,8 @@ only need finding, timing and checking.
    record or into another pass, its speed changes by more than
    :data:`MAX_SPEED_CHANGE` within it (braking pitches the body), or the
    peaks of the two axle channels are not one wheelbase apart at that
-   speed (:data:`DELAY_TOLERANCE`).
+   speed (:data:`DELAY_TOLERANCE`; the lag that best lays the trailing
+   axle's band-passed envelope on the leading one's).
 4. **Fit and refine.** The FRF is fitted to the passes kept
    (:func:`roadfrf.identify.fit_passes`, the hump's exact spectrum
    delayed to each wheel's crossing); each pass is then re-timed by the
@@ -348,16 +349,19 @@ def _delay_check(rec, names, inside, t_lead, delay, v) -> str:
     fs = rec.fs_hz
     sos = scipy.signal.butter(4, [3.0, min(40.0, 0.45 * fs)], "bandpass", fs=fs, output="sos")
     lead_c, trail_c = ("front_axle", "rear_axle") if v > 0 else ("rear_axle", "front_axle")
-    t = rec.time_s[inside]
     env = {}
     for c in (lead_c, trail_c):
         x = scipy.signal.sosfiltfilt(sos, rec.channels[c][inside])
         env[c] = np.abs(scipy.signal.hilbert(x))
-    a = env[lead_c] * ((t >= t_lead - 0.2) & (t <= t_lead + 0.6 * delay))
-    b = env[trail_c] * ((t >= t_lead + 0.4 * delay) & (t <= t_lead + 1.6 * delay + 0.2))
-    if not (a.any() and b.any()):
+    # The lag that best lays the trailing axle's envelope on the leading one's
+    # (a long hump shows as two ramps on each: their pattern, not one peak).
+    a, b = env[lead_c], env[trail_c]
+    lags = np.arange(int(0.3 * delay * fs), int(2.0 * delay * fs) + 1)
+    lags = lags[lags < a.size - 1]
+    if lags.size < 3:
         return ""
-    got = (np.argmax(b) - np.argmax(a)) / fs
+    score = np.array([np.dot(a[: a.size - m], b[m:]) for m in lags])  # a few hundred lags
+    got = lags[int(np.argmax(score))] / fs
     if abs(got - delay) > max(DELAY_TOLERANCE * delay, 2.0 / fs + 0.03):
         return (
             f"its axle peaks are {got:.3g} s apart where the wheelbase at {abs(v):.3g} m/s "
