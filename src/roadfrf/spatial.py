@@ -78,6 +78,7 @@ __all__ = [
     "PRIOR_WINDOW_S",
     "RoadPrior",
     "SpatialInversion",
+    "drive_noise",
     "road_prior",
     "invert_spatial",
 ]
@@ -91,8 +92,16 @@ PRE_S = 5.0
 GRID_OVERSAMPLING = 0.25
 #: Waves longer than this have the prior's PSD at this wavelength (m).
 LONGEST_PRIOR_WAVE_M = 100.0
+#: Least noise a channel is taken to have, as a fraction of its RMS: a floor for
+#: sensor and model error when a record's band holds no noise floor to see (a 20 Hz
+#: body channel's estimate is 0.003 % of its RMS; measured IRI per 100 m / truth
+#: there: the inverse blew up without a floor, 0.93-1.18 with 0.5 %, 0.92-0.95
+#: with 1 %, 0.91-0.93 with 2 %, against 0.93 by the constant-speed Wiener filter).
+NOISE_FLOOR = 0.01
 #: Windows the prior's road spectrum is estimated on (s).
 PRIOR_WINDOW_S = 20.48
+#: Windows the noise is the median of.
+NOISE_WINDOWS = 9
 #: Reference spatial frequency of the power law (cycles/m), as ISO 8608's.
 REFERENCE_CYC_M = 0.1
 #: Relative residual at which conjugate gradients stop, and their most iterations.
@@ -208,21 +217,12 @@ def road_prior(
     RoadPrior
         ``G_0`` and ``w``.
     """
-    n = accel.shape[1]
-    win = min(n, int(round(PRIOR_WINDOW_S * fs_hz)))
-    starts = [k for k in range(0, n - win // 2, win) if min(n, k + win) - k >= win // 2]
-    if measured is not None:
-        whole = [k for k in starts if np.all(measured[k : k + win])]
-        starts = whole or starts
     waves, psds = [], []
-    for start in starts:  # loop over windows
-        stop = min(n, start + win)
-        v_window = float(np.mean(speed_m_s[start:stop]))
-        if abs(v_window) < 1.0:
-            continue
+    for w in _steady_windows(np.asarray(speed_m_s, dtype=float), fs_hz, measured):
+        v_window = float(np.mean(speed_m_s[w]))
         try:
             k, psd = block_road_spectrum(
-                accel[:, start:stop], fs_hz, v_window, frf, sensors, noise_std_m_s2, band_m=band_m
+                accel[:, w], fs_hz, v_window, frf, sensors, noise_std_m_s2, band_m=band_m
             )
         except InputError:  # no road wave resolvable in this window
             continue
@@ -239,16 +239,82 @@ def road_prior(
     return RoadPrior(float(np.exp(intercept)), float(-slope))
 
 
-def _longest_measured(measured: np.ndarray | None, shortest: int) -> slice:
-    """The longest run of measured samples if it holds ``shortest`` of them, else all."""
-    if measured is None or np.all(measured):
-        return slice(None)
-    edges = np.diff(np.concatenate([[0], np.asarray(measured, dtype=np.int8), [0]]))
-    starts, stops = np.nonzero(edges == 1)[0], np.nonzero(edges == -1)[0]
-    if starts.size == 0:
-        return slice(None)
-    k = int(np.argmax(stops - starts))
-    return slice(int(starts[k]), int(stops[k])) if stops[k] - starts[k] >= shortest else slice(None)
+def _steady_windows(
+    speed_m_s: np.ndarray, fs_hz: float, measured: np.ndarray | None, most: int | None = None
+) -> list[slice]:
+    """Windows of :data:`PRIOR_WINDOW_S`, whole where measured, steadiest speed first."""
+    n = speed_m_s.size
+    win = min(n, int(round(PRIOR_WINDOW_S * fs_hz)))
+    starts = [k for k in range(0, n - win // 2, win) if min(n, k + win) - k >= win // 2]
+    if measured is not None:
+        starts = [k for k in starts if np.all(measured[k : k + win])] or starts
+    windows = [slice(k, min(n, k + win)) for k in starts]
+    windows = [w for w in windows if abs(float(np.mean(speed_m_s[w]))) >= 1.0]
+
+    def _variation(w):
+        return float(np.ptp(speed_m_s[w]) / abs(np.mean(speed_m_s[w])))
+
+    return sorted(windows, key=_variation)[:most]
+
+
+def drive_noise(
+    accel: np.ndarray,
+    fs_hz: float,
+    speed_m_s: np.ndarray,
+    frf: FRF,
+    sensors: tuple[str, ...],
+    *,
+    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+    measured: np.ndarray | None = None,
+) -> np.ndarray:
+    """Each channel's noise: the median over the steadiest windows, each at its own speed.
+
+    :func:`roadfrf.inversion.block_noise` of a whole drive takes its mean
+    speed, which smears the road's response where the speed varies; with one
+    channel at 50 Hz or less the Whittle fit then reads that as noise (9 to
+    40 times the true noise, measured on a car slowing from 8 to 5 m/s). On
+    :data:`NOISE_WINDOWS` windows of :data:`PRIOR_WINDOW_S` with the least
+    relative speed change it smears less (2.5 to 10 times); a smeared road
+    only adds to what reads as noise, so each channel's noise is the lesser
+    of the whole drive's and the windows' median (exact at 100 Hz there).
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2), detrended.
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : ndarray, shape (n,)
+        Signed speed per sample (m/s).
+    frf : FRF
+        Calibrated FRF.
+    sensors : tuple of str
+        Names of the rows of ``accel``.
+    band_m : (float, float) or None
+        Road's band of waves (m).
+    measured : ndarray of bool, shape (n,), optional
+        Which samples are measurements; windows holding others are left out
+        while any window is whole.
+
+    Returns
+    -------
+    ndarray, shape (q,)
+        ``sigma_c`` (m/s^2).
+    """
+    found = []
+    for w in _steady_windows(speed_m_s, fs_hz, measured, NOISE_WINDOWS):  # loop over windows
+        try:
+            found.append(
+                block_noise(accel[:, w], fs_hz, float(np.mean(speed_m_s[w])), frf, sensors,
+                            band_m=band_m)  # fmt: skip
+            )
+        except InputError:  # no road wave resolvable in this window
+            continue
+    whole = block_noise(accel, fs_hz, float(np.mean(speed_m_s)), frf, sensors, band_m=band_m)
+    if not found:
+        return whole
+    # a road smeared by the speed only adds to what reads as noise: the lesser is nearer
+    return np.minimum(whole, np.median(np.stack(found), axis=0))
 
 
 def _interpolation(positions_m: np.ndarray, origin_m: float, step_m: float, size: int):
@@ -310,13 +376,13 @@ def invert_spatial(
     q, n = y.shape
     top_hz = USABLE_NYQUIST_FRACTION * fs_hz
     if noise_std_m_s2 is None:
-        run = _longest_measured(measured, int(round(PRIOR_WINDOW_S * fs_hz)))
-        noise = block_noise(y[:, run], fs_hz, float(np.mean(v[run])), frf, sensors, band_m=band_m)
+        noise = drive_noise(y, fs_hz, v, frf, sensors, band_m=band_m, measured=measured)
     else:
         noise = np.asarray(noise_std_m_s2, dtype=float)
     if prior is None:
         prior = road_prior(y, fs_hz, v, frf, sensors, noise, band_m=band_m, measured=measured)
-    sigma = np.where(noise > 0, noise, np.finfo(float).tiny)
+    # no channel is cleaner than NOISE_FLOOR of its RMS (sensor and model error)
+    sigma = np.maximum(noise, NOISE_FLOOR * np.sqrt(np.mean(y**2, axis=1)))
     keep = np.ones(n) if measured is None else np.asarray(measured, dtype=float)
 
     # positions of the rear contact, PRE_S before the record at its first speed
@@ -341,7 +407,10 @@ def invert_spatial(
 
     n_t = scipy.fft.next_fast_len(2 * n_pre + n)
     f = scipy.fft.rfftfreq(n_t, 1.0 / fs_hz)
-    usable = (f >= frf.band_hz[0]) & (f <= min(frf.band_hz[1], top_hz))
+    # below the frequency of the longest prior wave at the slowest speed only waves the
+    # estimate does not hold can explain the data
+    lowest_hz = max(frf.band_hz[0], float(np.min(np.abs(v))) / LONGEST_PRIOR_WAVE_M)
+    usable = (f >= lowest_hz) & (f <= min(frf.band_hz[1], top_hz))
     h = np.zeros((q, 2, f.size), dtype=complex)
     h[..., usable] = frf.response(f[usable], sensors) / sigma[:, None, None]  # Sigma^-1/2 M H
 
@@ -373,7 +442,7 @@ def invert_spatial(
     v_mean = float(np.mean(np.abs(v)))
     f_k = v_mean * wavenumber
     g_k = np.zeros(f_k.size)
-    seen = (f_k >= frf.band_hz[0]) & (f_k <= min(frf.band_hz[1], top_hz))
+    seen = (f_k >= lowest_hz) & (f_k <= min(frf.band_hz[1], top_hz))
     h1 = time_shift_frf(frf.response(f_k[seen], sensors), f_k[seen], L, v_mean)
     g_k[seen] = np.sum(np.abs(h1 / sigma[:, None]) ** 2, axis=0)
     inverse = 1.0 / (1.0 + c_sqrt**2 * g_k * step * fs_hz / v_mean)
