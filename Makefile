@@ -31,9 +31,11 @@ test: $(VENV)/.stamp-test
 browser-test: $(VENV)/.stamp-test
 	@if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then \
 	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null; then \
-	    apt-get update -qq && apt-get install -y -qq chromium chromium-driver >/dev/null; \
+	    (apt-get update -qq && apt-get install -y -qq chromium chromium-driver >/dev/null) \
+	      || echo "browser-test: apt-get could not install chromium"; \
 	  elif command -v sudo >/dev/null && sudo -n true 2>/dev/null; then \
-	    sudo apt-get update -qq && sudo apt-get install -y -qq chromium chromium-driver >/dev/null; \
+	    (sudo apt-get update -qq && sudo apt-get install -y -qq chromium chromium-driver >/dev/null) \
+	      || echo "browser-test: apt-get could not install chromium"; \
 	  else echo "browser-test: chromium or chromedriver missing and apt-get not usable"; fi; \
 	fi
 	$(BIN)/python -m pip install --quiet -e '.[test,browser]'
