@@ -433,6 +433,246 @@ def _check_speed(speed_m_s: float, what: str = "Speed", parameter: str = "speed_
     return v
 
 
+def _check_drive_speeds(speed_m_s: float, end_speed_m_s: float | None) -> tuple[float, float]:
+    """Start and end speed of a drive, checked: finite, non-zero, of one sign.
+
+    Parameters
+    ----------
+    speed_m_s : float
+        Signed speed at the start (m/s).
+    end_speed_m_s : float or None
+        Signed speed at the end (m/s); ``None`` for a constant speed.
+
+    Returns
+    -------
+    v0_m_s, v1_m_s : float
+        The start and end speeds (m/s), ``v1 = v0`` when no end speed is given.
+    """
+    v0 = _check_speed(speed_m_s)
+    v1 = v0 if end_speed_m_s is None else _check_speed(end_speed_m_s, "End speed", "end_speed_m_s")
+    if np.sign(v0) != np.sign(v1):
+        raise InputError(
+            "Speed and end speed must have the same sign; a drive cannot stop and turn.",
+            parameter="end_speed_m_s",
+        )
+    return v0, v1
+
+
+def _noisy_recording(
+    mat: VehicleMatrices,
+    clean_m_s2: np.ndarray,
+    time_s: np.ndarray,
+    speed_m_s: np.ndarray,
+    *,
+    noise: float,
+    seed: int | np.random.Generator,
+    sensors,
+    source: str,
+    **fields,
+) -> Recording:
+    """A recording of clean responses with noise added per :func:`add_noise`.
+
+    Parameters
+    ----------
+    mat : VehicleMatrices
+        The vehicle, whose sensor names label the channels by default.
+    clean_m_s2 : ndarray, shape (n_sensor, n)
+        Noise-free responses (m/s^2), one row per sensor.
+    time_s : ndarray, shape (n,)
+        Sample times (s).
+    speed_m_s : ndarray, shape (n,)
+        Signed speed at each sample (m/s).
+    noise : float
+        Noise level, a fraction of each channel's standard deviation.
+    seed : int or numpy.random.Generator
+        Source of the noise.
+    sensors : sequence of str or None
+        The rows' sensor names; all of the vehicle's when ``None``.
+    source : str
+        The recording's ``source``.
+    **fields
+        Further fields of :class:`roadfrf.records.Recording`.
+
+    Returns
+    -------
+    Recording
+        One noisy channel per sensor.
+    """
+    noisy = add_noise(clean_m_s2, noise, seed)
+    names = tuple(mat.sensors) if sensors is None else tuple(sensors)
+    return Recording(
+        time_s, dict(zip(names, noisy, strict=True)), speed_m_s, source=source, **fields
+    )
+
+
+def _hump_pass(
+    mat: VehicleMatrices,
+    wheelbase_m: float,
+    v_m_s: float,
+    contacts_of_time: Callable[[np.ndarray], np.ndarray],
+    *,
+    fs_hz: float,
+    hump_length_m: float,
+    decay_s: float,
+    noise: float,
+    seed: int | np.random.Generator,
+    sensors,
+    scheme: Scheme,
+    oversample: int,
+    source: str,
+    **fields,
+) -> Recording:
+    """One pass over a hump at a constant speed, computed on an oversampled grid.
+
+    ``n = round(T fs) + 1`` samples ``t_k = k / fs``, ``T`` from
+    :func:`roadfrf.roads.hump_duration_s`; the response to
+    ``contacts_of_time`` is computed ``oversample`` times finer
+    (:func:`oversampled`), every ``oversample``-th sample kept, and noise
+    added (:func:`_noisy_recording`).
+
+    Parameters
+    ----------
+    mat : VehicleMatrices
+        The vehicle.
+    wheelbase_m : float
+        Distance between the axles (m).
+    v_m_s : float
+        Signed, checked, non-zero speed (m/s).
+    contacts_of_time : callable
+        Road under the contacts at given times, ``(n,) -> (n_contact, n)`` (m).
+    fs_hz : float
+        Sampling rate of the recording (Hz).
+    hump_length_m : float
+        ``l`` of the hump (m).
+    decay_s : float
+        Time recorded after the trailing wheels have left the hump (s).
+    noise : float
+        Noise level, a fraction of each channel's standard deviation.
+    seed : int or numpy.random.Generator
+        Source of the noise.
+    sensors : sequence of str or None
+        Which sensors; all of the vehicle's when ``None``.
+    scheme : {"newmark", "foh"}
+        Integration scheme.
+    oversample : int
+        Factor of the finer grid the response is computed on.
+    source : str
+        The recording's ``source``.
+    **fields
+        Further fields of :class:`roadfrf.records.Recording`.
+
+    Returns
+    -------
+    Recording
+        ``time_s`` from 0, one channel per sensor, constant speed ``v_m_s``.
+    """
+    n = int(round(hump_duration_s(v_m_s, wheelbase_m, hump_length_m, decay_s) * fs_hz)) + 1
+    t = np.arange(n) / fs_hz
+    fine, fine_fs = oversampled(contacts_of_time, t, oversample)
+    clean = simulate_response(mat, fine, fine_fs, sensors=sensors, scheme=scheme)[:, ::oversample]
+    return _noisy_recording(
+        mat,
+        clean,
+        t,
+        np.full(n, v_m_s),
+        noise=noise,
+        seed=seed,
+        sensors=sensors,
+        source=source,
+        **fields,
+    )
+
+
+def _drive_over_tracks(
+    mat: VehicleMatrices,
+    wheelbase_m: float,
+    tracks,
+    *,
+    road_length_m: float,
+    v0_m_s: float,
+    v1_m_s: float,
+    fs_hz: float,
+    noise: float,
+    seed: int | np.random.Generator,
+    sensors,
+    scheme: Scheme,
+    taper_m: float,
+) -> tuple[Recording, np.ndarray, np.ndarray]:
+    """A drive whose axles follow one or more levelled roads (wheel paths).
+
+    The speed changes linearly in time over ``T = 2 L / |v0 + v1|``, the
+    rear wheels' signed travel is ``s(t) = v0 t + (v1 - v0) t^2 / (2 T)``
+    and their speed ``ds/dt = v0 + (v1 - v0) t / T``; each road is sampled
+    every ``min(0.05, 1 / (16 n_max))`` m, levelled at both ends
+    (:func:`roadfrf.roads.level_ends`), and a cubic spline of it gives the
+    rear and front contacts (a wheelbase ahead) and their rates
+    ``dr/dt = dr/dx ds/dt``.
+
+    Parameters
+    ----------
+    mat : VehicleMatrices
+        The vehicle.
+    wheelbase_m : float
+        Distance between the axles (m).
+    tracks : sequence of (RoadSeries, (int, int))
+        Each road with the rows of its rear and front contacts in the
+        vehicle's input matrix; together they cover every contact.
+    road_length_m : float
+        Distance the rear wheels travel (m), checked by the caller.
+    v0_m_s, v1_m_s : float
+        Checked start and end speeds (m/s).
+    fs_hz : float
+        Sampling rate (Hz).
+    noise : float
+        Noise level, a fraction of each channel's standard deviation.
+    seed : int or numpy.random.Generator
+        Source of the noise.
+    sensors : sequence of str or None
+        Which sensors; all of the vehicle's when ``None``.
+    scheme : {"newmark", "foh"}
+        Integration scheme.
+    taper_m : float
+        Length of the ramps that level the roads at each end (m).
+
+    Returns
+    -------
+    recording : Recording
+        Noisy accelerations and the speed column.
+    distance_m : ndarray, shape (n,)
+        ``s(t)``, the rear wheels' signed travel (m).
+    contacts_m : ndarray, shape (n_contact, n)
+        The road under each contact at the sample times (m).
+    """
+    from scipy.interpolate import CubicSpline
+
+    v0, v1 = v0_m_s, v1_m_s
+    duration = 2 * road_length_m / abs(v0 + v1)
+    n = int(round(duration * fs_hz))
+    t = np.arange(n) / fs_hz
+    s = v0 * t + (v1 - v0) * t**2 / (2 * duration)  # signed travel of the rear wheels
+    speed = v0 + (v1 - v0) * t / duration  # ds/dt, exact (a difference quotient errs at the ends)
+    x_rear = s if v0 > 0 else road_length_m + s
+    top = max(road.n_cycles_m[-1] for road, _ in tracks)
+    spacing = min(0.05, 1.0 / (16 * top))
+    n_grid = int(np.ceil((road_length_m + wheelbase_m) / spacing)) + 1
+    grid = np.arange(n_grid) * spacing
+    window = level_ends(grid, road_length_m, wheelbase_m, taper_m)
+    positions = np.vstack([x_rear, x_rear + wheelbase_m])  # rear, front
+    contacts = np.empty((2 * len(tracks), n))
+    rates = np.empty((2 * len(tracks), n))
+    for road, rows in tracks:
+        spline = CubicSpline(grid, road.sample(0.0, spacing, n_grid) * window)
+        contacts[list(rows)] = spline(positions)
+        rates[list(rows)] = spline(positions, 1) * speed
+    clean = simulate_response(
+        mat, contacts, fs_hz, sensors=sensors, scheme=scheme, road_rate_m_s=rates
+    )
+    recording = _noisy_recording(
+        mat, clean, t, speed, noise=noise, seed=seed, sensors=sensors, source="simulated drive"
+    )
+    return recording, s, contacts
+
+
 def simulate_hump(
     vehicle,
     speed_m_s: float,
@@ -484,16 +724,20 @@ def simulate_hump(
     """
     mat, wheelbase = _vehicle_matrices(vehicle)
     v = _check_speed(speed_m_s)
-    n = int(round(hump_duration_s(v, wheelbase, hump_length_m, decay_s) * fs_hz)) + 1
-    t = np.arange(n) / fs_hz
-    fine, fine_fs = oversampled(
-        lambda tt: hump_contacts(tt, v, wheelbase, hump_height_m, hump_length_m), t, oversample
-    )
-    clean = simulate_response(mat, fine, fine_fs, sensors=sensors, scheme=scheme)[:, ::oversample]
-    noisy = add_noise(clean, noise, seed)
-    names = tuple(mat.sensors) if sensors is None else tuple(sensors)
-    return Recording(
-        t, dict(zip(names, noisy, strict=True)), np.full(n, v), source="simulated hump"
+    return _hump_pass(
+        mat,
+        wheelbase,
+        v,
+        lambda tt: hump_contacts(tt, v, wheelbase, hump_height_m, hump_length_m),
+        fs_hz=fs_hz,
+        hump_length_m=hump_length_m,
+        decay_s=decay_s,
+        noise=noise,
+        seed=seed,
+        sensors=sensors,
+        scheme=scheme,
+        oversample=oversample,
+        source="simulated hump",
     )
 
 
@@ -562,42 +806,29 @@ def simulate_drive(
             f"Road length {road_length_m!r} m is not usable; a length > 0 is required.",
             parameter="road_length_m",
         )
-    v0 = _check_speed(speed_m_s)
-    v1 = v0 if end_speed_m_s is None else _check_speed(end_speed_m_s, "End speed", "end_speed_m_s")
-    if np.sign(v0) != np.sign(v1):
-        raise InputError(
-            "Speed and end speed must have the same sign; a drive cannot stop and turn.",
-            parameter="end_speed_m_s",
-        )
+    v0, v1 = _check_drive_speeds(speed_m_s, end_speed_m_s)
     if road_length_m <= 2 * taper_m + wheelbase:
         raise InputError(
             f"Road length {road_length_m} m is too short; more than "
             f"{2 * taper_m + wheelbase:g} m is needed.",
             parameter="road_length_m",
         )
-    duration = 2 * road_length_m / abs(v0 + v1)
-    n = int(round(duration * fs_hz))
-    t = np.arange(n) / fs_hz
-    s = v0 * t + (v1 - v0) * t**2 / (2 * duration)  # signed travel of the rear wheel
-    speed = v0 + (v1 - v0) * t / duration  # ds/dt, exact (a difference quotient errs at the ends)
-    x_rear = s if v0 > 0 else road_length_m + s
-    spacing = min(0.05, 1.0 / (16 * road.n_cycles_m[-1]))
-    n_grid = int(np.ceil((road_length_m + wheelbase) / spacing)) + 1
-    grid = np.arange(n_grid) * spacing
-    from scipy.interpolate import CubicSpline
-
-    level = road.sample(0.0, spacing, n_grid) * level_ends(grid, road_length_m, wheelbase, taper_m)
-    spline = CubicSpline(grid, level)
-    contacts = spline(np.vstack([x_rear, x_rear + wheelbase]))
-    rates = spline(np.vstack([x_rear, x_rear + wheelbase]), 1) * speed
-    clean = simulate_response(
-        mat, contacts, fs_hz, sensors=sensors, scheme=scheme, road_rate_m_s=rates
+    recording, s, contacts = _drive_over_tracks(
+        mat,
+        wheelbase,
+        [(road, (0, 1))],
+        road_length_m=road_length_m,
+        v0_m_s=v0,
+        v1_m_s=v1,
+        fs_hz=fs_hz,
+        noise=noise,
+        seed=seed,
+        sensors=sensors,
+        scheme=scheme,
+        taper_m=taper_m,
     )
-    noisy = add_noise(clean, noise, seed)
-    names = tuple(mat.sensors) if sensors is None else tuple(sensors)
-    recording = Recording(t, dict(zip(names, noisy, strict=True)), speed, source="simulated drive")
     truth = Profile(
-        t,
+        recording.time_s,
         s,
         contacts[0],
         diagnostics=Diagnostics(method="truth", settings={"road": "ISO 8608, levelled ends"}),

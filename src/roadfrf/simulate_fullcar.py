@@ -23,8 +23,15 @@ import numpy as np
 
 from .errors import InputError
 from .records import Diagnostics, Profile, Recording
-from .roads import RoadSeries, hump_contacts, hump_duration_s, iso8608_road, level_ends
-from .simulate import Scheme, _check_speed, add_noise, oversampled, simulate_response
+from .roads import RoadSeries, hump_contacts, iso8608_road
+from .simulate import (
+    Scheme,
+    _check_drive_speeds,
+    _check_speed,
+    _drive_over_tracks,
+    _hump_pass,
+    _vehicle_matrices,
+)
 from .vehicle import VehicleMatrices
 
 __all__ = [
@@ -47,10 +54,7 @@ _SIDE = {"rear_left": "left", "rear_right": "right", "front_left": "left", "fron
 
 def _full_car(vehicle) -> tuple[VehicleMatrices, float]:
     """Matrices and wheelbase of a full car, its contacts checked."""
-    if isinstance(vehicle, tuple):
-        mat, wheelbase = vehicle[0], float(vehicle[1])
-    else:
-        mat, wheelbase = vehicle.matrices(), float(vehicle.wheelbase_m)
+    mat, wheelbase = _vehicle_matrices(vehicle)
     if tuple(mat.contact_names) != FULL_CAR_CONTACTS:
         raise InputError(
             f"The vehicle's contacts are {', '.join(mat.contact_names)}; a full car with "
@@ -216,22 +220,21 @@ def simulate_fullcar_hump(
     """
     mat, wheelbase = _full_car(vehicle)
     v = _check_speed(speed_m_s)
-    n = int(round(hump_duration_s(v, wheelbase, hump_length_m, decay_s) * fs_hz)) + 1
-    t = np.arange(n) / fs_hz
-    fine, fine_fs = oversampled(
+    return _hump_pass(
+        mat,
+        wheelbase,
+        v,
         lambda tt: fullcar_hump_contacts(
             tt, v, wheelbase, hump_height_m, hump_length_m, under=under
         ),
-        t,
-        oversample,
-    )
-    clean = simulate_response(mat, fine, fine_fs, sensors=sensors, scheme=scheme)[:, ::oversample]
-    noisy = add_noise(clean, noise, seed)
-    names = tuple(mat.sensors) if sensors is None else tuple(sensors)
-    return Recording(
-        t,
-        dict(zip(names, noisy, strict=True)),
-        np.full(n, v),
+        fs_hz=fs_hz,
+        hump_length_m=hump_length_m,
+        decay_s=decay_s,
+        noise=noise,
+        seed=seed,
+        sensors=sensors,
+        scheme=scheme,
+        oversample=oversample,
         source=f"simulated hump ({under})",
         hump_under=under,
     )
@@ -292,8 +295,6 @@ def simulate_fullcar_drive(
         Two-track: ``left_m`` and ``right_m`` the roads the rear wheels met,
         ``elevation_m`` their mean.
     """
-    from scipy.interpolate import CubicSpline
-
     mat, wheelbase = _full_car(vehicle)
     if not (np.isfinite(road_length_m) and road_length_m > 2 * taper_m + wheelbase):
         raise InputError(
@@ -301,45 +302,30 @@ def simulate_fullcar_drive(
             f"{2 * taper_m + wheelbase:g} m is needed.",
             parameter="road_length_m",
         )
-    v0 = _check_speed(speed_m_s)
-    v1 = v0 if end_speed_m_s is None else _check_speed(end_speed_m_s, "End speed", "end_speed_m_s")
-    if np.sign(v0) != np.sign(v1):
-        raise InputError(
-            "Speed and end speed must have the same sign; a drive cannot stop and turn.",
-            parameter="end_speed_m_s",
-        )
-    duration = 2 * road_length_m / abs(v0 + v1)
-    n = int(round(duration * fs_hz))
-    t = np.arange(n) / fs_hz
-    s = v0 * t + (v1 - v0) * t**2 / (2 * duration)  # signed travel of the rear wheels
-    speed = v0 + (v1 - v0) * t / duration
-    x_rear = s if v0 > 0 else road_length_m + s
-    top = max(left.n_cycles_m[-1], right.n_cycles_m[-1])
-    spacing = min(0.05, 1.0 / (16 * top))
-    n_grid = int(np.ceil((road_length_m + wheelbase) / spacing)) + 1
-    grid = np.arange(n_grid) * spacing
-    window = level_ends(grid, road_length_m, wheelbase, taper_m)
-    positions = np.vstack([x_rear, x_rear + wheelbase])  # rear, front
-    contacts = np.empty((4, n))
-    rates = np.empty((4, n))
-    paths = {}
-    for side, road in (("left", left), ("right", right)):
-        spline = CubicSpline(grid, road.sample(0.0, spacing, n_grid) * window)
-        rows = [i for i, name in enumerate(FULL_CAR_CONTACTS) if _SIDE[name] == side]  # rear, front
-        contacts[rows] = spline(positions)
-        rates[rows] = spline(positions, 1) * speed
-        paths[side] = contacts[rows[0]]
-    clean = simulate_response(
-        mat, contacts, fs_hz, sensors=sensors, scheme=scheme, road_rate_m_s=rates
+    v0, v1 = _check_drive_speeds(speed_m_s, end_speed_m_s)
+    rows = {
+        side: tuple(i for i, name in enumerate(FULL_CAR_CONTACTS) if _SIDE[name] == side)
+        for side in ("left", "right")
+    }  # rear, front
+    recording, s, contacts = _drive_over_tracks(
+        mat,
+        wheelbase,
+        [(left, rows["left"]), (right, rows["right"])],
+        road_length_m=road_length_m,
+        v0_m_s=v0,
+        v1_m_s=v1,
+        fs_hz=fs_hz,
+        noise=noise,
+        seed=seed,
+        sensors=sensors,
+        scheme=scheme,
+        taper_m=taper_m,
     )
-    noisy = add_noise(clean, noise, seed)
-    names = tuple(mat.sensors) if sensors is None else tuple(sensors)
-    recording = Recording(t, dict(zip(names, noisy, strict=True)), speed, source="simulated drive")
     truth = Profile.two_track(
-        t,
+        recording.time_s,
         s,
-        paths["left"],
-        paths["right"],
+        contacts[rows["left"][0]],
+        contacts[rows["right"][0]],
         diagnostics=Diagnostics(
             method="truth", settings={"road": "ISO 8608, two wheel paths, levelled ends"}
         ),
