@@ -74,15 +74,26 @@ def _check_samples(what: str, duration_s: float, fs_hz: float) -> None:
         )
 
 
-# --------------------------------------------------------------------------
-# simulate
+def _check_hump_args(args, wheelbase_m: float) -> Path:
+    """The arguments of ``roadfrf simulate hump``, checked before any work.
 
+    Non-zero plausible ``--speeds``, a plausible ``--fs``, and a record of
+    ``(L + l) / |v| + 8`` s per speed (both wheels over the hump, then the
+    8 s of settling the simulators record) within :data:`MAX_SIM_SAMPLES`.
 
-def _cmd_simulate_hump(args) -> int:
-    from .io import write_recording
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments.
+    wheelbase_m : float
+        The simulated car's wheelbase ``L`` (m).
+
+    Returns
+    -------
+    Path
+        The ``--out-dir`` folder, checked (see :func:`roadfrf.files.check_folder`).
+    """
     from .limits import HUMP_SPEED_MAX_M_S, check_rate, check_speed
-    from .simulate import simulate_hump
-    from .vehicle import HalfCar
 
     out = check_folder(args.out_dir)
     speeds = args.speeds
@@ -92,25 +103,158 @@ def _cmd_simulate_hump(args) -> int:
         )
     check_speed(speeds, "--speeds", limit_m_s=HUMP_SPEED_MAX_M_S)
     check_rate(args.fs, "--fs")
-    car = HalfCar.paper()
     for v in speeds:
         _check_samples(
-            # both wheels over the hump, then the 8 s of settling simulate_hump records
-            f"--speeds {v:g} m/s",
-            (car.wheelbase_m + args.hump_length) / abs(v) + 8.0,
+            f"--speeds {v:g} m/s", (wheelbase_m + args.hump_length) / abs(v) + 8.0, args.fs
+        )
+    return out
+
+
+def _check_drive_args(args) -> tuple[Path, Path | None]:
+    """The arguments of ``roadfrf simulate drive``, checked before any work.
+
+    Distinct writable ``--out`` and ``--truth``, plausible speeds and
+    ``--fs``, at most :data:`MAX_ROAD_M` of road, and a record of
+    ``2 L / |v0 + v1|`` s within :data:`MAX_SIM_SAMPLES`.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments.
+
+    Returns
+    -------
+    out : Path
+        The recording to write.
+    truth : Path or None
+        The true profile to write, when ``--truth`` is given.
+    """
+    from .limits import check_rate, check_speed
+
+    out = _out_folder(args.out)
+    truth_path = _out_folder(args.truth) if args.truth else None
+    _distinct_outputs({"--out": args.out, "--truth": args.truth}, {})
+    check_speed(args.speed, "--speed")
+    if args.end_speed is not None:
+        check_speed(args.end_speed, "--end-speed")
+    check_rate(args.fs, "--fs")
+    if args.length > MAX_ROAD_M:
+        raise InputError(
+            f"--length {args.length:g} m: at most {MAX_ROAD_M:g} m of road are simulated."
+        )
+    end = args.speed if args.end_speed is None else args.end_speed
+    if end * args.speed > 0:
+        _check_samples(
+            f"--length {args.length:g} m at {args.speed:g} m/s",
+            2 * args.length / abs(args.speed + end),
             args.fs,
         )
+    return out, truth_path
+
+
+def _hump_keywords(args, seed: np.random.SeedSequence) -> dict:
+    """The keywords of a hump simulator (:func:`roadfrf.simulate.simulate_hump`) from the options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments of ``roadfrf simulate hump``.
+    seed : numpy.random.SeedSequence
+        The pass's own seed, for its noise.
+
+    Returns
+    -------
+    dict
+        ``fs_hz``, ``hump_height_m``, ``hump_length_m``, ``noise``, ``seed``
+        and ``scheme``.
+    """
+    return dict(
+        fs_hz=args.fs,
+        hump_height_m=args.hump_height,
+        hump_length_m=args.hump_length,
+        noise=args.noise,
+        seed=np.random.default_rng(seed),
+        scheme=args.scheme,
+    )
+
+
+def _drive_keywords(args, seed: np.random.SeedSequence) -> dict:
+    """The keywords of a drive simulator (:func:`roadfrf.simulate.simulate_drive`) from the options.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments of ``roadfrf simulate drive``.
+    seed : numpy.random.SeedSequence
+        The seed of the drive's noise.
+
+    Returns
+    -------
+    dict
+        ``road_length_m``, ``speed_m_s``, ``end_speed_m_s``, ``fs_hz``,
+        ``noise``, ``seed`` and ``scheme``.
+    """
+    return dict(
+        road_length_m=args.length,
+        speed_m_s=args.speed,
+        end_speed_m_s=args.end_speed,
+        fs_hz=args.fs,
+        noise=args.noise,
+        seed=np.random.default_rng(seed),
+        scheme=args.scheme,
+    )
+
+
+def _write_drive(out: Path, truth_path: Path | None, rec, truth, note: str) -> int:
+    """Write a simulated drive and, when asked, its true profile; print their paths.
+
+    Parameters
+    ----------
+    out : Path
+        The recording CSV.
+    truth_path : Path or None
+        The profile CSV, or ``None`` for none.
+    rec : Recording
+        The simulated drive.
+    truth : Profile
+        Its true road.
+    note : str
+        The recording's comment line.
+
+    Returns
+    -------
+    int
+        The exit status, 0.
+    """
+    from .io import write_profile, write_recording
+
+    write_recording(out, rec, comments=[note])
+    if truth_path is not None:
+        write_profile(truth_path, truth)
+    print(out)
+    if truth_path is not None:
+        print(truth_path)
+    return 0
+
+
+# --------------------------------------------------------------------------
+# simulate
+
+
+def _cmd_simulate_hump(args) -> int:
+    from .io import write_recording
+    from .simulate import simulate_hump
+    from .vehicle import HalfCar
+
+    car = HalfCar.paper()
+    out = _check_hump_args(args, car.wheelbase_m)
+    speeds = args.speeds
     seeds = np.random.SeedSequence(args.seed).spawn(len(speeds))
     records = [
         simulate_hump(
             car,
             v,
-            fs_hz=args.fs,
-            hump_height_m=args.hump_height,
-            hump_length_m=args.hump_length,
-            noise=args.noise,
-            seed=np.random.default_rng(s),
-            scheme=args.scheme,
+            **_hump_keywords(args, s),
         )
         for v, s in zip(speeds, seeds, strict=True)
     ]
@@ -132,32 +276,12 @@ def _cmd_simulate_hump(args) -> int:
 
 
 def _cmd_simulate_drive(args) -> int:
-    from .io import write_profile, write_recording
     from .roads import iso8608_road
     from .simulate import simulate_drive
     from .vehicle import HalfCar
 
-    out = _out_folder(args.out)
-    truth_path = _out_folder(args.truth) if args.truth else None
-    _distinct_outputs({"--out": args.out, "--truth": args.truth}, {})
-    from .limits import check_rate, check_speed
-
-    check_speed(args.speed, "--speed")
-    if args.end_speed is not None:
-        check_speed(args.end_speed, "--end-speed")
-    check_rate(args.fs, "--fs")
-    if args.length > MAX_ROAD_M:
-        raise InputError(
-            f"--length {args.length:g} m: at most {MAX_ROAD_M:g} m of road are simulated."
-        )
+    out, truth_path = _check_drive_args(args)
     car = HalfCar.paper()
-    end = args.speed if args.end_speed is None else args.end_speed
-    if end * args.speed > 0:
-        _check_samples(
-            f"--length {args.length:g} m at {args.speed:g} m/s",
-            2 * args.length / abs(args.speed + end),
-            args.fs,
-        )
     road_seed, noise_seed = np.random.SeedSequence(args.seed).spawn(2)
     road = iso8608_road(
         args.road_class,
@@ -167,25 +291,13 @@ def _cmd_simulate_drive(args) -> int:
     rec, truth = simulate_drive(
         car,
         road,
-        road_length_m=args.length,
-        speed_m_s=args.speed,
-        end_speed_m_s=args.end_speed,
-        fs_hz=args.fs,
-        noise=args.noise,
-        seed=np.random.default_rng(noise_seed),
-        scheme=args.scheme,
+        **_drive_keywords(args, noise_seed),
     )
     note = (
         f"roadfrf simulated drive: paper half car, ISO 8608 class {args.road_class.upper()}, "
         f"{args.length:g} m, speed {args.speed:g} m/s, noise {args.noise:g}, seed {args.seed}"
     )
-    write_recording(out, rec, comments=[note])
-    if truth_path is not None:
-        write_profile(truth_path, truth)
-    print(out)
-    if truth_path is not None:
-        print(truth_path)
-    return 0
+    return _write_drive(out, truth_path, rec, truth, note)
 
 
 def _cmd_import(args) -> int:

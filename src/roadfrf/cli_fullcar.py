@@ -16,22 +16,39 @@ from __future__ import annotations
 import numpy as np
 
 from .cli_commands import (
-    MAX_ROAD_M,
+    _check_drive_args,
+    _check_hump_args,
     _check_live,
-    _check_samples,
     _cmd_calibrate,
     _cmd_simulate_drive,
     _cmd_simulate_hump,
     _distinct_outputs,
+    _drive_keywords,
+    _hump_keywords,
     _out_folder,
+    _write_drive,
 )
 from .errors import InputError
-from .files import check_folder, make_folder
+from .files import make_folder
 
 __all__ = ["HUMP_UNDER_COMMENT", "cmd_simulate_hump", "cmd_simulate_drive", "cmd_calibrate"]
 
 #: The comment that says which wheel paths a hump lies under.
 HUMP_UNDER_COMMENT = "hump-under:"
+
+
+def _refuse_on_half_car(value, flag: str) -> None:
+    """Refuse an option of the full car's only, given with ``--car half``.
+
+    Parameters
+    ----------
+    value : object
+        The option's parsed value; ``None`` when it was not given.
+    flag : str
+        The option, for the message.
+    """
+    if value is not None:
+        raise InputError(f"{flag} applies to --car full; the half car has one wheel path.")
 
 
 def cmd_simulate_hump(args) -> int:
@@ -48,27 +65,15 @@ def cmd_simulate_hump(args) -> int:
         The exit status.
     """
     if args.car == "half":
-        if args.under is not None:
-            raise InputError("--under applies to --car full; the half car has one wheel path.")
+        _refuse_on_half_car(args.under, "--under")
         return _cmd_simulate_hump(args)
     from .io import write_recording
-    from .limits import HUMP_SPEED_MAX_M_S, check_rate, check_speed
     from .simulate_fullcar import simulate_fullcar_hump
     from .vehicle import FullCar
 
-    out = check_folder(args.out_dir)
-    speeds = args.speeds
-    if any(v == 0 for v in speeds):
-        raise InputError(
-            "--speeds: 0 m/s is not a speed a car can cross a hump at; use non-zero values."
-        )
-    check_speed(speeds, "--speeds", limit_m_s=HUMP_SPEED_MAX_M_S)
-    check_rate(args.fs, "--fs")
     car = FullCar()
-    for v in speeds:
-        _check_samples(
-            f"--speeds {v:g} m/s", (car.wheelbase_m + args.hump_length) / abs(v) + 8.0, args.fs
-        )
+    out = _check_hump_args(args, car.wheelbase_m)
+    speeds = args.speeds
     passes = [(v, under) for under in args.under or ("both",) for v in speeds]
     seeds = np.random.SeedSequence(args.seed).spawn(len(passes))
     records = [
@@ -76,12 +81,7 @@ def cmd_simulate_hump(args) -> int:
             car,
             v,
             under=under,
-            fs_hz=args.fs,
-            hump_height_m=args.hump_height,
-            hump_length_m=args.hump_length,
-            noise=args.noise,
-            seed=np.random.default_rng(s),
-            scheme=args.scheme,
+            **_hump_keywords(args, s),
         )
         for (v, under), s in zip(passes, seeds, strict=True)
     ]
@@ -118,33 +118,13 @@ def cmd_simulate_drive(args) -> int:
         The exit status.
     """
     if args.car == "half":
-        if args.coherence is not None:
-            raise InputError("--coherence applies to --car full; the half car has one wheel path.")
+        _refuse_on_half_car(args.coherence, "--coherence")
         return _cmd_simulate_drive(args)
-    from .io import write_profile, write_recording
-    from .limits import check_rate, check_speed
     from .simulate_fullcar import simulate_fullcar_drive, two_track_roads
     from .vehicle import FullCar
 
-    out = _out_folder(args.out)
-    truth_path = _out_folder(args.truth) if args.truth else None
-    _distinct_outputs({"--out": args.out, "--truth": args.truth}, {})
-    check_speed(args.speed, "--speed")
-    if args.end_speed is not None:
-        check_speed(args.end_speed, "--end-speed")
-    check_rate(args.fs, "--fs")
-    if args.length > MAX_ROAD_M:
-        raise InputError(
-            f"--length {args.length:g} m: at most {MAX_ROAD_M:g} m of road are simulated."
-        )
+    out, truth_path = _check_drive_args(args)
     car = FullCar()
-    end = args.speed if args.end_speed is None else args.end_speed
-    if end * args.speed > 0:
-        _check_samples(
-            f"--length {args.length:g} m at {args.speed:g} m/s",
-            2 * args.length / abs(args.speed + end),
-            args.fs,
-        )
     coherence = 0.0 if args.coherence is None else args.coherence
     road_seed, noise_seed = np.random.SeedSequence(args.seed).spawn(2)
     left, right = two_track_roads(
@@ -157,26 +137,14 @@ def cmd_simulate_drive(args) -> int:
         car,
         left,
         right,
-        road_length_m=args.length,
-        speed_m_s=args.speed,
-        end_speed_m_s=args.end_speed,
-        fs_hz=args.fs,
-        noise=args.noise,
-        seed=np.random.default_rng(noise_seed),
-        scheme=args.scheme,
+        **_drive_keywords(args, noise_seed),
     )
     note = (
         f"roadfrf simulated drive: full car, ISO 8608 class {args.road_class.upper()} on two "
         f"wheel paths of coherence {coherence:g}, {args.length:g} m, speed {args.speed:g} m/s, "
         f"noise {args.noise:g}, seed {args.seed}"
     )
-    write_recording(out, rec, comments=[note])
-    if truth_path is not None:
-        write_profile(truth_path, truth)
-    print(out)
-    if truth_path is not None:
-        print(truth_path)
-    return 0
+    return _write_drive(out, truth_path, rec, truth, note)
 
 
 #: Options of ``roadfrf calibrate`` a full car's calibration does not take (yet).
