@@ -166,12 +166,8 @@ class Posterior:
         count = _count(n_draws)
         rng = np.random.default_rng(seed)
         n = self.mean_m.size
-        n_fft = scipy.fft.next_fast_len(n + max(n // 4, 16), real=True)
-        k_cyc_m = np.arange(n_fft // 2 + 1) / (n_fft * self.spacing_m)
-        psd = np.interp(k_cyc_m, self.wavenumber_cyc_m, self.error_psd_m2_cyc_m, 0.0, 0.0)
-        psd[0] = 0.0
-        if n_fft % 2 == 0:
-            psd[-1] = 0.0  # the Nyquist bin would be real: left empty, as it is out of band
+        n_fft, k_cyc_m = _draw_grid(n, self.spacing_m)
+        psd = _on_draw_grid(k_cyc_m, self.wavenumber_cyc_m, self.error_psd_m2_cyc_m, n_fft)
         scale = np.sqrt(n_fft * psd / (2.0 * self.spacing_m) / 2.0)
         shape = (count, k_cyc_m.size)
         X = scale * (rng.standard_normal(shape) + 1j * rng.standard_normal(shape))
@@ -285,6 +281,84 @@ def _count(n_draws) -> int:
             parameter="n_draws",
         )
     return int(n_draws)
+
+
+def _draw_grid(n: int, spacing_m: float) -> tuple[int, np.ndarray]:
+    """The FFT grid errors of an ``n``-sample estimate are drawn on.
+
+    ``N`` is the fast FFT length of at least ``n + max(n // 4, 16)``
+    samples (the record padded by a quarter), its bins ``n_k = k / (N dx)``.
+
+    Parameters
+    ----------
+    n : int
+        Samples of the estimate.
+    spacing_m : float
+        Their spacing ``dx`` (m).
+
+    Returns
+    -------
+    n_fft : int
+        ``N``.
+    k_cyc_m : ndarray, shape (N // 2 + 1,)
+        The bins' spatial frequencies (cycles/m).
+    """
+    n_fft = scipy.fft.next_fast_len(n + max(n // 4, 16), real=True)
+    return n_fft, np.arange(n_fft // 2 + 1) / (n_fft * spacing_m)
+
+
+def _on_draw_grid(
+    k_cyc_m: np.ndarray, wavenumber_cyc_m: np.ndarray, values: np.ndarray, n_fft: int
+) -> np.ndarray:
+    """A real spectrum interpolated onto the draw grid of :func:`_draw_grid`.
+
+    Linear between ``wavenumber_cyc_m``, zero outside them, and zero in the
+    mean (``k = 0``) bin and, for an even ``N``, the Nyquist bin (it would be
+    real: left empty, as it is out of band).
+
+    Parameters
+    ----------
+    k_cyc_m : ndarray, shape (N // 2 + 1,)
+        The grid's spatial frequencies (cycles/m).
+    wavenumber_cyc_m : ndarray, shape (nf,)
+        Ascending spatial frequencies the spectrum is given at (cycles/m).
+    values : ndarray, shape (nf,)
+        The spectrum there.
+    n_fft : int
+        ``N``.
+
+    Returns
+    -------
+    ndarray, shape (N // 2 + 1,)
+        The spectrum on the grid.
+    """
+    out = np.interp(k_cyc_m, wavenumber_cyc_m, values, 0.0, 0.0)
+    out[0] = 0.0
+    if n_fft % 2 == 0:
+        out[-1] = 0.0
+    return out
+
+
+def _report_mismatch(n_report: int, n_drawn: int) -> InputError:
+    """The error for a report whose segments are not those of the draws.
+
+    Parameters
+    ----------
+    n_report : int
+        Segments of the report.
+    n_drawn : int
+        Segments of the draws' IRI.
+
+    Returns
+    -------
+    InputError
+        The error to raise, naming both counts.
+    """
+    return InputError(
+        f"The report has {n_report} segments and the draws {n_drawn}; the "
+        "report of this profile with the same last_segment rule is required.",
+        parameter="report",
+    )
 
 
 def posterior_from_inversion(
@@ -533,11 +607,7 @@ def with_iri_interval(
         level=level,
     )
     if low.shape != report.iri_m_km.shape:
-        raise InputError(
-            f"The report has {report.iri_m_km.size} segments and the draws {low.size}; the "
-            "report of this profile with the same last_segment rule is required.",
-            parameter="report",
-        )
+        raise _report_mismatch(report.iri_m_km.size, low.size)
     return dataclasses.replace(
         report, iri_low_m_km=low, iri_high_m_km=high, interval_level=float(level)
     )

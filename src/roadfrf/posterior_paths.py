@@ -43,8 +43,17 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.fft
 
-from .errors import InputError
-from .posterior import DEFAULT_DRAWS, DEFAULT_LEVEL, Posterior, central_interval, iri_draws
+from .posterior import (
+    DEFAULT_DRAWS,
+    DEFAULT_LEVEL,
+    Posterior,
+    _count,
+    _draw_grid,
+    _on_draw_grid,
+    _report_mismatch,
+    central_interval,
+    iri_draws,
+)
 
 __all__ = ["WheelPathsPosterior", "wheel_paths_posterior", "with_wheel_paths_interval"]
 
@@ -134,35 +143,25 @@ class WheelPathsPosterior:
         ndarray, shape (2, n_draws, n)
             Left and right elevations (m).
         """
-        if isinstance(n_draws, bool) or not isinstance(n_draws, int | np.integer) or n_draws < 1:
-            raise InputError(
-                f"n_draws = {n_draws!r}; a whole number of draws >= 1 is required.",
-                parameter="n_draws",
-            )
+        count = _count(n_draws)
         rng = np.random.default_rng(seed)
         left, right = self.left, self.right
         n = left.mean_m.size
         dx = left.spacing_m
-        n_fft = scipy.fft.next_fast_len(n + max(n // 4, 16), real=True)
-        k = np.arange(n_fft // 2 + 1) / (n_fft * dx)
+        n_fft, k = _draw_grid(n, dx)
         nodes = left.wavenumber_cyc_m
 
         def _on_grid(values):
-            return np.interp(k, nodes, values, 0.0, 0.0)
+            return _on_draw_grid(k, nodes, values, n_fft)
 
         g_ll = _on_grid(left.error_psd_m2_cyc_m)
         g_rr = _on_grid(right.error_psd_m2_cyc_m)
         g_lr = _on_grid(self.cross_psd_m2_cyc_m.real) + 1j * _on_grid(self.cross_psd_m2_cyc_m.imag)
-        g_ll[0] = g_rr[0] = 0.0
-        g_lr[0] = 0.0
-        if n_fft % 2 == 0:
-            g_ll[-1] = g_rr[-1] = 0.0
-            g_lr[-1] = 0.0
         scale = n_fft / (2.0 * dx) / 2.0  # E|z|^2 = 2 for z = a + j b, a, b standard normal
         l11 = np.sqrt(scale * g_ll)
         l21 = np.where(l11 > 0, scale * np.conj(g_lr) / np.where(l11 > 0, l11, 1.0), 0.0)
         l22 = np.sqrt(np.clip(scale * g_rr - np.abs(l21) ** 2, 0.0, None))
-        shape = (int(n_draws), k.size)
+        shape = (count, k.size)
         z1 = rng.standard_normal(shape) + 1j * rng.standard_normal(shape)
         z2 = rng.standard_normal(shape) + 1j * rng.standard_normal(shape)
         X = np.stack([l11 * z1, l21 * z1 + l22 * z2])
@@ -248,11 +247,7 @@ def with_wheel_paths_interval(
         for d in draws
     ]
     if values[0].shape[1] != len(report):
-        raise InputError(
-            f"The report has {len(report)} segments and the draws {values[0].shape[1]}; the "
-            "report of this profile with the same last_segment rule is required.",
-            parameter="report",
-        )
+        raise _report_mismatch(len(report), values[0].shape[1])
     fields = {}
     for name, v in (("iri_left", values[0]), ("iri_right", values[1])):
         fields[f"{name}_low_m_km"], fields[f"{name}_high_m_km"] = central_interval(v, level)
