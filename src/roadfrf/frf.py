@@ -52,6 +52,27 @@ def _omega(freq_hz) -> np.ndarray:
     return 2 * np.pi * np.atleast_1d(np.asarray(freq_hz, dtype=float))
 
 
+def _dynamic_stiffness(matrices: VehicleMatrices, freq_hz) -> tuple[np.ndarray, np.ndarray]:
+    """The dynamic stiffness ``Z(w) = K - w^2 M + j w C`` at each frequency.
+
+    Parameters
+    ----------
+    matrices : VehicleMatrices
+        The vehicle.
+    freq_hz : array_like, shape (n_freq,)
+        Frequencies (Hz).
+
+    Returns
+    -------
+    w : ndarray, shape (n_freq, 1, 1)
+        The angular frequencies (rad/s), shaped to broadcast over matrices.
+    Z : ndarray, shape (n_freq, n_dof, n_dof), complex
+        ``Z`` per frequency (N/m).
+    """
+    w = _omega(freq_hz)[:, None, None]
+    return w, matrices.K - w**2 * matrices.M + 1j * w * matrices.C
+
+
 def receptance(matrices: VehicleMatrices, freq_hz) -> np.ndarray:
     """Receptance ``Huu = (K - w^2 M + j w C)^-1`` (m/N, rad/N).
 
@@ -67,8 +88,7 @@ def receptance(matrices: VehicleMatrices, freq_hz) -> np.ndarray:
     Huu : ndarray, shape (n_dof, n_dof, n_freq), complex
         Response of each DOF to a unit force on each DOF.
     """
-    w = _omega(freq_hz)[:, None, None]
-    Z = matrices.K - w**2 * matrices.M + 1j * w * matrices.C  # dynamic stiffness, (nf, n, n)
+    _, Z = _dynamic_stiffness(matrices, freq_hz)  # (nf, n, n)
     eye = np.broadcast_to(np.eye(matrices.n_dof), Z.shape)
     return np.moveaxis(np.linalg.solve(Z, eye), 0, -1)
 
@@ -90,8 +110,7 @@ def contact_frf(matrices: VehicleMatrices, freq_hz) -> np.ndarray:
     Hur : ndarray, shape (n_dof, n_contact, n_freq), complex
         At ``w = 0`` this is the static gain ``K^-1 Kt``.
     """
-    w = _omega(freq_hz)[:, None, None]
-    Z = matrices.K - w**2 * matrices.M + 1j * w * matrices.C
+    w, Z = _dynamic_stiffness(matrices, freq_hz)
     F = matrices.Kt + 1j * w * matrices.Ct
     return np.moveaxis(np.linalg.solve(Z, F), 0, -1)
 
@@ -238,17 +257,50 @@ def hermite_basis(freq_hz, nodes_hz: np.ndarray) -> np.ndarray:
     if nodes.ndim != 1 or n_nodes < 2 or not np.all(np.diff(nodes) > 0):
         raise InputError("Hermite nodes must be at least 2 strictly increasing frequencies (Hz).")
     N = np.zeros((f.size, 2 * n_nodes))
-    inside = (f >= nodes[0]) & (f <= nodes[-1])
-    e = np.clip(np.searchsorted(nodes, f, side="right") - 1, 0, n_nodes - 2)[inside]
-    width = nodes[e + 1] - nodes[e]
-    xi = (f[inside] - nodes[e]) / width
-    scale = width / ((nodes[-1] - nodes[0]) / (n_nodes - 1))  # slope unit: the mean element
-    rows = np.nonzero(inside)[0]
+    rows, e, xi, scale = _element_coordinates(f, nodes)
     N[rows, 2 * e] = 1 - 3 * xi**2 + 2 * xi**3  # Eq. 21, right of node e
     N[rows, 2 * e + 1] = scale * xi * (1 - xi) ** 2  # Eq. 22, right of node e
     N[rows, 2 * (e + 1)] = xi**2 * (3 - 2 * xi)  # Eq. 21, left of node e+1
     N[rows, 2 * (e + 1) + 1] = -scale * xi**2 * (1 - xi)  # Eq. 22, left of node e+1
     return N
+
+
+def _element_coordinates(
+    freq_hz: np.ndarray, nodes_hz: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Where each frequency inside the nodes lies: its element and local coordinate.
+
+    For ``f`` in element ``e`` (``nodes[e] <= f < nodes[e + 1]``, the last
+    node in the last element), ``xi = (f - nodes[e]) / d_e`` with
+    ``d_e = nodes[e + 1] - nodes[e]``, and the slope functions' scale
+    ``d_e / mean(d)`` (see :func:`hermite_basis`).
+
+    Parameters
+    ----------
+    freq_hz : ndarray, shape (n_freq,)
+        Frequencies (Hz).
+    nodes_hz : ndarray, shape (n_nodes,)
+        The nodes (Hz), at least two, strictly increasing (checked by the caller).
+
+    Returns
+    -------
+    rows : ndarray of int, shape (n_inside,)
+        Indices of the frequencies in ``[nodes[0], nodes[-1]]``.
+    e : ndarray of int, shape (n_inside,)
+        Their elements.
+    xi : ndarray, shape (n_inside,)
+        Their local coordinates, in [0, 1].
+    scale : ndarray, shape (n_inside,)
+        Their elements' length over the mean element length.
+    """
+    f, nodes = freq_hz, nodes_hz
+    n_nodes = nodes.size
+    inside = (f >= nodes[0]) & (f <= nodes[-1])
+    e = np.clip(np.searchsorted(nodes, f, side="right") - 1, 0, n_nodes - 2)[inside]
+    width = nodes[e + 1] - nodes[e]
+    xi = (f[inside] - nodes[e]) / width
+    scale = width / ((nodes[-1] - nodes[0]) / (n_nodes - 1))  # slope unit: the mean element
+    return np.nonzero(inside)[0], e, xi, scale
 
 
 @dataclass(frozen=True, eq=False)

@@ -20,7 +20,7 @@ from typing import Literal
 
 import numpy as np
 
-from .frf import HermiteResponse, hermite_basis
+from .frf import HermiteResponse, _element_coordinates, hermite_basis
 
 __all__ = [
     "SHAPE_BAND_HZ",
@@ -166,13 +166,7 @@ def shape_basis(freq_hz, nodes_hz: np.ndarray, basis: ShapeBasis = "c1") -> np.n
     if basis == "c1":
         return N
     f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
-    nodes = np.asarray(nodes_hz, dtype=float)
-    inside = (f >= nodes[0]) & (f <= nodes[-1])
-    e = np.clip(np.searchsorted(nodes, f, side="right") - 1, 0, nodes.size - 2)[inside]
-    width = nodes[e + 1] - nodes[e]
-    xi = (f[inside] - nodes[e]) / width
-    scale = width / ((nodes[-1] - nodes[0]) / (nodes.size - 1))
-    rows = np.nonzero(inside)[0]
+    rows, e, xi, scale = _element_coordinates(f, np.asarray(nodes_hz, dtype=float))
     right_of_node, left_of_node = -xi * (1 - xi) ** 2, -(xi**2) * (1 - xi)  # printed Eq. 22
     if basis == "swapped":
         right_of_node, left_of_node = left_of_node, right_of_node
