@@ -65,6 +65,18 @@ def test_noise_of_a_cut_record_is_not_biased_by_its_ends(cut, exact):
     assert_allclose([found[c] for c in ALL], true, rtol=0.15)
 
 
+@pytest.mark.parametrize("sensors", [("body", "front_axle"), ("body", "rear_axle")])
+def test_two_channels_noise_is_each_channels_own(cut, exact, sensors):
+    # Two channels leave one combination without road per bin; Whittle's fit of it
+    # gives each channel its own noise (measured within 2 % here), where per-channel
+    # medians mixed it up (0.6 and 3.3 times the truth on a heavy car at 400 Hz).
+    channels, clean, t, _ = cut
+    rec = Recording(t, {c: channels[c] for c in sensors}, np.full(t.size, SPEED))
+    found = estimate(rec, exact).diagnostics.noise_std_m_s2
+    true = [np.std(channels[c] - clean[c]) for c in sensors]
+    assert_allclose([found[c] for c in sensors], true, rtol=0.1)
+
+
 @pytest.mark.parametrize("sensors", [ALL, ("body",)])
 @pytest.mark.parametrize(
     "nuisance",
