@@ -67,6 +67,18 @@ def test_a_car_braking_to_2_m_s_gives_iri_per_50_m_within_10_percent(braking, ex
     assert_allclose(ours, true, rtol=0.10)
 
 
+def test_a_record_cut_mid_drive_is_not_said_to_be_tapered(braking, exact):
+    """The ends are modelled, not tapered: the diagnostics must not claim a taper."""
+    rec, _ = braking
+    k = slice(500, 3500)  # moving at both ends
+    cut = Recording(rec.time_s[k], {c: x[k] for c, x in rec.channels.items()}, rec.speed_m_s[k])
+    profile = estimate(cut, exact)
+    assert profile.diagnostics.method == "spatial"
+    assert not any("tapered" in w for w in profile.diagnostics.warnings)
+    offline = estimate(Recording(cut.time_s, cut.channels, np.full(3000, 8.0)), exact)
+    assert any("tapered" in w for w in offline.diagnostics.warnings)  # the check still sees it
+
+
 def test_at_constant_speed_it_matches_the_wiener_filter(car, exact):
     rec, truth = _drive(car, 10.0, length=400.0)
     a = rec.matrix(SENSORS)

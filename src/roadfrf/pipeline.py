@@ -238,7 +238,14 @@ def estimate_profile(
         band_m=band_m,
     )
     warnings = []
-    if not online and np.any(edge_taper(detrend(y), fs) < 1):
+    spatial_path = (
+        not online
+        and not is_full_car(frf)
+        and np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v)))
+        and regularization == "wiener"
+        and form == "track"
+    )  # it models the ends (roadfrf.spatial) and tapers nothing
+    if not online and not spatial_path and np.any(edge_taper(detrend(y), fs) < 1):
         warnings.append(
             f"the record starts or ends in motion; its channels were tapered over "
             f"{EDGE_TAPER_S:g} s there."
@@ -306,9 +313,7 @@ def estimate_profile(
         )
         elevation = win.elevation_m
         resolved = win.band_m
-    elif np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v))) and (
-        regularization == "wiener" and form == "track"
-    ):
+    elif spatial_path:
         spatial = invert_spatial(y, fs, v, frf, names, band_m=band_m, measured=measured)
         measured = None  # used
         elevation = spatial.elevation_m
