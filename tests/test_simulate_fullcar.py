@@ -163,3 +163,37 @@ def test_cli_full_car_options_refused(argv, tmp_path, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("roadfrf: error:")
     assert not (tmp_path / "x").exists()
+
+
+def _axle_gains(rec, truth):
+    """``sum Y conj(A R) / sum |A R|^2`` of each axle channel over 1-10 Hz: 1 for the exact car."""
+    import scipy.fft
+
+    from roadfrf.frf import model_frf
+    from roadfrf.inversion_tracks import wheel_path_frf
+
+    fs = 1.0 / (rec.time_s[1] - rec.time_s[0])
+    axles = SENSORS[3:]
+    n_fft = 2 * rec.time_s.size
+    f = scipy.fft.rfftfreq(n_fft, 1.0 / fs)
+    band = (f > 1.0) & (f < 10.0)
+    Y = scipy.fft.rfft(rec.matrix(axles), n_fft)[:, band]
+    R = scipy.fft.rfft(np.stack([truth.left_m, truth.right_m]), n_fft)[:, band]
+    exact = model_frf(CAR.matrices(), CAR.wheelbase_m, axles)
+    A = wheel_path_frf(exact.response(f[band], axles), f[band], CAR.wheelbase_m, 10.0)
+    M = np.einsum("qpf,pf->qf", A, R)
+    return np.abs(np.sum(Y * np.conj(M), axis=1) / np.sum(np.abs(M) ** 2, axis=1))
+
+
+def test_drive_axles_follow_the_exact_frf():
+    # At the recording's rate the "foh" scheme's one error, the road's curvature between
+    # samples (h^2 r'' / 12 on average), reaches each axle through its tyre directly:
+    # k_t / m_u h^2 / 12 of its acceleration at every frequency (0.26 % here). On the
+    # drive's grid, DRIVE_OVERSAMPLE times finer, it shrinks by the square of that.
+    left, right = two_track_roads("B", road_length_m=210.0, seed=6)
+    kwargs = dict(road_length_m=200.0, speed_m_s=10.0, fs_hz=400.0, noise=0.0)
+    coarse = _axle_gains(*simulate_fullcar_drive(CAR, left, right, oversample=1, **kwargs))
+    fine = _axle_gains(*simulate_fullcar_drive(CAR, left, right, **kwargs))
+    feedthrough = CAR.rear_tyre_n_m / CAR.rear_axle_mass_kg / 400.0**2 / 12
+    assert_allclose(1 - coarse, feedthrough, rtol=0.15)
+    assert np.all(np.abs(fine - 1) < 0.05 * feedthrough)

@@ -53,6 +53,15 @@ Scheme = Literal["newmark", "foh"]
 #: member is unconditionally stable and second order, the paper's choice.
 NEWMARK = {"average": (0.5, 0.25)}
 SCHEMES = ("newmark", "foh")
+#: Factor of the finer grid a full car's drive is computed on. At the
+#: recording's own rate the ``"foh"`` scheme's one error, the road's
+#: curvature between samples, reaches the axles' accelerations through the
+#: tyre directly: ``k_t / m_u h^2 / 12`` of them at every frequency, 0.27 %
+#: too little for :class:`roadfrf.vehicle.FullCar` at 400 Hz, which biased
+#: the IRI of its estimated wheel paths by 0.1 %, as much as their 90 %
+#: intervals are wide. Eight times finer it is 0.004 % (0.003 % at 2 Hz,
+#: measured against the exact FRF).
+DRIVE_OVERSAMPLE = 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -377,6 +386,14 @@ def add_noise(
     return y + level * std * gen.standard_normal(y.shape)
 
 
+def _check_oversample(factor) -> None:
+    """Refuse an oversampling factor below 1."""
+    if factor < 1:
+        raise InputError(
+            f"Oversampling factor {factor!r} must be an integer >= 1.", parameter="factor"
+        )
+
+
 def oversampled(
     road_of_time: Callable[[np.ndarray], np.ndarray],
     time_s: np.ndarray,
@@ -402,10 +419,7 @@ def oversampled(
     fs_hz : float
         The fine grid's sampling rate (Hz).
     """
-    if factor < 1:
-        raise InputError(
-            f"Oversampling factor {factor!r} must be an integer >= 1.", parameter="factor"
-        )
+    _check_oversample(factor)
     t = np.asarray(time_s, dtype=float)
     h = (t[-1] - t[0]) / (t.size - 1)
     fine_t = t[0] + np.arange(factor * (t.size - 1) + 1) * (h / factor)
@@ -597,6 +611,7 @@ def _drive_over_tracks(
     sensors,
     scheme: Scheme,
     taper_m: float,
+    oversample: int = 1,
 ) -> tuple[Recording, np.ndarray, np.ndarray]:
     """A drive whose axles follow one or more levelled roads (wheel paths).
 
@@ -606,7 +621,8 @@ def _drive_over_tracks(
     every ``min(0.05, 1 / (16 n_max))`` m, levelled at both ends
     (:func:`roadfrf.roads.level_ends`), and a cubic spline of it gives the
     rear and front contacts (a wheelbase ahead) and their rates
-    ``dr/dt = dr/dx ds/dt``.
+    ``dr/dt = dr/dx ds/dt``. The response is computed ``oversample`` times
+    finer (:data:`DRIVE_OVERSAMPLE`) and every ``oversample``-th sample kept.
 
     Parameters
     ----------
@@ -633,6 +649,8 @@ def _drive_over_tracks(
         Integration scheme.
     taper_m : float
         Length of the ramps that level the roads at each end (m).
+    oversample : int
+        Factor of the finer grid the response is computed on, >= 1.
 
     Returns
     -------
@@ -648,25 +666,41 @@ def _drive_over_tracks(
     v0, v1 = v0_m_s, v1_m_s
     duration = 2 * road_length_m / abs(v0 + v1)
     n = int(round(duration * fs_hz))
+    _check_oversample(oversample)
     t = np.arange(n) / fs_hz
-    s = v0 * t + (v1 - v0) * t**2 / (2 * duration)  # signed travel of the rear wheels
-    speed = v0 + (v1 - v0) * t / duration  # ds/dt, exact (a difference quotient errs at the ends)
-    x_rear = s if v0 > 0 else road_length_m + s
+    fine = np.arange((n - 1) * oversample + 1) / (fs_hz * oversample)  # t on the finer grid
+
+    def _travel(time_s):  # signed travel of the rear wheels and its exact rate ds/dt
+        return (
+            v0 * time_s + (v1 - v0) * time_s**2 / (2 * duration),
+            v0 + (v1 - v0) * time_s / duration,  # a difference quotient errs at the ends
+        )
+
+    s, speed = _travel(t)
+    s_fine, speed_fine = _travel(fine)
     top = max(road.n_cycles_m[-1] for road, _ in tracks)
     spacing = min(0.05, 1.0 / (16 * top))
     n_grid = int(np.ceil((road_length_m + wheelbase_m) / spacing)) + 1
     grid = np.arange(n_grid) * spacing
     window = level_ends(grid, road_length_m, wheelbase_m, taper_m)
-    positions = np.vstack([x_rear, x_rear + wheelbase_m])  # rear, front
+    shift = 0.0 if v0 > 0 else road_length_m
     contacts = np.empty((2 * len(tracks), n))
-    rates = np.empty((2 * len(tracks), n))
+    fine_contacts = np.empty((2 * len(tracks), fine.size))
+    fine_rates = np.empty((2 * len(tracks), fine.size))
     for road, rows in tracks:
         spline = CubicSpline(grid, road.sample(0.0, spacing, n_grid) * window)
-        contacts[list(rows)] = spline(positions)
-        rates[list(rows)] = spline(positions, 1) * speed
+        for i, x_m in zip(rows, (shift + s_fine, shift + s_fine + wheelbase_m), strict=True):
+            fine_contacts[i] = spline(x_m)  # rear, front
+            fine_rates[i] = spline(x_m, 1) * speed_fine
+        contacts[list(rows)] = spline(np.vstack([shift + s, shift + s + wheelbase_m]))
     clean = simulate_response(
-        mat, contacts, fs_hz, sensors=sensors, scheme=scheme, road_rate_m_s=rates
-    )
+        mat,
+        fine_contacts,
+        fs_hz * oversample,
+        sensors=sensors,
+        scheme=scheme,
+        road_rate_m_s=fine_rates,
+    )[:, ::oversample]
     recording = _noisy_recording(
         mat, clean, t, speed, noise=noise, seed=seed, sensors=sensors, source="simulated drive"
     )

@@ -25,6 +25,7 @@ from .errors import InputError
 from .records import Diagnostics, Profile, Recording
 from .roads import RoadSeries, hump_contacts, iso8608_road
 from .simulate import (
+    DRIVE_OVERSAMPLE,
     Scheme,
     _check_drive_speeds,
     _check_speed,
@@ -254,6 +255,7 @@ def simulate_fullcar_drive(
     sensors=None,
     scheme: Scheme = "foh",
     taper_m: float = 10.0,
+    oversample: int = DRIVE_OVERSAMPLE,
 ) -> tuple[Recording, Profile]:
     """A full car's drive over two wheel paths, at a constant or linearly changing speed.
 
@@ -286,6 +288,10 @@ def simulate_fullcar_drive(
         Integration scheme.
     taper_m : float
         Length of the ramps that level the roads at each end (m).
+    oversample : int
+        Factor of the finer grid the response is computed on
+        (:data:`roadfrf.simulate.DRIVE_OVERSAMPLE`: the tyres pass the
+        road's curvature between samples to the axles).
 
     Returns
     -------
@@ -320,6 +326,7 @@ def simulate_fullcar_drive(
         sensors=sensors,
         scheme=scheme,
         taper_m=taper_m,
+        oversample=oversample,
     )
     truth = Profile.two_track(
         recording.time_s,
