@@ -52,11 +52,12 @@ PASS_SPEEDS_M_S = (6.0, 9.0, 13.0, 17.0)
 DRIVE_S = 300.0
 
 
-def hump_drive(car: HalfCar, seed: int = 5, hump=HUMP):
+def hump_drive(car: HalfCar, seed: int = 5, hump=HUMP, background: float = 1.0):
     """A 5-minute drive over a class A road with the hump at four places (module docstring).
 
     The speed holds each pass speed for 16 s around its pass and changes
-    linearly in between; the passes fall at times that are no sample's.
+    linearly in between; the passes fall at times that are no sample's. The
+    road's elevation is scaled by ``background`` (0: the humps on a level road).
     """
     centres = np.linspace(0, DRIVE_S, len(PASS_SPEEDS_M_S) + 2)[1:-1]
     times = centres + np.array([7.013, -11.21, 5.377, -3.0911])
@@ -76,6 +77,7 @@ def hump_drive(car: HalfCar, seed: int = 5, hump=HUMP):
     spacing = 0.05
     grid = np.arange(0, length + car.wheelbase_m + 1, spacing)
     base = road.sample(0.0, spacing, grid.size) * level_ends(grid, length, car.wheelbase_m, 10.0)
+    base = background * base
     spline = CubicSpline(grid, base)
 
     def elevation(x):

@@ -143,6 +143,7 @@ def calibrate_command(args, recordings):
                 force=args.force,
             )
             _report_passes(frf.info.get("passes", []))
+            _report_ratios(frf.info.get("drive_ratios"))
         else:
             if args.speed is not None:
                 raise InputError(
@@ -192,6 +193,18 @@ def _report_passes(passes) -> None:
         print(
             f"{PROG}: pass at t = {p['time_s']:.2f} s, {abs(p['speed_m_s']):.3g} m/s, matched "
             f"filter {p['level']:.3g}: {what}",
+            file=sys.stderr,
+        )
+
+
+def _report_ratios(ratios) -> None:
+    """How much steady driving the ratios between the channels came from (find_humps)."""
+    if ratios:
+        seconds = 0.5 * ratios["window_s"] * (sum(ratios["windows"]) + len(ratios["windows"]))
+        speeds = ", ".join(f"{abs(v):.3g}" for v in ratios["speeds_m_s"])
+        print(
+            f"{PROG}: the car also fitted to the ratios between its channels over "
+            f"{seconds:.0f} s of steady driving at {speeds} m/s",
             file=sys.stderr,
         )
 

@@ -28,9 +28,17 @@ only need finding, timing and checking.
    cross-correlation of its record with the response the FRF predicts
    (weighted by the background noise, peak refined by a parabola on an
    8-times finer lag grid), and the FRF refitted, :data:`REFINE_ROUNDS`
-   times. A pass whose residual stays far above the noise while the
-   others fit (:data:`MISMATCH_RATIO`) is not this hump (an obstacle, a
-   pothole, another bump) and is left out.
+   times, with the maximum-likelihood weights of the background road.
+   The half car is fitted with a time shift of each pass (a re-timing
+   against the fitted FRF would drift: a common shift of every pass and
+   the tyres' damping are nearly the same phase lead, and alternating
+   the two walked 1 ms off, 12 % of the FRF at 20 Hz), and with the
+   ratios between the channels over the whole drive's steady stretches
+   (:mod:`roadfrf.drive_ratios`), which do not depend on the road: the
+   passes alone, in the road's own response, left the body modes 20 %
+   off below 2 Hz. A pass whose residual stays far above the noise while
+   the others fit (:data:`MISMATCH_RATIO`) is not this hump (an
+   obstacle, a pothole, another bump) and is left out.
 
 The noise each pass should leave is the drive's own background: the
 channels' Welch PSD ``S(f)`` away from the passes, ``E |N|^2 = n fs S / 2``
@@ -46,6 +54,7 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
+from .drive_ratios import channel_ratios
 from .errors import InputError
 from .frf import output_frf
 from .humps import HumpData, HumpPass, _sampled_spectrum, pass_data
@@ -89,7 +98,7 @@ MISMATCH_RATIO = 4.0
 #: Largest change of a pass's timing at the first re-timing (s).
 FIRST_LAG_S = 0.5
 #: Re-timing and refitting rounds after the first fit.
-REFINE_ROUNDS = 3
+REFINE_ROUNDS = 1
 #: Matched-filter speeds: one per this relative step of speed.
 SPEED_STEP = 0.03
 #: Channels the generic car of the matched filter knows.
@@ -473,6 +482,9 @@ def calibrate_drive(
             f"({_summary(reports)}); at least two at different speeds are required."
         )
     names = tuple(search.sensors)
+    road_free = channel_ratios(
+        recording, names, wheelbase_m=wheelbase_m, speeds_m_s=_speeds(recording, speed_m_s)
+    )
     frf = None
     for round_ in range(REFINE_ROUNDS + 1):
         data = pass_data(passes, wheelbase_m=wheelbase_m, shape=hump_shape, sensors=names)
@@ -485,11 +497,16 @@ def calibrate_drive(
             shape=hump_shape,
             names=[p.recording.source for p in passes],
             force=True,
-            coloured=last,  # timing by the white fit (it cannot absorb a delay), then ML weights
+            coloured=round_ > 0,  # coarse timing by the white fit, then ML weights (timed with it)
             starts=None if frf is None else [_modes(frf)],
+            ratios=road_free,
+            delays=True,
         )
         ratios = np.array(frf.info["verdict"]["pass_ratios"])
         if last:
+            fitted = frf.info.get("halfcar", {}).get("delays_s")
+            if frf.method == "halfcar" and fitted is not None:  # the timing the FRF was fitted with
+                passes = _shifted(passes, fitted)
             break
         bad = (ratios > MISMATCH_RATIO) & (ratios > 3 * np.median(ratios))
         if bad.any() and (~bad).sum() >= 2:
@@ -506,19 +523,20 @@ def calibrate_drive(
         H = frf.response(data.freq_hz)
         # The first re-timing may move a pass by up to half a second: a body
         # channel alone times a pass no better than its slow response.
-        shift = _retime(data, H, noise, band, FIRST_LAG_S if round_ == 0 else 0.05)
-        passes = [
-            HumpPass(
-                p.recording, p.lead_time_s + dt, p.speed_m_s, p.trail_delay_s, p.trail_speed_m_s
-            )
-            for p, dt in zip(passes, shift, strict=True)
-        ]
+        fitted = frf.info.get("halfcar", {}).get("delays_s") if frf.method == "halfcar" else None
+        if round_ > 0 and fitted is not None:  # timed with the car, not against it
+            shift = np.asarray(fitted)
+        else:
+            shift = _retime(data, H, noise, band, FIRST_LAG_S if round_ == 0 else 0.05)
+        passes = _shifted(passes, shift)
     if np.unique(np.round(data.speeds_m_s, 1)).size < 2:
         raise InputError(
             f"{recording.source}: the passes used are all at {data.speeds_m_s[0]:.3g} m/s; "
             "passes at two or more different speeds are required."
         )
     verdict = frf.info["verdict"]
+    if road_free is not None and frf.method == "halfcar":
+        frf.info["drive_ratios"] = road_free.as_info()
     frf.info["passes"] = [
         {
             "time_s": r.time_s,
@@ -544,6 +562,14 @@ def calibrate_drive(
         raise UnexplainedData(f"Calibration refused: {verdict['reason']}.", v)
     final = HumpSearch(passes, reports, search.background_psd, search.psd_freq_hz, names)
     return frf, final
+
+
+def _shifted(passes, shift_s) -> list:
+    """``passes`` with their lead times moved by ``shift_s`` (s, one per pass)."""
+    return [
+        HumpPass(p.recording, p.lead_time_s + dt, p.speed_m_s, p.trail_delay_s, p.trail_speed_m_s)
+        for p, dt in zip(passes, shift_s, strict=True)
+    ]
 
 
 def _modes(frf) -> tuple:

@@ -19,7 +19,10 @@ noise-weighted output error as the modal fit,
     - \\sum_i H_{yr,ci}(\\omega; \\theta) R_{it}(\\omega)|^2}{n \\sigma_c^2},
 
 from starting points read off the modal fit's poles (bounce and hop
-frequencies) for two axle-to-body mass ratios.
+frequencies) for two axle-to-body mass ratios. Passes found in a drive
+add a time shift per pass to the unknowns and, when the drive holds the
+three channels, the normalised residuals of its road-free channel ratios
+(:mod:`roadfrf.drive_ratios`) to the cost.
 """
 
 from __future__ import annotations
@@ -111,8 +114,21 @@ def halfcar_from_theta(theta: np.ndarray, wheelbase_m: float) -> HalfCar:
     )
 
 
-def _starts(poles_hz: np.ndarray, damping: np.ndarray, wheelbase_m: float) -> list[np.ndarray]:
-    """Starting half cars from the modal fit: body modes set the springs, hop modes the tyres."""
+#: Starting tyre damping over tyre stiffness (s) when the passes' timing is
+#: fitted too: a typical tyre's (100 to 500 N s/m on 200 to 300 kN/m). From
+#: next to nothing the search could not raise it (the cost is flat in its
+#: logarithm there) and would put the tyre's phase lead into the timing.
+TYRE_LEAD_S = 5e-4
+
+
+def _starts(
+    poles_hz: np.ndarray, damping: np.ndarray, wheelbase_m: float, tyre_lead_s: float = 0.0
+) -> list[np.ndarray]:
+    """Starting half cars from the modal fit: body modes set the springs, hop modes the tyres.
+
+    The tyre damping starts at ``tyre_lead_s`` times the tyre stiffness when
+    that is > 0, else at a thousandth of the suspension damping.
+    """
     f = np.sort(np.asarray(poles_hz, dtype=float))
     body_hz = f[0] if f.size else 1.0
     hop_hz = float(np.clip(np.median(f[f > 3.0]) if np.any(f > 3.0) else 9.0, 4.0, 25.0))
@@ -125,6 +141,8 @@ def _starts(poles_hz: np.ndarray, damping: np.ndarray, wheelbase_m: float) -> li
         kt = axle_ratio * w_hop**2 - k
         c = zeta * w_body  # 2 zeta w m / 2 dampers
         J = 0.25 * wheelbase_m**2 * 1.2
+        kt = max(kt, 10 * k)
+        ct = tyre_lead_s * kt if tyre_lead_s > 0 else 1e-3 * c
         theta = np.log(
             [
                 J,
@@ -132,12 +150,12 @@ def _starts(poles_hz: np.ndarray, damping: np.ndarray, wheelbase_m: float) -> li
                 axle_ratio,
                 k,
                 k,
-                max(kt, 10 * k),
-                max(kt, 10 * k),
+                kt,
+                kt,
                 c,
                 c,
-                1e-3 * c,
-                1e-3 * c,
+                ct,
+                ct,
             ]
         )
         starts.append(np.concatenate([theta, [0.0]]))
@@ -152,6 +170,8 @@ def fit_halfcar(
     damping,
     noise_power=None,
     fixed: dict | None = None,
+    ratios=None,
+    delays: bool = False,
 ) -> tuple[ModelResponse, dict]:
     """Fit a half car to hump data (see the module docstring).
 
@@ -184,13 +204,25 @@ def fit_halfcar(
         Parameters held at given values (SI units per kg of body mass) by
         :class:`~roadfrf.vehicle.HalfCar` field name, such as
         :data:`BODY_ONLY_FIXED`; the others are fitted.
+    ratios : roadfrf.drive_ratios.ChannelRatios, optional
+        The road-free ratios between the channels of a whole drive: their
+        normalised residuals join the hump passes' in the cost (the passes
+        fix the scale, the drive the body modes).
+    delays : bool, default False
+        Fit a time shift ``tau_t`` of each pass with the car, its road
+        spectra ``R_t exp(-2 pi j f tau_t)`` (passes found in a drive, whose
+        timing a separate re-timing would trade against the car's tyre
+        damping, a phase lead of nearly the same form).
 
     Returns
     -------
     model : ModelResponse
         The fitted half car's FRF (s^-2) for ``data.sensors``.
     info : dict
-        ``cost``, half the weighted residual sum of squares (dimensionless),
+        ``cost``, half the weighted residual sum of squares of the passes
+        (dimensionless); with ``ratios``, ``ratio_cost`` the same of the
+        ratios and ``ratio_bins`` their number of bins; with ``delays``,
+        ``delays_s`` the time shift of each pass (s);
         and ``half_car_per_unit_body_mass``, the fitted parameters (SI units
         per kg of body mass) by :class:`~roadfrf.vehicle.HalfCar` field name.
     """
@@ -203,11 +235,20 @@ def fit_halfcar(
     wheelbase = float(data.wheelbase_m)
     sensors = data.sensors
 
-    def _residual(theta):
+    n_delays = R.shape[0] if delays else 0
+
+    def _residual(x):
+        theta, tau_ms = _full(x[: x.size - n_delays]), x[x.size - n_delays :]
         mats = halfcar_from_theta(theta, wheelbase).matrices()
         H = output_frf(mats, f, sensors)  # (q, 2, nf)
-        r = (Y - np.einsum("qcf,tcf->tqf", H, R)) * sqrt_w
-        return np.concatenate([r.real.ravel(), r.imag.ravel()])
+        Rt = R
+        if n_delays:  # R_t exp(-2 pi j f tau_t), tau in ms for the search's scaling
+            Rt = R * np.exp(-2j * np.pi * 1e-3 * tau_ms[:, None, None] * f[None, None, :])
+        r = (Y - np.einsum("qcf,tcf->tqf", H, Rt)) * sqrt_w
+        out = np.concatenate([r.real.ravel(), r.imag.ravel()])
+        if ratios is None:
+            return out
+        return np.concatenate([out, ratios.residual(output_frf(mats, ratios.freq_hz, sensors))])
 
     held = {_THETA_INDEX[k]: np.log(v) for k, v in (fixed or {}).items()}
     free = np.array([i for i in range(12) if i not in held])
@@ -220,10 +261,10 @@ def fit_halfcar(
         return theta
 
     best = None
-    for theta0 in _starts(poles_hz, damping, wheelbase):
+    for theta0 in _starts(poles_hz, damping, wheelbase, TYRE_LEAD_S if delays else 0.0):
         sol = scipy.optimize.least_squares(
-            lambda x: _residual(_full(x)),
-            theta0[free],
+            _residual,
+            np.concatenate([theta0[free], np.zeros(n_delays)]),
             method="lm",
             xtol=1e-10,
             ftol=1e-12,
@@ -231,10 +272,17 @@ def fit_halfcar(
         )
         if best is None or sol.cost < best.cost:
             best = sol
-    car = halfcar_from_theta(_full(best.x), wheelbase)
+    car = halfcar_from_theta(_full(best.x[: best.x.size - n_delays]), wheelbase)
     model = ModelResponse(car.matrices(), tuple(sensors))
     params = {name: float(getattr(car, name)) for name in car.__dataclass_fields__}
-    info = {"cost": float(best.cost), "half_car_per_unit_body_mass": params}
+    n_hump = 2 * Y.size
+    cost = 0.5 * float(np.sum(best.fun[:n_hump] ** 2))  # the passes' part, as the modal fit's
+    info = {"cost": cost, "half_car_per_unit_body_mass": params}
+    if n_delays:
+        info["delays_s"] = [float(d) * 1e-3 for d in best.x[best.x.size - n_delays :]]
+    if ratios is not None:
+        info["ratio_cost"] = 0.5 * float(np.sum(best.fun[n_hump:] ** 2))
+        info["ratio_bins"] = int(best.fun.size - n_hump) // 2
     if fixed:
         info["fixed"] = {k: float(v) for k, v in fixed.items()}
     return model, info

@@ -33,6 +33,7 @@ two methods are in :mod:`roadfrf.paper_fit`, the modal fit in
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import Literal
 
 import numpy as np
@@ -93,14 +94,19 @@ def _shape_info(shape) -> dict:
 HALFCAR_TOLERANCE = 5.0
 
 
-def _prefer_halfcar(data: HumpData, fit: ModalFit, noise_power=None):
+def _prefer_halfcar(
+    data: HumpData, fit: ModalFit, noise_power=None, ratios=None, delays: bool = False
+):
     """The grey-box half car when the sensors allow it and the data do not reject it.
 
     Both models are compared on the same noise-weighted cost; the half car
     (12 parameters) is kept unless the modal model (poles, participations and
     per-sensor residues) fits better by more than ``HALFCAR_TOLERANCE`` per
     extra parameter. Returns the model kept, its method name and what to
-    record of the comparison.
+    record of the comparison. ``ratios`` (a drive's road-free channel
+    ratios, :mod:`roadfrf.drive_ratios`) join the half car's fit; the
+    comparison is on the passes' cost alone. With ``delays`` the half car
+    is fitted with a time shift of each pass (kept only with the half car).
     """
     from .halfcar_fit import BODY_ONLY_FIXED, HALF_CAR_SENSORS, fit_halfcar
 
@@ -114,7 +120,7 @@ def _prefer_halfcar(data: HumpData, fit: ModalFit, noise_power=None):
     modal_cost = 0.5 * float(np.sum(np.abs(data.Y[..., band] - pred) ** 2 * weights))
     fixed = BODY_ONLY_FIXED if tuple(data.sensors) == ("body",) else None
     model, info = fit_halfcar(
-        data, band, sigma, fit.poles_hz, fit.damping_ratio, noise_power, fixed
+        data, band, sigma, fit.poles_hz, fit.damping_ratio, noise_power, fixed, ratios, delays
     )
     n_modal = 4 * modal.poles_rad_s.size + data.Y.shape[1] * (2 * modal.poles_rad_s.size - 1)
     margin = HALFCAR_TOLERANCE * max(n_modal - 12 + len(fixed or ()), 1)
@@ -239,6 +245,8 @@ def fit_passes(
     coloured: bool = False,
     two_speeds: bool = True,
     starts=None,
+    ratios=None,
+    delays: bool = False,
 ) -> FRF:
     """The FRF of hump passes on one grid by ``method``, judged against the noise.
 
@@ -270,6 +278,14 @@ def fit_passes(
     starts : sequence of (freqs_hz, damping_ratios), optional
         Starting poles of the modal search (:func:`fit_modal`), such as a
         previous fit's modes when only the passes' timing has changed.
+    ratios : roadfrf.drive_ratios.ChannelRatios, optional
+        The road-free channel ratios of the drive the passes were cut from,
+        fitted with them by the half car (:func:`roadfrf.halfcar_fit.fit_halfcar`).
+    delays : bool, default False
+        Fit a time shift of each pass with the half car; when the half car
+        is kept, ``info["halfcar"]["delays_s"]`` holds them (s, positive when
+        a pass's record is later than its timing said) and the verdict
+        judges the passes so shifted.
 
     Returns
     -------
@@ -320,8 +336,11 @@ def fit_passes(
                 raise UnexplainedData(f"Calibration refused: {early.reason}.", early)
         if method == "halfcar":
             model, method, common["halfcar"] = _prefer_halfcar(
-                data, fit, noise_power if coloured else None
+                data, fit, noise_power if coloured else None, ratios, delays
             )
+            if method == "halfcar" and "delays_s" in common["halfcar"]:
+                tau = np.array(common["halfcar"]["delays_s"])[:, None, None]
+                data = replace(data, R=data.R * np.exp(-2j * np.pi * f[None, None, :] * tau))
         H = model.response(f)
     else:
         H_direct = direct_frf(data.Y, data.R)
