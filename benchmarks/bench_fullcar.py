@@ -14,9 +14,10 @@ per class), estimated with the exact full-car FRF by ``roadfrf.estimate``
   segment's relative error. Goal: <= 5 %.
 - MRI per 100 m against the true MRI, worst segment. Goal: <= 3 %.
 - Coverage of the nominal 90 % intervals of each path's IRI and of MRI
-  (:func:`roadfrf.posterior_paths.with_wheel_paths_interval`) over 144
-  segments of 100 m (classes A-C, three drives each, exact FRF). Goal: 85
-  to 95 %; until it is met roadfrf writes no interval for two paths.
+  (:func:`roadfrf.posterior_paths.with_wheel_paths_interval`) over 240
+  segments of 100 m (classes A-C, five drives each with its own seed, exact
+  FRF, noise and road spectra from the data), with all seven sensors (case
+  A) and with the body's three alone (case D). Goal: 85 to 95 %.
 
 Each figure twice: with the exact FRF, and with the FRF calibrated from
 simulated hump passes (:func:`roadfrf.fullcar_fit.calibrate_full_car`; full
@@ -256,42 +257,53 @@ def run() -> list[dict]:
     return rows + coverage()
 
 
-#: Drives of the interval coverage check: seeds per class (3 x 3 x 16 segments).
-COVERAGE_SEEDS = (31, 32, 33)
+#: Drives of the interval coverage check: each class its own seeds (one seed would
+#: drive the same road scaled in every class, the noise being relative), 3 x 5 x 16
+#: segments of 100 m.
+COVERAGE_SEEDS = {"A": (31, 32, 33, 34, 35), "B": (1031, 1032, 1033, 1034, 1035)}
+COVERAGE_SEEDS["C"] = (2031, 2032, 2033, 2034, 2035)
 COVERAGE_GOAL = (0.85, 0.95)
+
+
+#: Sensor cases of the coverage check: all seven channels (case A), and the body's
+#: three alone (case D: the fewest that show two paths and their noise).
+COVERAGE_SENSORS = {"A": None, "D": ("body", "body_left", "body_right")}
 
 
 def coverage() -> list[dict]:
     """How often the nominal 90 % intervals of each path's IRI and of MRI hold the truth."""
     exact = model_frf(CAR.matrices(), CAR.wheelbase_m)
-    hits = {"iri_left": [], "iri_right": [], "mri": []}
-    for road_class in CLASSES:
-        for seed in COVERAGE_SEEDS:
+    names = ("iri_left", "iri_right", "mri")
+    hits = {(case, name): [] for case in COVERAGE_SENSORS for name in names}
+    for road_class, seeds in COVERAGE_SEEDS.items():
+        for seed in seeds:
             rec, truth, _, _ = _scenario(road_class, seed)
-            paths, _, posterior = estimate_wheel_paths(
-                rec.matrix(), FS_HZ, rec.speed_m_s, exact, rec.sensors
-            )
-            report = with_wheel_paths_interval(
-                iri_wheel_paths(truth.distance_m, paths[0], paths[1]),
-                truth.distance_m,
-                posterior,
-                seed=seed,
-            )
             true = iri_wheel_paths(truth.distance_m, truth.left_m, truth.right_m)
-            for name, inside in hits.items():
-                t = getattr(true, f"{name}_m_km")
-                low, high = (getattr(report, f"{name}_{e}_m_km") for e in ("low", "high"))
-                inside.extend((t >= low) & (t <= high))
+            for case, sensors in COVERAGE_SENSORS.items():
+                sensors = sensors or rec.sensors
+                paths, _, posterior = estimate_wheel_paths(
+                    rec.matrix(sensors), FS_HZ, rec.speed_m_s, exact, sensors
+                )
+                report = with_wheel_paths_interval(
+                    iri_wheel_paths(truth.distance_m, paths[0], paths[1]),
+                    truth.distance_m,
+                    posterior,
+                    seed=seed,
+                )
+                for name in names:
+                    t = getattr(true, f"{name}_m_km")
+                    low, high = (getattr(report, f"{name}_{e}_m_km") for e in ("low", "high"))
+                    hits[case, name].extend((t >= low) & (t <= high))
     lo, hi = COVERAGE_GOAL
     return [
         {
-            "name": f"90 % interval of {name}, coverage over {len(v)} segments (A-C)",
+            "name": f"case {case}, 90 % {name}: coverage of {len(v)} segments",
             "value": 100 * float(np.mean(v)),
             "unit": "%",
             "goal": f"{100 * lo:g} to {100 * hi:g} %",
             "passed": bool(lo <= np.mean(v) <= hi),
         }
-        for name, v in hits.items()
+        for (case, name), v in hits.items()
     ]
 
 

@@ -31,7 +31,7 @@ from roadfrf.inversion_tracks import (
     wheel_path_frf,
 )
 from roadfrf.io import write_recording
-from roadfrf.iri_paths import iri_wheel_paths
+from roadfrf.iri_paths import INTERVAL_COLUMNS, iri_wheel_paths
 from roadfrf.records import Profile, Recording
 from roadfrf.roads import iso8608_road
 from roadfrf.simulate import simulate_drive
@@ -370,9 +370,15 @@ def test_joint_draws_have_the_posterior_covariance():
     assert np.array_equal(post.draw_paths(5, seed=9), post.draw_paths(5, seed=9))
 
 
-def test_cli_report_writes_no_two_path_interval_yet(cli_run):
-    # Their coverage is below the stated level (roadfrf.posterior_paths): none is written.
-    assert cli_run["iri.csv"].read_text().splitlines()[0] == IRI_HEADER
+def test_cli_report_has_ordered_two_path_intervals(cli_run):
+    # roadfrf estimate --report: each path's and MRI's 90 % interval beside its value.
+    header = cli_run["iri.csv"].read_text().splitlines()[0].split(",")
+    assert header == [*IRI_HEADER.split(",")[:5], *INTERVAL_COLUMNS, *IRI_HEADER.split(",")[5:]]
+    a = np.genfromtxt(cli_run["iri.csv"], delimiter=",", names=True, dtype=None, encoding="utf-8")
+    for name in ("iri_left", "iri_right", "mri"):
+        low, value, high = a[f"{name}_low"], a[name], a[f"{name}_high"]
+        assert np.all(np.isfinite(low)) and np.all(low <= value) and np.all(value <= high)
+        assert np.all(low < high)
 
 
 def test_two_path_interval_columns(drive):
@@ -380,10 +386,11 @@ def test_two_path_interval_columns(drive):
     from roadfrf.wheel_paths import estimate_wheel_paths
 
     rec, truth = drive
-    assert roadfrf.estimate(rec, FRF_FULL).posterior is None  # not attached (posterior_paths)
     paths, _, posterior = estimate_wheel_paths(
         rec.matrix(), FS_HZ, rec.speed_m_s, FRF_FULL, rec.sensors
     )
+    attached = roadfrf.estimate(rec, FRF_FULL).posterior  # the profile carries the same
+    assert np.array_equal(attached.draw_paths(3, seed=4), posterior.draw_paths(3, seed=4))
     report = iri_wheel_paths(truth.distance_m, paths[0], paths[1])
     report = with_wheel_paths_interval(report, truth.distance_m, posterior, n_draws=20)
     names = list(report.columns())

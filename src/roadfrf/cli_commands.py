@@ -496,7 +496,18 @@ def _cmd_estimate(args) -> int:
                 )
         except InputError as exc:
             raise InputError(f"--report {args.report}: {_lower_first(str(exc))}") from None
-        if profile.posterior is not None:  # iri_low, iri_high (roadfrf.posterior)
+        if profile.is_two_track and hasattr(profile.posterior, "draw_paths"):
+            from .posterior_paths import with_wheel_paths_interval  # iri_left_low ... mri_high
+
+            table = with_wheel_paths_interval(
+                table,
+                profile.distance_m,
+                profile.posterior,
+                last_segment=args.last_segment,
+                n_draws=args.draws,
+                level=args.interval,
+            )
+        elif profile.posterior is not None and not profile.is_two_track:  # iri_low, iri_high
             from .posterior import with_iri_interval
 
             table = with_iri_interval(

@@ -250,11 +250,10 @@ def estimate_profile(
             f"the record starts or ends in motion; its channels were tapered over "
             f"{EDGE_TAPER_S:g} s there."
         )
-    posterior = None  # only the offline Wiener estimate of one track has one
+    posterior = None  # only the offline Wiener estimates have one
     if is_full_car(frf):  # two wheel paths, jointly (roadfrf.wheel_paths)
-        # The paths' joint posterior is not attached: its intervals cover less than
-        # they state (roadfrf.posterior_paths), so the profile carries none.
-        paths, diag, _ = estimate_wheel_paths(
+        # Their joint posterior at constant speed (roadfrf.posterior_paths); None in windows.
+        paths, diag, posterior = estimate_wheel_paths(
             y,
             fs,
             v,
@@ -268,7 +267,9 @@ def estimate_profile(
         )
         if band_m is not None:
             diag = _narrowing(diag, band_m, diag.band_m, fs, float(np.max(np.abs(v))))
-        return Profile.two_track(t, travel_m(t, v), paths[0], paths[1], diagnostics=diag)
+        return Profile.two_track(
+            t, travel_m(t, v), paths[0], paths[1], diagnostics=diag, posterior=posterior
+        )
     if online and online_method == "stream":
         elevation, info = stream_batch(y, fs, v, frf, names, band_m=band_m, **settings)
         noise = info.pop("noise_std_m_s2")

@@ -23,16 +23,27 @@ code asks of a profile's posterior. :func:`with_wheel_paths_interval` gives
 a two-path IRI report its central intervals per segment (``iri_left_low``,
 ..., ``mri_high``).
 
-**Not yet honest.** Over 144 simulated segments of 100 m (classes A-C,
-exact FRF, 5 % noise; ``benchmarks/bench_fullcar.py``) the nominal 90 %
-intervals held the true IRI in 69 to 85 % of the segments per path and 71 to
-78 % for MRI, where one track's intervals hold it in 87 to 90 % on the same
-roads: the actual error exceeds the posterior ``P`` 1.3 to 2.2 times at the
-longest waves even with the true spectra and noise. ``roadfrf.estimate``
-therefore attaches no posterior to a two-path profile and ``roadfrf estimate
---report`` writes no interval for it; the posterior comes from
-:func:`roadfrf.wheel_paths.estimate_wheel_paths`, and these functions are
-kept for that work.
+**Honest at the stated level.** Over 240 simulated segments of 100 m
+(classes A-C, five drives each, exact FRF, 5 % noise, the noise and the
+road spectra from the data; ``benchmarks/bench_fullcar.py``) the nominal
+90 % intervals hold the true IRI in 89.2, 87.9 and 86.7 % of the segments
+(left path, right path, MRI) with all seven sensors, and in 88.8, 89.6 and
+87.1 % with the body's three alone. They used to hold it in 80 to 86 %
+(paths) and 75 % (MRI; 69 to 85 % and 71 to 78 % over the benchmark's
+former 144 segments, three drives each scaled to three classes), the truth
+nearly always above them, and just as often with the true spectra and noise
+in place of the estimated ones: the cause was not in ``P`` but in the
+simulated drive, whose axle channels were 0.27 % short of the car's
+acceleration at every frequency (the first-order hold's curvature error,
+passed to the axles by the tyres; see
+:data:`roadfrf.simulate.DRIVE_OVERSAMPLE`). An error proportional to the
+road made the paths that much too smooth and their IRI 0.1 % too low, as
+much as these intervals are wide with seven channels (about +-0.25 % of
+IRI); a full car's drive is now computed eight times finer. The posterior
+is stationary: the first and last segment of a record, where the data stop,
+hold the truth less often than the others (70 to 90 % of the 30 end
+segments per figure, 88 to 90 % of the 210 others). It takes the FRF as
+exact: a calibrated FRF's own error is not in it.
 """
 
 from __future__ import annotations

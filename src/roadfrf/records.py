@@ -321,8 +321,10 @@ class Profile:
         ``right`` instead (method.md section 9).
     posterior : roadfrf.posterior.Posterior or None
         The estimate's posterior (its error spectrum, and draws from it) when
-        the estimator has one (the offline Wiener estimate of one track);
-        ``None`` otherwise: no interval rather than a wrong one.
+        the estimator has one (the offline Wiener estimate of one track, or
+        of two wheel paths at constant speed:
+        :class:`roadfrf.posterior_paths.WheelPathsPosterior`); ``None``
+        otherwise: no interval rather than a wrong one.
     """
 
     time_s: np.ndarray
