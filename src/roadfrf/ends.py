@@ -51,7 +51,11 @@ MOVING_RMS_FRACTION = 0.3
 
 
 def detrend(
-    accel: np.ndarray, degree: int = DETREND_DEGREE, measured: np.ndarray | None = None
+    accel: np.ndarray,
+    degree: int = DETREND_DEGREE,
+    measured: np.ndarray | None = None,
+    *,
+    out: np.ndarray | None = None,
 ) -> np.ndarray:
     """Each channel less its least-squares polynomial of ``degree`` in time.
 
@@ -70,22 +74,45 @@ def detrend(
     measured : ndarray of bool, shape (n,), optional
         The samples the polynomial is fitted to (all by default); it is
         removed from every sample.
+    out : ndarray, shape (q, n), optional
+        Where to write the result (the head of a zero-padded array, so that
+        an FFT of it copies nothing); a new array by default.
 
     Returns
     -------
     ndarray, shape (q, n)
-        The detrended accelerations.
+        The detrended accelerations (``out`` when given).
     """
     n = accel.shape[1]
-    V = np.polynomial.legendre.legvander(np.linspace(-1.0, 1.0, n), degree)  # (n, d + 1)
+    V = _legendre_rows(n, degree)  # (d + 1, n)
     # Normal equations: Legendre polynomials on [-1, 1] are nearly orthogonal, so
     # V^T V is well conditioned and (d + 1) x (d + 1); far faster than an SVD of V.
-    Vm, am = (V, accel) if measured is None else (V[measured], accel[:, measured])
-    coef = np.linalg.solve(Vm.T @ Vm, Vm.T @ am.T)
-    return accel - coef.T @ V.T
+    Vm, am = (V, accel) if measured is None else (V[:, measured], accel[:, measured])
+    coef = np.linalg.solve(Vm @ Vm.T, Vm @ am.T)  # (d + 1, q)
+    trend = np.matmul(coef.T, V, out=out)  # then y - trend in its place: one array of n
+    return np.subtract(accel, trend, out=trend)
 
 
-def edge_taper(accel: np.ndarray, fs_hz: float) -> np.ndarray:
+def _legendre_rows(n: int, degree: int) -> np.ndarray:
+    """``P_0 .. P_degree`` at ``n`` points spread over [-1, 1], one row each.
+
+    Bonnet's recursion ``k P_k = (2k - 1) x P_(k-1) - (k - 1) P_(k-2)``, as
+    :func:`numpy.polynomial.legendre.legvander` computes it (the same values),
+    laid out in rows so that each is one contiguous pass over the record.
+    """
+    x = np.linspace(-1.0, 1.0, n)
+    V = np.empty((degree + 1, n))
+    V[0] = 1.0
+    if degree > 0:
+        V[1] = x
+    for k in range(2, degree + 1):  # loop over degrees, not samples
+        V[k] = (V[k - 1] * x * (2 * k - 1) - V[k - 2] * (k - 1)) / k
+    return V
+
+
+def edge_taper(
+    accel: np.ndarray, fs_hz: float, *, ends: tuple[bool, bool] | None = None
+) -> np.ndarray:
     """Window for the accelerations (q, n): ramps of ``EDGE_TAPER_S`` at moving ends.
 
     See :data:`EDGE_TAPER_S`; ones where the car is at rest.
@@ -96,6 +123,8 @@ def edge_taper(accel: np.ndarray, fs_hz: float) -> np.ndarray:
         Accelerations (m/s^2).
     fs_hz : float
         Sampling rate (Hz).
+    ends : (bool, bool), optional
+        :func:`moving_ends` of ``accel`` when already known.
 
     Returns
     -------
@@ -109,7 +138,7 @@ def edge_taper(accel: np.ndarray, fs_hz: float) -> np.ndarray:
     k = min(int(round(EDGE_TAPER_S * fs_hz)), n // 4)
     if k == 0:
         return w
-    start, end = moving_ends(accel, fs_hz)
+    start, end = moving_ends(accel, fs_hz) if ends is None else ends
     ramp = 0.5 * (1 - np.cos(np.pi * (np.arange(k) + 0.5) / k))
     if start:
         w[:k] = ramp
@@ -140,7 +169,7 @@ def moving_ends(accel: np.ndarray, fs_hz: float) -> tuple[bool, bool]:
         Moving at the start, moving at the end.
     """
     probe = max(1, int(round(0.25 * fs_hz)))
-    rms = np.sqrt(np.mean(accel**2, axis=1))
+    rms = np.sqrt(np.einsum("ij,ij->i", accel, accel) / accel.shape[1])  # no squared copy
     head = np.sqrt(np.mean(accel[:, :probe] ** 2, axis=1))
     tail = np.sqrt(np.mean(accel[:, -probe:] ** 2, axis=1))
     return bool(np.median(head / rms) > MOVING_RMS_FRACTION), bool(
@@ -148,7 +177,9 @@ def moving_ends(accel: np.ndarray, fs_hz: float) -> tuple[bool, bool]:
     )
 
 
-def statistics_window(accel: np.ndarray, fs_hz: float) -> np.ndarray:
+def statistics_window(
+    accel: np.ndarray, fs_hz: float, *, ends: tuple[bool, bool] | None = None
+) -> np.ndarray:
     """Weights of the copy the noise and road spectrum come from: tapered at moving ends only.
 
     At an end where the car moves, a half-cosine over ``STATISTICS_TAPER / 2``
@@ -163,6 +194,8 @@ def statistics_window(accel: np.ndarray, fs_hz: float) -> np.ndarray:
         Accelerations (m/s^2), detrended.
     fs_hz : float
         Sampling rate (Hz).
+    ends : (bool, bool), optional
+        :func:`moving_ends` of ``accel`` when already known.
 
     Returns
     -------
@@ -170,9 +203,11 @@ def statistics_window(accel: np.ndarray, fs_hz: float) -> np.ndarray:
         Weights in [0, 1].
     """
     n = accel.shape[1]
-    start, end = moving_ends(accel, fs_hz)
-    tukey = scipy.signal.windows.tukey(n, STATISTICS_TAPER)
+    start, end = moving_ends(accel, fs_hz) if ends is None else ends
     w = np.ones(n)
+    if not (start or end):
+        return w
+    tukey = scipy.signal.windows.tukey(n, STATISTICS_TAPER)
     half = n // 2
     if start:
         w[:half] = tukey[:half]

@@ -49,7 +49,7 @@ from typing import Literal
 import numpy as np
 import scipy.fft
 
-from .ends import detrend, edge_taper, statistics_window
+from .ends import detrend, edge_taper, moving_ends, statistics_window
 from .errors import InputError
 from .frf import FRF, time_shift_frf
 from .noise import noise_from_data, road_psd_from_data, single_channel_noise
@@ -117,6 +117,12 @@ class Inversion:
         The road spectrum ``S = E |R1|^2`` the Wiener filter used.
     band_m : (float, float) or None
         The band of waves inverted (m), narrowed to what the record resolves.
+    tapered_ends : (bool, bool)
+        Whether the block was tapered at its start and at its end, where the
+        car was moving (:func:`roadfrf.ends.edge_taper`).
+    information : ndarray, shape (nf,), or None
+        ``g = h^H h`` per bin, the whitened FRF's information the track
+        form used (:func:`weighted_least_squares`); ``None`` for two tracks.
     """
 
     R1: np.ndarray
@@ -125,6 +131,8 @@ class Inversion:
     parameter: float | None
     road_psd: np.ndarray | None
     band_m: tuple[float, float] | None = None
+    tapered_ends: tuple[bool, bool] = (False, False)
+    information: np.ndarray | None = None
 
 
 def pad_length(n_samples: int, fs_hz: float) -> int:
@@ -371,7 +379,7 @@ def invert_track(
         )
         R1[active] = _filter_factors(ga, np.array([parameter]), regularization)[0] * za
     sigma = np.where(sigma > 0, sigma, np.finfo(float).tiny)
-    return Inversion(R1, freq_hz, sigma, parameter, psd)
+    return Inversion(R1, freq_hz, sigma, parameter, psd, information=g)
 
 
 def invert_two_track(
@@ -450,6 +458,7 @@ class _BlockSpectra:
     Hyr: np.ndarray  # (q, 2, idx.size)
     H1: np.ndarray  # (q, idx.size)
     band_m: tuple[float, float] | None  # the band of waves inverted, narrowed to the rate
+    tapered_ends: tuple[bool, bool] = (False, False)  # start, end: tapered (the car moving)
 
 
 def narrowed_band_m(
@@ -489,15 +498,25 @@ def _spectra(
     n = accel.shape[1]
     n_fft = pad_length(n, fs_hz)
     f = scipy.fft.rfftfreq(n_fft, 1.0 / fs_hz)
-    y = detrend(accel)
-    w = statistics_window(y, fs_hz) if taper_ends else np.ones(n)
-    taper = edge_taper(y, fs_hz) if taper_ends else np.ones(n)
-    Y = scipy.fft.rfft(y if np.all(taper == 1) else y * taper, n=n_fft, axis=-1)
-    # At rest at both ends neither copy is tapered: one transform serves both.
-    Yw = Y if np.all(w == 1) and np.all(taper == 1) else scipy.fft.rfft(y * w, n=n_fft, axis=-1)
+    padded = np.zeros((accel.shape[0], n_fft))  # the record, then zeros: the FFT copies nothing
+    y = detrend(accel, out=padded[:, :n])
+    ends = moving_ends(y, fs_hz) if taper_ends else (False, False)
+    if any(ends):
+        w = statistics_window(y, fs_hz, ends=ends)
+        taper = edge_taper(y, fs_hz, ends=ends)
+        Yw = scipy.fft.rfft(y * w, n=n_fft, axis=-1)
+        n_eff = float(np.sum(w**2))
+        tapered = ends if np.any(taper < 1) else (False, False)
+        y *= taper  # the padded record tapered in place
+        Y = scipy.fft.rfft(padded, axis=-1)
+    else:  # at rest at both ends neither copy is tapered: one transform serves both
+        Y = Yw = scipy.fft.rfft(padded, axis=-1)
+        n_eff = float(n)
+        tapered = (False, False)
+    del y, padded  # the record's size: not kept while the spectra are used
     top = USABLE_NYQUIST_FRACTION * fs_hz
-    return _select(Y, Yw, float(np.sum(w**2)), f, n, n_fft, fs_hz, speed_m_s, frf, sensors,
-                   band_m, top)
+    sp = _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, top)
+    return dataclasses.replace(sp, tapered_ends=tapered)
 
 
 def _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, top):
@@ -512,13 +531,12 @@ def _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, t
             f"{frf.band_hz[1]:g} Hz and in the road's band of waves at {speed_m_s:g} m/s "
             f"below {top:.3g} Hz, what the record resolves; check speed_m_s and the sampling rate."
         )
-    noise_bins = _thin(np.nonzero(trusted)[0])
-    idx = np.union1d(np.nonzero(inband)[0], noise_bins)
+    noise = np.zeros(f.size, dtype=bool)
+    noise[_thin(np.flatnonzero(trusted))] = True
+    idx = np.flatnonzero(inband | noise)  # ascending, as their union
     Hyr = frf.response(f[idx], sensors)
     H1 = time_shift_frf(Hyr, f[idx], frf.wheelbase_m, speed_m_s)
-    return _BlockSpectra(
-        Y, Yw, n_eff, f, n, n_fft, idx, inband[idx], np.isin(idx, noise_bins), Hyr, H1, band
-    )
+    return _BlockSpectra(Y, Yw, n_eff, f, n, n_fft, idx, inband[idx], noise[idx], Hyr, H1, band)
 
 
 def _noise(sp: _BlockSpectra, fs_hz: float, speed_m_s: float) -> np.ndarray:
@@ -697,9 +715,12 @@ def invert_block(
             sp.n_samples,
             parameter_choice=parameter_choice,
         )
-        inv = Inversion(R1b, fb, sigma, lam, None, sp.band_m)
+        inv = Inversion(R1b, fb, sigma, lam, None, sp.band_m, sp.tapered_ends)
     else:
-        road_psd = _road_psd(sp, sigma) if regularization == "wiener" else None
+        # Untapered, the statistics' copy is the data: invert_track takes the road's
+        # spectrum from the same least squares, computed once.
+        own_psd = regularization == "wiener" and sp.Yw is not sp.Y
+        road_psd = _road_psd(sp, sigma) if own_psd else None
         inv = invert_track(
             Y_in,
             sp.H1[:, sp.inband],
@@ -710,7 +731,7 @@ def invert_block(
             parameter_choice=parameter_choice,
             road_psd=road_psd,
         )
-        inv = dataclasses.replace(inv, band_m=sp.band_m)
+        inv = dataclasses.replace(inv, band_m=sp.band_m, tapered_ends=sp.tapered_ends)
     R1 = np.zeros(sp.freq_hz.size, dtype=complex)
     R1[cols] = inv.R1
     return scipy.fft.irfft(R1, n=sp.n_fft)[: sp.n_samples], inv

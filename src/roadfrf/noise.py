@@ -144,11 +144,13 @@ def noise_from_data(
     if q == 2:
         return _two_channel_noise(Yu, Hu, n_samples, var)
     for _ in range(n_iter):  # iterations of the weights, not bins
-        h = Hu / np.sqrt(var)[:, None]
-        y = Yu / np.sqrt(var)[:, None]
-        g = np.sum(np.abs(h) ** 2, axis=0)
+        sigma = np.sqrt(var)[:, None]
+        h = Hu / sigma
+        y = Yu / sigma
+        h2 = np.abs(h) ** 2  # |h_c|^2, once for g and the leverage
+        g = np.sum(h2, axis=0)
         z = np.sum(np.conj(h) * y, axis=0) / g
-        lev = np.abs(h) ** 2 / g
+        lev = h2 / g
         e2 = np.abs(Yu - Hu * z) ** 2 / (n_samples * np.clip(1 - lev, 1e-3, None))
         var = np.median(e2, axis=1) / np.log(2)
     return np.sqrt(var)  # zero only for a dead channel, which estimate() refuses

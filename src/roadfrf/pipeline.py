@@ -66,6 +66,11 @@ SPEED_VARIATION = 0.01
 #: sensor on a moving car has a standard deviation below 1e-6 m/s^2.
 LIVE_FRACTION = 0.01
 LIVE_STD_M_S2 = 1e-6
+#: Said when a path that tapers (the kernel, windows, two wheel paths) tapered a moving end.
+TAPERED_WARNING = (
+    f"the record starts or ends in motion; its channels were tapered over {EDGE_TAPER_S:g} s "
+    "there."
+)
 #: Settings the streaming estimator takes (:class:`roadfrf.online.StreamingEstimator`).
 STREAM_SETTINGS = (
     "delay_s",
@@ -216,7 +221,7 @@ def estimate_profile(
             parameter="accel",
         )
     v = np.broadcast_to(np.asarray(speed_m_s, dtype=float), (n,))
-    if np.any(~np.isfinite(v)) or np.any(v == 0) or np.any(np.sign(v) != np.sign(v[0])):
+    if not (np.all(np.isfinite(v)) and (np.all(v > 0) or np.all(v < 0))):
         raise InputError(
             "speed_m_s must be finite, non-zero and of one sign (m/s).", parameter="speed_m_s"
         )
@@ -238,18 +243,17 @@ def estimate_profile(
         band_m=band_m,
     )
     warnings = []
+    varying = np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v)))
     spatial_path = (
         not online
         and not is_full_car(frf)
-        and np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v)))
+        and varying
         and regularization == "wiener"
         and form == "track"
     )  # it models the ends (roadfrf.spatial) and tapers nothing
-    if not online and not spatial_path and np.any(edge_taper(detrend(y), fs) < 1):
-        warnings.append(
-            f"the record starts or ends in motion; its channels were tapered over "
-            f"{EDGE_TAPER_S:g} s there."
-        )
+    block_path = not online and not is_full_car(frf) and not varying  # says if it tapered
+    if not (online or spatial_path or block_path) and np.any(edge_taper(detrend(y), fs) < 1):
+        warnings.append(TAPERED_WARNING)
     posterior = None  # only the offline Wiener estimates have one
     if is_full_car(frf):  # two wheel paths, jointly (roadfrf.wheel_paths)
         # Their joint posterior at constant speed (roadfrf.posterior_paths); None in windows.
@@ -332,7 +336,7 @@ def estimate_profile(
             warnings=warnings,
             **common,
         )
-    elif np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v))):
+    elif varying:
         win = varying_speed(
             y,
             fs,
@@ -368,6 +372,8 @@ def estimate_profile(
             form=form,
             band_m=band_m,
         )
+        if any(inv.tapered_ends):
+            warnings.append(TAPERED_WARNING)
         diag = Diagnostics(
             method="offline",
             noise_std_m_s2=dict(zip(names, inv.noise_std_m_s2, strict=True)),
@@ -558,7 +564,12 @@ def estimate(
         if np.any(~np.isfinite(v)):
             raise InputError(f"{src}: column 'speed' has values that are not finite.")
         slow = np.abs(v) < MIN_SPEED_M_S
-        flips = np.nonzero((np.sign(v[1:]) != np.sign(v[:-1])) & ~slow[1:] & ~slow[:-1])[0]
+        one_way = bool(np.all(v > 0) or np.all(v < 0))  # no change of sign to look for
+        flips = (
+            np.zeros(0, dtype=int)
+            if one_way
+            else np.nonzero((np.sign(v[1:]) != np.sign(v[:-1])) & ~slow[1:] & ~slow[:-1])[0]
+        )
         if flips.size:
             t_flip = recording.time_s[flips[0]]
             raise InputError(
@@ -591,20 +602,26 @@ def estimate(
         )
     accel = recording.matrix(names)
     for name, row in zip(names, accel, strict=True):
-        bad = np.nonzero(~np.isfinite(row))[0]
-        if bad.size:
+        finite = np.isfinite(row)
+        if not finite.all():
+            bad = np.flatnonzero(~finite)
             raise InputError(
                 f"{src}: channel {name!r} has {bad.size} value(s) that are not finite, the "
                 f"first at t = {t[bad[0]]:g} s; finite accelerations are required."
             )
     for name, row in zip(names, accel, strict=True):
-        changing = np.count_nonzero(row != np.median(row))
-        if changing < LIVE_FRACTION * row.size or np.std(row) < LIVE_STD_M_S2:
-            raise InputError(
-                f"{src}: channel {name!r} shows no signal ({changing} of {row.size} samples "
-                f"differ from its median, std {np.std(row):.3g} m/s^2); a working "
-                "accelerometer is required."
-            )
+        std = np.std(row)
+        # A sample that differs from the one before differs from the median, or follows
+        # one that does: so many steps mean enough changing samples without the median.
+        steps = np.count_nonzero(row[1:] != row[:-1])
+        if steps < 2 * LIVE_FRACTION * row.size or std < LIVE_STD_M_S2:
+            changing = np.count_nonzero(row != np.median(row))
+            if changing < LIVE_FRACTION * row.size or std < LIVE_STD_M_S2:
+                raise InputError(
+                    f"{src}: channel {name!r} shows no signal ({changing} of {row.size} samples "
+                    f"differ from its median, std {std:.3g} m/s^2); a working "
+                    "accelerometer is required."
+                )
     return estimate_profile(
         accel,
         t,

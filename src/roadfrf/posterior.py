@@ -373,7 +373,8 @@ def posterior_from_inversion(
     """The posterior of a constant-speed Wiener estimate, from its inversion.
 
     ``g = sum_c |Hyr1_c / sigma_c|^2`` on the inverted bins with the noise and
-    road spectrum the inversion estimated from the data, ``S_e`` by
+    road spectrum the inversion estimated from the data (``g`` as the
+    inversion kept it, when it did: the FRF is not evaluated twice), ``S_e`` by
     :func:`error_spectrum`, converted to ``G_e = 2 |v| S_e / (n f_s)`` at
     ``f / |v|`` cycles/m.
 
@@ -403,9 +404,11 @@ def posterior_from_inversion(
     if inversion.road_psd is None:
         return None
     f = np.asarray(inversion.freq_hz, dtype=float)
-    H1 = time_shift_frf(frf.response(f, sensors), f, frf.wheelbase_m, speed_m_s)
-    sigma = np.asarray(inversion.noise_std_m_s2, dtype=float)
-    g = np.sum(np.abs(H1 / sigma[:, None]) ** 2, axis=0)
+    g = inversion.information  # kept by the track form's inversion
+    if g is None:
+        H1 = time_shift_frf(frf.response(f, sensors), f, frf.wheelbase_m, speed_m_s)
+        sigma = np.asarray(inversion.noise_std_m_s2, dtype=float)
+        g = np.sum(np.abs(H1 / sigma[:, None]) ** 2, axis=0)
     s_e = error_spectrum(g, inversion.road_psd, float(n_samples))
     v = abs(float(speed_m_s))
     order = np.argsort(f)
