@@ -90,9 +90,11 @@ def drive(
     return rec, truth, clean, road
 
 
-def calibrated(car: HalfCar = PAPER_CAR, case: str = "Case 1", method: str = "halfcar"):
-    """The FRF identified from one hump case's tests (default method unless told)."""
-    tests = humps(car)
+def calibrated(
+    car: HalfCar = PAPER_CAR, case: str = "Case 1", method: str = "halfcar", seed: int = 1
+):
+    """The FRF identified from one hump case's tests (default method and hump seed unless told)."""
+    tests = humps(car, seed)
     return calibrate(
         [tests[v] for v in CASES[case]],
         wheelbase_m=car.wheelbase_m,

@@ -2,15 +2,28 @@
 
 Coverage: for sensor cases A (body, rear and front axle) and D (body only),
 drives of 1000 m at 10 m/s on ISO 8608 roads of classes A, B and C (seven
-seeds each, 5 % noise), estimated with the FRF calibrated from the Case 1
-hump tests (the scenario's default method); each class its own seeds (with
-the noise relative to each channel's signal, one seed in every class would
-give the same drive scaled). Each 100 m segment's nominal
-90 % interval (``roadfrf.posterior``, 200 draws from the posterior built on
-the noise and road spectrum estimated from the drive) is checked against
-the IRI of the true profile: the share covered, beside the 85-95 % target.
-Beside it, for case A, the same with the exact FRF, and the mean error of
-the estimate's own IRI (what the interval has to reach).
+seeds each, 5 % noise), estimated with an FRF calibrated from the Case 1
+hump tests (the scenario's default method, the half car's parameters);
+each class its own seeds (with the noise relative to each channel's signal,
+one seed in every class would give the same drive scaled). Each 100 m
+segment's nominal 90 % interval (``roadfrf.posterior``, 200 draws from the
+posterior built on the noise and road spectrum estimated from the drive,
+and on the calibration's parameter covariance,
+``roadfrf.calibration_error``) is checked against the IRI of the true
+profile: the share covered, beside the 85-95 % target.
+
+A calibration's error is one draw shared by every drive it serves, so a
+coverage over many segments of one calibration measures that one draw
+(the interval's calibration part is right on average over calibrations,
+not for each). The seven drive seeds therefore have seven calibrations,
+from hump tests of their own noise seeds (1 to 7), each serving that seed's
+drive in every class; the rows give the coverage over all of them, the
+lowest and highest of one calibration's 30 segments, and, for case A, the
+coverage when hump seed 1's FRF serves every drive (one draw of the
+calibration's error; the benchmark's former setting). Beside
+them, for case A, the same with the exact FRF (no calibration error), the
+mean error of the estimate's own IRI and its spread (what the interval has
+to reach) and the interval's mean width.
 
 IRI: the lengths of TP46's test table (5 to 30 m at 0.25 m) of a simulated
 road, and a 200 m irregularly spaced one, against an independent numerical
@@ -41,19 +54,27 @@ from _scenario import PAPER_CAR, SENSOR_CASES, calibrated, drive  # noqa: E402
 
 CLASSES = ("A", "B", "C")
 SEEDS = tuple(range(40, 47))
+#: Hump-test noise seed of the calibration serving each drive seed.
+CALIBRATION_SEEDS = tuple(range(1, 1 + len(SEEDS)))
 LENGTH_M = 1000.0
 LEVEL = 0.9
 N_DRAWS = 200
 
 
-def _coverage(frf, sensors) -> dict:
-    """Share of 100 m segments whose interval holds the true IRI, overall and per class."""
+def _coverage(frfs, sensors) -> dict:
+    """Share of 100 m segments whose interval holds the true IRI: overall, per class, per FRF.
+
+    ``frfs`` holds the FRF for each drive seed of :data:`SEEDS` (one FRF
+    repeated: that FRF for all).
+    """
     covered, errors, widths, per_class = [], [], [], {}
+    per_frf = [[] for _ in SEEDS]
     for k, road_class in enumerate(CLASSES):
         hits = []
         # Seeds of their own per class: with the noise relative to each
         # channel, one seed in every class gives the same drive scaled.
-        for seed in (s + 100 * k for s in SEEDS):
+        for j, seed in enumerate(s + 100 * k for s in SEEDS):
+            frf = frfs[j]
             rec, truth, _, _ = drive(road_class=road_class, length_m=LENGTH_M, seed=seed)
             profile = estimate(rec, frf, sensors=sensors)
             true_iri = iri(truth.distance_m, truth.elevation_m, iso_classes=False).iri_m_km
@@ -61,6 +82,7 @@ def _coverage(frf, sensors) -> dict:
             draws = profile.posterior.draw(N_DRAWS, seed)
             low, high = central_interval(iri_draws(profile.distance_m, draws), LEVEL)
             hits.append((low <= true_iri) & (true_iri <= high))
+            per_frf[j].append(hits[-1])
             errors.append(est_iri / true_iri - 1)
             widths.append((high - low) / true_iri)
         per_class[road_class] = float(np.mean(np.concatenate(hits)))
@@ -70,6 +92,7 @@ def _coverage(frf, sensors) -> dict:
         "coverage": float(np.mean(covered)),
         "segments": int(covered.size),
         "per_class": per_class,
+        "per_frf": [float(np.mean(np.concatenate(h))) for h in per_frf],
         "bias": float(np.mean(np.concatenate(errors))),
         "spread": float(np.std(np.concatenate(errors))),
         "width": float(np.mean(np.concatenate(widths))),
@@ -168,7 +191,7 @@ def _batch_speed() -> dict:
 def run() -> list[dict]:
     """The benchmark's rows (see the module docstring)."""
     rows = []
-    fitted = calibrated()
+    fitted = [calibrated(seed=s) for s in CALIBRATION_SEEDS]
     for case in ("A", "D"):
         c = _coverage(fitted, SENSOR_CASES[case])
         rows.append(
@@ -183,14 +206,29 @@ def run() -> list[dict]:
             rows.append({"name": f"  class {road_class}", "value": share})
         rows.append(
             {
+                "name": f"  case {case}: one calibration's coverage, lowest (highest)",
+                "value": min(c["per_frf"]),
+                "baseline": max(c["per_frf"]),
+            }
+        )
+        rows.append(
+            {
                 "name": f"  case {case}: estimate's IRI error, mean (spread)",
                 "value": c["bias"],
                 "baseline": c["spread"],
             }
         )
         rows.append({"name": f"  case {case}: mean interval width / IRI", "value": c["width"]})
+    c = _coverage([fitted[0]] * len(SEEDS), SENSOR_CASES["A"])
+    rows.append(
+        {
+            "name": f"  case A, hump seed 1's FRF for all, {c['segments']} segments",
+            "value": c["coverage"],
+            "baseline": c["bias"],
+        }
+    )
     exact = model_frf(PAPER_CAR.matrices(), PAPER_CAR.wheelbase_m)
-    c = _coverage(exact, SENSOR_CASES["A"])
+    c = _coverage([exact] * len(SEEDS), SENSOR_CASES["A"])
     rows.append(
         {
             "name": f"  case A with the exact FRF, {c['segments']} segments",

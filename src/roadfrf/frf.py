@@ -456,6 +456,11 @@ class FRF:
         ``("rear", "front")`` for a half car; a full car's
         ``("rear_left", "rear_right", "front_left", "front_right")``
         (:mod:`roadfrf.inversion_tracks` inverts it for two wheel paths).
+    covariance : roadfrf.calibration_error.ParameterCovariance or None
+        The calibrated model's parameters and their covariance, when the
+        calibration gives one (the half car's fit); ``None`` for an exact
+        model or a calibration without one. An estimate's posterior carries
+        it into its intervals (:mod:`roadfrf.calibration_error`).
     """
 
     sensors: tuple[str, ...]
@@ -468,6 +473,7 @@ class FRF:
     noise_std_m_s2: dict = field(default_factory=dict)
     info: dict = field(default_factory=dict)
     contacts: tuple[str, ...] = ("rear", "front")
+    covariance: object | None = None
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.wheelbase_m) and self.wheelbase_m > 0):

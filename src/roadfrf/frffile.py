@@ -15,6 +15,12 @@ and a roadfrf that reads version 1 only says it needs an upgrade for a full
 car's;
 complex arrays as ``{"real": [...], "imag": [...]}``; floats are written
 with their shortest exact repr, so a load returns the same bits.
+
+Optional in either version, ``"calibration_covariance"``: the calibrated
+model's parameters and their covariance (:mod:`roadfrf.calibration_error`),
+``{"parametrisation": "halfcar", "theta": [...], "covariance": {"shape":
+[12, 12], "values": [...]}}``. A file without it (an exact model, an older
+file) reads as before; a reader that does not know it may ignore it.
 """
 
 from __future__ import annotations
@@ -179,6 +185,12 @@ def frf_to_json(frf: FRF) -> str:
     }
     if not half_car:
         doc["contacts"] = list(frf.contacts)
+    if frf.covariance is not None:  # optional: a reader that does not know it ignores it
+        doc["calibration_covariance"] = {
+            "parametrisation": frf.covariance.parametrisation,
+            "theta": [float(t) for t in frf.covariance.theta],
+            "covariance": _real_to_json(frf.covariance.covariance),
+        }
     return json.dumps(doc, indent=1, allow_nan=False) + "\n"
 
 
@@ -274,6 +286,8 @@ def _check_loaded(name: str, frf: FRF) -> None:
         )
     if problem is None:
         problem = _implausible_response(frf)
+    if problem is None and frf.covariance is not None:
+        problem = _foreign_covariance(frf)
     if problem is not None:
         raise FileFormatError(f"{name}: corrupt FRF file ({problem}).")
 
@@ -336,6 +350,29 @@ def _implausible_response(frf: FRF) -> str | None:
                     "6 Hz, where an axle follows its own contact several times more): the "
                     "sensors are listed in another order than the model's rows"
                 )
+    return None
+
+
+def _foreign_covariance(frf: FRF) -> str | None:
+    """Why the FRF's calibration covariance is not of its model, or ``None``.
+
+    Its parameters must give the model's response (to 1e-6 of its largest,
+    0.5 to 30 Hz): a covariance copied from another car's file is refused.
+    """
+    cov = frf.covariance
+    f = np.geomspace(0.5, 30.0, 12)
+    try:
+        with np.errstate(all="ignore"):
+            mine = cov.response(cov.theta, f, frf.sensors, frf.wheelbase_m)
+            theirs = frf.response(f)
+            gap = float(np.max(np.abs(mine - theirs)) / np.max(np.abs(theirs)))
+    except (InputError, *_MALFORMED):
+        gap = np.inf
+    if not gap <= 1e-6:
+        return (
+            f"its calibration_covariance's {cov.parametrisation} parameters do not give its "
+            "model's response"
+        )
     return None
 
 
@@ -431,6 +468,7 @@ def load_frf(path) -> FRF:
             noise_std_m_s2={_name(k): float(v) for k, v in doc["noise_std_m_s2"].items()},
             info=dict(doc["info"]),
             contacts=tuple(_name(c) for c in doc.get("contacts", HALF_CAR_CONTACTS)),
+            covariance=_covariance_from_json(doc.get("calibration_covariance")),
         )
     except InputError as exc:
         raise FileFormatError(f"{name}: corrupt FRF file ({str(exc).rstrip('.')}).") from None
@@ -440,6 +478,19 @@ def load_frf(path) -> FRF:
         ) from None
     _check_loaded(name, frf)
     return frf
+
+
+def _covariance_from_json(d):
+    """The ``calibration_covariance`` field as a ParameterCovariance, or None when absent."""
+    if d is None:
+        return None
+    from .calibration_error import ParameterCovariance
+
+    return ParameterCovariance(
+        _name(d["parametrisation"]),
+        np.asarray(d["theta"], dtype=float),
+        _real_from_json(d["covariance"]),
+    )
 
 
 def _name(value) -> str:

@@ -315,6 +315,7 @@ def fit_passes(
         **(info or {}),
     }
     f = data.freq_hz
+    covariance = None  # only the half car's fit gives one
     if method in ("modal", "halfcar"):
         fit = fit_modal(data, starts=starts)
         model, band = fit.model, MODAL_BAND_HZ
@@ -341,6 +342,16 @@ def fit_passes(
             if method == "halfcar" and "delays_s" in common["halfcar"]:
                 tau = np.array(common["halfcar"]["delays_s"])[:, None, None]
                 data = replace(data, R=data.R * np.exp(-2j * np.pi * f[None, None, :] * tau))
+            if method == "halfcar":  # its parameters' covariance (roadfrf.calibration_error)
+                from .calibration_error import halfcar_covariance
+
+                covariance = halfcar_covariance(
+                    data,
+                    fit.in_band,
+                    fit.noise_std_m_s2,
+                    common["halfcar"],
+                    noise_power if coloured else None,
+                )
         H = model.response(f)
     else:
         H_direct = direct_frf(data.Y, data.R)
@@ -370,4 +381,5 @@ def fit_passes(
         quality=_fit_coherence(data, H),
         noise_std_m_s2=noise,
         info=common,
+        covariance=covariance,
     )

@@ -34,6 +34,21 @@ deviation ``sqrt(integral G_e dn)``, and :func:`iri_draws` /
 :func:`central_interval` turn draws into IRI intervals per segment, for one
 wheel path at a time (a mean of two paths, MRI, from the mean of their draws'
 IRI).
+
+**The calibration's error.** ``S_e`` takes the FRF as exact. A calibrated
+FRF that carries its parameters' covariance (:mod:`roadfrf.calibration_error`)
+adds to each draw the first-order change of the estimate under one drawn
+parameter error, shared by every segment and frequency of the drive:
+
+.. math::
+
+    e = e_{noise} + \\sum_k z_k\\, \\Delta r_k, \\qquad z \\sim N(0, I), \\qquad
+    \\Delta R_k(f) = -\\sum_c K_c(f)\\, dH_{1,c}(f; d_k)\\, \\hat R(f),
+
+``d_k`` the covariance's principal directions, ``K_c`` the Wiener gain of
+channel ``c`` (:func:`roadfrf.calibration_error.calibration_modes`). Without a
+covariance (an exact model, an older FRF file) the draws are those of the
+noise alone.
 """
 
 from __future__ import annotations
@@ -43,6 +58,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.fft
 
+from .calibration_error import calibration_modes
 from .errors import InputError
 from .frf import FRF, time_shift_frf
 
@@ -107,6 +123,10 @@ class Posterior:
         (m^2 per cycle/m); zero outside ``wavenumber_cyc_m``.
     band_m : (float, float) or None
         The band of waves estimated (m), which the figures refer to.
+    calibration_modes_m : ndarray, shape (m, n), or None
+        The estimate's change along each principal direction of the FRF's
+        calibration error (m), ``Delta r_k`` of the module docstring;
+        ``None`` when the FRF carries no covariance.
     """
 
     mean_m: np.ndarray
@@ -114,6 +134,7 @@ class Posterior:
     wavenumber_cyc_m: np.ndarray
     error_psd_m2_cyc_m: np.ndarray
     band_m: tuple[float, float] | None = None
+    calibration_modes_m: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         for name in ("mean_m", "wavenumber_cyc_m", "error_psd_m2_cyc_m"):
@@ -122,6 +143,14 @@ class Posterior:
             object.__setattr__(self, name, a)
         if self.wavenumber_cyc_m.shape != self.error_psd_m2_cyc_m.shape:
             raise InputError("A posterior needs one error PSD value per wavenumber.")
+        if self.calibration_modes_m is not None:
+            modes = np.array(self.calibration_modes_m, dtype=float)
+            if modes.ndim != 2 or modes.shape[1] != self.mean_m.size:
+                raise InputError(
+                    "A posterior needs its calibration modes on the estimate's samples."
+                )
+            modes.setflags(write=False)
+            object.__setattr__(self, "calibration_modes_m", modes)
         if not (np.isfinite(self.spacing_m) and self.spacing_m > 0):
             raise InputError(f"spacing_m = {self.spacing_m!r}; a spacing > 0 m is required.")
 
@@ -135,21 +164,28 @@ class Posterior:
 
     @property
     def elevation_std_m(self) -> np.ndarray:
-        """Standard deviation of the error at each sample (m): :attr:`std_m` everywhere.
+        """Standard deviation of the error at each sample (m).
 
-        The posterior is taken as stationary over the record; at the record's
+        :attr:`std_m` everywhere, with the calibration's part
+        ``sum_k Delta r_k^2`` added in quadrature when there is one. The
+        noise's part is taken as stationary over the record; at the record's
         ends, where the data stop, the actual error is larger.
         """
-        return np.full(self.mean_m.size, self.std_m)
+        var = np.full(self.mean_m.size, self.std_m**2)
+        if self.calibration_modes_m is not None:
+            var += np.sum(self.calibration_modes_m**2, axis=0)
+        return np.sqrt(var)
 
-    def draw_errors(self, n_draws: int, seed) -> np.ndarray:
+    def draw_errors(self, n_draws: int, seed, calibration_z=None) -> np.ndarray:
         """Stationary Gaussian errors of spectrum ``G_e`` on the estimate's samples.
 
         Per draw, complex Gaussian coefficients ``X_k`` with
         ``E |X_k|^2 = N G_e(n_k) / (2 dx)`` on the ``N``-point grid
         ``n_k = k / (N dx)`` (``N`` the record padded by a quarter, fast for
         the FFT), and ``e = irfft(X)[:n]``: the discrete process whose power
-        per sample is ``G_e / (2 dx)``, variance ``integral G_e dn``.
+        per sample is ``G_e / (2 dx)``, variance ``integral G_e dn``. With
+        calibration modes, ``z @ calibration_modes_m`` is added, ``z`` one
+        standard normal vector per draw (drawn after ``X``).
 
         Parameters
         ----------
@@ -157,6 +193,10 @@ class Posterior:
             Number of draws, >= 1.
         seed : int or numpy.random.Generator
             Source of the random numbers: the same seed, the same draws.
+        calibration_z : ndarray, shape (n_draws, >= m), optional
+            The calibration's standard normal coefficients to use (the first
+            ``m`` columns), such as one set shared by a drive's stretches;
+            drawn from ``seed`` when omitted. Unused without modes.
 
         Returns
         -------
@@ -171,9 +211,15 @@ class Posterior:
         scale = np.sqrt(n_fft * psd / (2.0 * self.spacing_m) / 2.0)
         shape = (count, k_cyc_m.size)
         X = scale * (rng.standard_normal(shape) + 1j * rng.standard_normal(shape))
-        return scipy.fft.irfft(X, n=n_fft, axis=-1)[:, :n]
+        errors = scipy.fft.irfft(X, n=n_fft, axis=-1)[:, :n]
+        modes = self.calibration_modes_m
+        if modes is not None and modes.shape[0]:  # one calibration error per draw
+            m = modes.shape[0]
+            z = rng.standard_normal((count, m)) if calibration_z is None else calibration_z
+            errors += np.asarray(z, dtype=float)[:, :m] @ modes
+        return errors
 
-    def draw(self, n_draws: int = DEFAULT_DRAWS, seed=0) -> np.ndarray:
+    def draw(self, n_draws: int = DEFAULT_DRAWS, seed=0, calibration_z=None) -> np.ndarray:
         """Profiles drawn from the posterior: the estimate plus :meth:`draw_errors`.
 
         Parameters
@@ -182,13 +228,15 @@ class Posterior:
             Number of draws, >= 1.
         seed : int or numpy.random.Generator
             Source of the random numbers: the same seed, the same draws.
+        calibration_z : ndarray, shape (n_draws, >= m), optional
+            The calibration's coefficients, as in :meth:`draw_errors`.
 
         Returns
         -------
         ndarray, shape (n_draws, n)
             Elevations (m).
         """
-        return self.mean_m + self.draw_errors(n_draws, seed)
+        return self.mean_m + self.draw_errors(n_draws, seed, calibration_z)
 
 
 @dataclass(frozen=True, eq=False)
@@ -196,8 +244,9 @@ class JoinedPosterior:
     """Posteriors of the moving stretches of a drive with stops, on the drive's samples.
 
     Each stretch was estimated on its own (:func:`roadfrf.stretches.join_profiles`),
-    so its errors are drawn on their own; outside the stretches there is no
-    estimate and the draws are NaN, as the profile is.
+    so its errors are drawn on their own, but with one calibration error per
+    draw shared by all stretches (one FRF made them all); outside the
+    stretches there is no estimate and the draws are NaN, as the profile is.
 
     Attributes
     ----------
@@ -221,7 +270,7 @@ class JoinedPosterior:
         """Standard deviation per sample (m): each stretch's, NaN between them."""
         out = np.full(self.n_samples, np.nan)
         for start, stop, q in self.pieces:
-            out[start:stop] = q.std_m
+            out[start:stop] = q.elevation_std_m
         return out
 
     def draw(self, n_draws: int = DEFAULT_DRAWS, seed=0) -> np.ndarray:
@@ -242,8 +291,11 @@ class JoinedPosterior:
         count = _count(n_draws)
         rng = np.random.default_rng(seed)
         out = np.full((count, self.n_samples), np.nan)
+        modes = [q.calibration_modes_m for _, _, q in self.pieces]
+        m = max((0 if c is None else c.shape[0] for c in modes), default=0)
+        z = rng.standard_normal((count, m)) if m else None  # one calibration for the drive
         for start, stop, q in self.pieces:  # one stretch after the other, one generator
-            out[:, start:stop] = q.draw(count, rng)
+            out[:, start:stop] = q.draw(count, rng, z)
         return out
 
 
@@ -418,6 +470,7 @@ def posterior_from_inversion(
         wavenumber_cyc_m=f[order] / v,
         error_psd_m2_cyc_m=(2.0 * v * s_e / (n_samples * fs_hz))[order],
         band_m=inversion.band_m,
+        calibration_modes_m=calibration_modes(inversion, frf, sensors, speed_m_s, fs_hz, n_samples),
     )
 
 
