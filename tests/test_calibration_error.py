@@ -250,3 +250,56 @@ def test_frf_file_refuses_a_bad_or_foreign_covariance(calibrated, tmp_path):
     (tmp_path / "foreign.frf").write_text(json.dumps(foreign))
     with pytest.raises(FileFormatError, match="do not give its model's response"):
         load_frf(tmp_path / "foreign.frf")
+
+
+def test_estimate_report_from_a_file_with_a_covariance_is_wider(
+    drive, calibrated, tmp_path, capsys
+):
+    """``roadfrf estimate --report`` reads the covariance from the FRF file: wider intervals."""
+    from roadfrf.cli import main
+    from roadfrf.io import write_recording
+
+    rec, _ = drive
+    path = tmp_path / "drive.csv"
+    write_recording(path, rec)
+    widths = []
+    for name, frf in zip(("with", "without"), calibrated, strict=True):
+        frf_path, report = tmp_path / f"{name}.frf", tmp_path / f"{name}_iri.csv"
+        save_frf(frf_path, frf)
+        argv = ["estimate", str(path), "--frf", str(frf_path), "--out", str(tmp_path / "p.csv")]
+        assert main([*argv, "--report", str(report), "--draws", "50"]) == 0
+        table = np.genfromtxt(report, delimiter=",", names=True, dtype=None, encoding="utf-8")
+        widths.append(table["iri_high"] - table["iri_low"])
+    capsys.readouterr()
+    assert np.all(widths[0] > widths[1])
+
+
+def test_calibrate_gives_the_half_car_its_covariance(car, tmp_path):
+    """The default method's FRF carries its fit's covariance, through the FRF file."""
+    from roadfrf.identify import calibrate
+
+    rng = np.random.default_rng(11)
+    tests = [
+        simulate_hump(
+            car,
+            v,
+            fs_hz=200.0,
+            hump_height_m=0.02,
+            hump_length_m=0.5,
+            noise=0.05,
+            seed=rng,
+            decay_s=3.0,
+        )
+        for v in (15.0, 11.0, 5.0)
+    ]
+    frf = calibrate(tests, wheelbase_m=car.wheelbase_m, hump_height_m=0.02, hump_length_m=0.5)
+    assert frf.method == "halfcar" and frf.covariance is not None
+    sd = np.sqrt(np.diag(frf.covariance.covariance))[WELL_DETERMINED]
+    assert np.all((sd > 1e-4) & (sd < 0.1))  # the per-mille to per-cent a 5 % noise leaves
+    save_frf(tmp_path / "car.frf", frf)
+    back = load_frf(tmp_path / "car.frf").covariance
+    assert np.array_equal(back.covariance, frf.covariance.covariance)
+    modal = calibrate(
+        tests, wheelbase_m=car.wheelbase_m, hump_height_m=0.02, hump_length_m=0.5, method="modal"
+    )
+    assert modal.covariance is None  # only the half car's fit gives one
