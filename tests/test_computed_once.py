@@ -14,14 +14,15 @@ import dataclasses
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
+from scipy.integrate import cumulative_trapezoid
 
-from roadfrf.ends import detrend, edge_taper, moving_ends, statistics_window
+from roadfrf.ends import _legendre_rows, detrend, edge_taper, moving_ends, statistics_window
 from roadfrf.errors import InputError
 from roadfrf.frf import model_frf
 from roadfrf.inversion import invert_block, pad_length
 from roadfrf.pipeline import TAPERED_WARNING, estimate
 from roadfrf.posterior import posterior_from_inversion
-from roadfrf.records import Recording
+from roadfrf.records import Recording, travel_m
 from roadfrf.roads import iso8608_road
 from roadfrf.simulate import simulate_drive
 from roadfrf.vehicle import HalfCar
@@ -68,6 +69,23 @@ def test_detrend_into_a_padded_buffer_is_the_same_to_the_bit():
     # The least-squares quadratic in time is removed: the residual is orthogonal to it.
     V = np.polynomial.legendre.legvander(x, 2)
     assert_allclose(out @ V, 0.0, atol=1e-9 * np.abs(a).sum())
+
+
+@pytest.mark.parametrize("degree", [0, 1, 2, 3, 4])
+def test_legendre_rows_are_legvanders_to_the_bit(degree):
+    for n in (2, 7, 1001):
+        V = np.polynomial.legendre.legvander(np.linspace(-1.0, 1.0, n), degree)
+        assert_array_equal(_legendre_rows(n, degree), V.T)
+
+
+@pytest.mark.parametrize("n", [1, 2, 1000])
+def test_travel_is_the_trapezoidal_integral_of_the_speed(n):
+    rng = np.random.default_rng(n)
+    t = np.cumsum(rng.uniform(0.001, 0.01, n))
+    v = rng.uniform(-20.0, 20.0, n)
+    x = travel_m(t, v)
+    assert x[0] == 0.0
+    assert_allclose(x[1:], cumulative_trapezoid(v, t), rtol=1e-12, atol=1e-12)
 
 
 def test_a_quadratic_alone_is_removed_exactly():

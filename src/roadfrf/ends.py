@@ -106,7 +106,11 @@ def _legendre_rows(n: int, degree: int) -> np.ndarray:
     if degree > 0:
         V[1] = x
     for k in range(2, degree + 1):  # loop over degrees, not samples
-        V[k] = (V[k - 1] * x * (2 * k - 1) - V[k - 2] * (k - 1)) / k
+        # In place, in legvander's order of operations: no temporary of the record's size.
+        np.multiply(V[k - 1], x, out=V[k])
+        V[k] *= 2 * k - 1
+        V[k] -= V[k - 2] if k == 2 else V[k - 2] * (k - 1)  # P_0 * 1 is P_0
+        V[k] /= k
     return V
 
 

@@ -221,7 +221,8 @@ def estimate_profile(
             parameter="accel",
         )
     v = np.broadcast_to(np.asarray(speed_m_s, dtype=float), (n,))
-    if not (np.all(np.isfinite(v)) and (np.all(v > 0) or np.all(v < 0))):
+    v_min, v_max = float(np.min(v)), float(np.max(v))  # every figure of the speed below
+    if not (np.isfinite(v_min) and np.isfinite(v_max) and (v_min > 0 or v_max < 0)):
         raise InputError(
             "speed_m_s must be finite, non-zero and of one sign (m/s).", parameter="speed_m_s"
         )
@@ -232,7 +233,7 @@ def estimate_profile(
         )
     fs = float((n - 1) / (t[-1] - t[0]))
     if band_m is not None:
-        _check_rate(fs, float(np.max(np.abs(v))), band_m)
+        _check_rate(fs, max(-v_min, v_max), band_m)
     common = dict(
         sensors=names,
         frf_method=frf.method,
@@ -243,7 +244,8 @@ def estimate_profile(
         band_m=band_m,
     )
     warnings = []
-    varying = np.ptp(v) > SPEED_VARIATION * abs(float(np.mean(v)))
+    mean_v = float(np.mean(v))
+    varying = v_max - v_min > SPEED_VARIATION * abs(mean_v)
     spatial_path = (
         not online
         and not is_full_car(frf)
@@ -270,7 +272,7 @@ def estimate_profile(
             warnings=warnings,
         )
         if band_m is not None:
-            diag = _narrowing(diag, band_m, diag.band_m, fs, float(np.max(np.abs(v))))
+            diag = _narrowing(diag, band_m, diag.band_m, fs, max(-v_min, v_max))
         return Profile.two_track(
             t, travel_m(t, v), paths[0], paths[1], diagnostics=diag, posterior=posterior
         )
@@ -326,7 +328,7 @@ def estimate_profile(
         diag = Diagnostics(
             method="spatial",
             noise_std_m_s2=dict(zip(names, spatial.noise_std_m_s2, strict=True)),
-            speeds_m_s=[float(np.min(v)), float(np.max(v))],
+            speeds_m_s=[v_min, v_max],
             settings={
                 "grid_step_m": spatial.grid_step_m,
                 "iterations": spatial.iterations,
@@ -360,7 +362,6 @@ def estimate_profile(
             **common,
         )
     else:
-        mean_v = float(np.mean(v))
         elevation, inv = invert_block(
             y,
             fs,
@@ -386,7 +387,7 @@ def estimate_profile(
         if form == "track":  # the Wiener estimate's posterior (roadfrf.posterior)
             posterior = posterior_from_inversion(elevation, inv, frf, names, mean_v, fs, n)
     if not (online and online_method == "stream") and band_m is not None:
-        diag = _narrowing(diag, band_m, resolved, fs, float(np.max(np.abs(v))))
+        diag = _narrowing(diag, band_m, resolved, fs, max(-v_min, v_max))
     if measured is not None and not np.all(measured):
         bridged_s = float(np.sum(~np.asarray(measured, dtype=bool))) / fs
         diag = dataclasses.replace(
@@ -559,17 +560,18 @@ def estimate(
                 parameter="speed_m_s",
             )
         v = np.full(recording.time_s.size, float(speed_m_s))
+        slowest_m_s = abs(float(speed_m_s))
     elif recording.speed_m_s is not None:
         v = recording.speed_m_s
-        if np.any(~np.isfinite(v)):
+        v_min, v_max = float(np.min(v)), float(np.max(v))
+        if not (np.isfinite(v_min) and np.isfinite(v_max)):
             raise InputError(f"{src}: column 'speed' has values that are not finite.")
-        slow = np.abs(v) < MIN_SPEED_M_S
-        one_way = bool(np.all(v > 0) or np.all(v < 0))  # no change of sign to look for
-        flips = (
-            np.zeros(0, dtype=int)
-            if one_way
-            else np.nonzero((np.sign(v[1:]) != np.sign(v[:-1])) & ~slow[1:] & ~slow[:-1])[0]
-        )
+        slowest_m_s = min(abs(v_min), abs(v_max))  # of one sign, as it is past the checks
+        if not (v_min >= MIN_SPEED_M_S or v_max <= -MIN_SPEED_M_S):  # a stop, or both ways
+            slow = np.abs(v) < MIN_SPEED_M_S
+            flips = np.nonzero((np.sign(v[1:]) != np.sign(v[:-1])) & ~slow[1:] & ~slow[:-1])[0]
+        else:
+            slow = flips = np.zeros(0, dtype=int)
         if flips.size:
             t_flip = recording.time_s[flips[0]]
             raise InputError(
@@ -594,7 +596,7 @@ def estimate(
             parameter="speed_m_s",
         )
     t = recording.time_s
-    longest_s = EVALUATION_BAND_M[0] / np.min(np.abs(v))
+    longest_s = EVALUATION_BAND_M[0] / slowest_m_s
     if t[-1] - t[0] < max(10.0, 20 * longest_s):
         raise InputError(
             f"{src}: {t[-1] - t[0]:g} s of record is too short to estimate a road; at least "

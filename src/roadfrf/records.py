@@ -203,7 +203,13 @@ def travel_m(time_s: np.ndarray, speed_m_s: np.ndarray) -> np.ndarray:
     """
     t = np.asarray(time_s, dtype=float)
     v = np.asarray(speed_m_s, dtype=float)
-    return np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * np.diff(t))])
+    step = v[1:] + v[:-1]  # then 0.5 (v_i + v_(i+1)) (t_(i+1) - t_i), in place
+    step *= 0.5
+    step *= np.diff(t)
+    x = np.empty(v.size)
+    x[:1] = 0.0
+    np.cumsum(step, out=x[1:])
+    return x
 
 
 EstimateMethod = Literal["offline", "windows", "stream", "paper", "truth"]
