@@ -522,16 +522,18 @@ def _spectra(
 def _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, top):
     """The bins a block's inversion and noise estimate use, below ``top`` Hz."""
     band = narrowed_band_m(band_m, speed_m_s, top)
-    trusted, inband = bands(f, frf, speed_m_s, band)
-    trusted &= f <= top
-    inband &= f <= top
+    # No bin above the trusted band's top or ``top`` is used: the masks stop there.
+    m = int(np.searchsorted(f, min(frf.band_hz[1], NOISE_BAND_HZ, top), side="right"))
+    trusted, inband = bands(f[:m], frf, speed_m_s, band)
+    trusted &= f[:m] <= top
+    inband &= f[:m] <= top
     if not np.any(inband):
         raise InputError(
             f"No frequency of the record lies both in the FRF's band {frf.band_hz[0]:g}-"
             f"{frf.band_hz[1]:g} Hz and in the road's band of waves at {speed_m_s:g} m/s "
             f"below {top:.3g} Hz, what the record resolves; check speed_m_s and the sampling rate."
         )
-    noise = np.zeros(f.size, dtype=bool)
+    noise = np.zeros(m, dtype=bool)
     noise[_thin(np.flatnonzero(trusted))] = True
     idx = np.flatnonzero(inband | noise)  # ascending, as their union
     Hyr = frf.response(f[idx], sensors)

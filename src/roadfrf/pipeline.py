@@ -612,7 +612,8 @@ def estimate(
                 f"first at t = {t[bad[0]]:g} s; finite accelerations are required."
             )
     for name, row in zip(names, accel, strict=True):
-        std = np.std(row)
+        deviation = row - np.mean(row)
+        std = np.sqrt(np.einsum("i,i->", deviation, deviation) / row.size)  # np.std, one pass less
         # A sample that differs from the one before differs from the median, or follows
         # one that does: so many steps mean enough changing samples without the median.
         steps = np.count_nonzero(row[1:] != row[:-1])
