@@ -22,11 +22,16 @@ Accuracy (each figure against its reference measured in the same run):
 
 Speed: one hour (1.44 M samples, 3 channels) estimated, against the bare FFT
 work of the same length (rfft of the 3 channels and one irfft) in the same
-process (goal: 4x), with the extra peak memory (tracemalloc; goal 600 MB).
+process (goal: 4x), with the extra peak memory (tracemalloc; goal 600 MB);
+and the same estimate with an FRF that carries no calibration covariance,
+whose posterior therefore has no calibration modes (the inverse FFT of the
+whole record per mode, :func:`roadfrf.calibration_error.calibration_modes`;
+goal: 3x).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import sys
 import tracemalloc
 
@@ -226,6 +231,8 @@ def speed() -> list[dict]:
 
     t_bare = best_time(bare)
     t_est = best_time(lambda: estimate(rec, frf))
+    plain = dataclasses.replace(frf, covariance=None)  # its posterior: no calibration modes
+    t_plain = best_time(lambda: estimate(rec, plain))
     tracemalloc.start()
     estimate(rec, frf)
     _, peak = tracemalloc.get_traced_memory()
@@ -237,6 +244,12 @@ def speed() -> list[dict]:
             t_est,
             t_bare,
             4.0,
+        ),
+        _row(
+            "one hour, FRF without calibration covariance, estimate / bare FFT work (s)",
+            t_plain,
+            t_bare,
+            3.0,
         ),
         {
             "name": "one hour, extra peak memory of the estimate",
