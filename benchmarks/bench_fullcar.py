@@ -17,7 +17,9 @@ per class), estimated with the exact full-car FRF by ``roadfrf.estimate``
   (:func:`roadfrf.posterior_paths.with_wheel_paths_interval`) over 240
   segments of 100 m (classes A-C, five drives each with its own seed, exact
   FRF, noise and road spectra from the data), with all seven sensors (case
-  A) and with the body's three alone (case D). Goal: 85 to 95 %.
+  A) and with the body's three alone (case D); and case A with the
+  calibrated FRF below, whose own error the posterior does not hold. Goal:
+  85 to 95 %.
 
 Each figure twice: with the exact FRF, and with the FRF calibrated from
 simulated hump passes (:func:`roadfrf.fullcar_fit.calibrate_full_car`; full
@@ -265,24 +267,30 @@ COVERAGE_SEEDS["C"] = (2031, 2032, 2033, 2034, 2035)
 COVERAGE_GOAL = (0.85, 0.95)
 
 
-#: Sensor cases of the coverage check: all seven channels (case A), and the body's
-#: three alone (case D: the fewest that show two paths and their noise).
-COVERAGE_SENSORS = {"A": None, "D": ("body", "body_left", "body_right")}
+#: Cases of the coverage check, each its sensors and whether its FRF is calibrated:
+#: all seven channels (case A), the body's three alone (case D: the fewest that show
+#: two paths and their noise), and case A with the FRF calibrated from hump passes
+#: (its own error is not in the posterior: shown, judged by the same goal).
+COVERAGE_CASES = {
+    "case A": (None, False),
+    "case D": (("body", "body_left", "body_right"), False),
+    "case A, calibrated FRF": (None, True),
+}
 
 
 def coverage() -> list[dict]:
     """How often the nominal 90 % intervals of each path's IRI and of MRI hold the truth."""
-    exact = model_frf(CAR.matrices(), CAR.wheelbase_m)
+    frfs = {False: model_frf(CAR.matrices(), CAR.wheelbase_m), True: calibrated()}
     names = ("iri_left", "iri_right", "mri")
-    hits = {(case, name): [] for case in COVERAGE_SENSORS for name in names}
+    hits = {(case, name): [] for case in COVERAGE_CASES for name in names}
     for road_class, seeds in COVERAGE_SEEDS.items():
         for seed in seeds:
             rec, truth, _, _ = _scenario(road_class, seed)
             true = iri_wheel_paths(truth.distance_m, truth.left_m, truth.right_m)
-            for case, sensors in COVERAGE_SENSORS.items():
+            for case, (sensors, is_calibrated) in COVERAGE_CASES.items():
                 sensors = sensors or rec.sensors
                 paths, _, posterior = estimate_wheel_paths(
-                    rec.matrix(sensors), FS_HZ, rec.speed_m_s, exact, sensors
+                    rec.matrix(sensors), FS_HZ, rec.speed_m_s, frfs[is_calibrated], sensors
                 )
                 report = with_wheel_paths_interval(
                     iri_wheel_paths(truth.distance_m, paths[0], paths[1]),
@@ -297,7 +305,7 @@ def coverage() -> list[dict]:
     lo, hi = COVERAGE_GOAL
     return [
         {
-            "name": f"case {case}, 90 % {name}: coverage of {len(v)} segments",
+            "name": f"{case}: 90 % {name}, coverage of {len(v)} segments",
             "value": 100 * float(np.mean(v)),
             "unit": "%",
             "goal": f"{100 * lo:g} to {100 * hi:g} %",

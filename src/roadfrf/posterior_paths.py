@@ -43,7 +43,9 @@ IRI); a full car's drive is now computed eight times finer. The posterior
 is stationary: the first and last segment of a record, where the data stop,
 hold the truth less often than the others (70 to 90 % of the 30 end
 segments per figure, 88 to 90 % of the 210 others). It takes the FRF as
-exact: a calibrated FRF's own error is not in it.
+exact: a calibrated FRF's own error is not in it, and with the FRF the
+benchmark calibrates from simulated hump passes the intervals hold the
+truth in 87.5, 85.4 and 83.3 % of the same segments (MRI short of 85 %).
 """
 
 from __future__ import annotations
