@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.fft
+import scipy.ndimage
 import scipy.signal
 
 from .records import Recording
@@ -42,6 +43,7 @@ __all__ = [
     "RATIO_WINDOW_S",
     "RATIO_SPEED_STEP",
     "RATIO_MIN_WINDOWS",
+    "SMOOTH_BINS",
     "RATIO_BAND_HZ",
     "RATIO_MIN_COHERENCE",
     "ChannelRatios",
@@ -56,6 +58,8 @@ RATIO_WINDOW_S = 8.0
 RATIO_SPEED_STEP = 0.015
 #: Fewest windows a speed group needs to be used.
 RATIO_MIN_WINDOWS = 4
+#: Bins of the running mean that steadies each bin's noise estimate ``S_ee``.
+SMOOTH_BINS = 9
 #: Band of the ratios used (Hz).
 RATIO_BAND_HZ = (0.2, 30.0)
 #: Smallest squared coherence between the reference and instrument channels
@@ -218,6 +222,9 @@ def channel_ratios(
             # S_ee of e = y_i - rho y_j, floored: the model's own misfit at least
             s_ee = S[i, i].real - 2 * np.real(np.conj(rho) * S[i, j]) + np.abs(rho) ** 2 * S[j, j]
             s_ee = np.maximum(s_ee.real, 1e-3 * S[i, i].real)
+            # rho fitted to the same n windows leaves n - 1 of them to the noise;
+            # a running mean over neighbouring bins steadies the weights
+            s_ee = scipy.ndimage.uniform_filter1d(s_ee * n / (n - 1), SMOOTH_BINS, mode="nearest")
             coh = np.abs(S[j, k]) ** 2 / (S[j, j].real * S[k, k].real)
             sc = np.sqrt(s_ee * S[k, k].real / n)
             rows_ik.append(S[i, k])

@@ -29,7 +29,8 @@ only need finding, timing and checking.
    (weighted by the background noise, peak refined by a parabola on an
    8-times finer lag grid), and the FRF refitted, :data:`REFINE_ROUNDS`
    times, with the maximum-likelihood weights of the background road.
-   The half car is fitted with a time shift of each pass (a re-timing
+   With an axle channel the half car is fitted with a time shift of each
+   pass (the body alone is re-timed, :data:`BODY_REFINE_ROUNDS`; a re-timing
    against the fitted FRF would drift: a common shift of every pass and
    the tyres' damping are nearly the same phase lead, and alternating
    the two walked 1 ms off, 12 % of the FRF at 20 Hz), and with the
@@ -69,6 +70,7 @@ __all__ = [
     "DELAY_TOLERANCE",
     "MISMATCH_RATIO",
     "REFINE_ROUNDS",
+    "BODY_REFINE_ROUNDS",
     "PassReport",
     "HumpSearch",
     "find_humps",
@@ -99,6 +101,11 @@ MISMATCH_RATIO = 4.0
 FIRST_LAG_S = 0.5
 #: Re-timing and refitting rounds after the first fit.
 REFINE_ROUNDS = 1
+#: The same without an axle channel: the body alone times a pass too
+#: loosely for its shift to be fitted with the car, so each round re-times
+#: the passes against the FRF and refits it, the last with the background
+#: road's weights.
+BODY_REFINE_ROUNDS = 3
 #: Matched-filter speeds: one per this relative step of speed.
 SPEED_STEP = 0.03
 #: Channels the generic car of the matched filter knows.
@@ -486,10 +493,12 @@ def calibrate_drive(
         recording, names, wheelbase_m=wheelbase_m, speeds_m_s=_speeds(recording, speed_m_s)
     )
     frf = None
-    for round_ in range(REFINE_ROUNDS + 1):
+    timed = any(c in ("rear_axle", "front_axle") for c in names)  # shifts fitted with the car
+    rounds = REFINE_ROUNDS if timed else BODY_REFINE_ROUNDS
+    for round_ in range(rounds + 1):
         data = pass_data(passes, wheelbase_m=wheelbase_m, shape=hump_shape, sensors=names)
         noise = _searched(search, passes).noise_power(data)
-        last = round_ == REFINE_ROUNDS
+        last = round_ == rounds
         frf = fit_passes(
             data,
             noise,
@@ -497,10 +506,12 @@ def calibrate_drive(
             shape=hump_shape,
             names=[p.recording.source for p in passes],
             force=True,
-            coloured=round_ > 0,  # coarse timing by the white fit, then ML weights (timed with it)
+            # coarse timing by the white fit, then ML weights (with the shifts fitted,
+            # or once the re-timing is done: a coloured fit can absorb a delay)
+            coloured=round_ > 0 if timed else last,
             starts=None if frf is None else [_modes(frf)],
             ratios=road_free,
-            delays=True,
+            delays=timed,
         )
         ratios = np.array(frf.info["verdict"]["pass_ratios"])
         if last:
