@@ -154,3 +154,32 @@ def test_a_rate_too_low_for_the_speed_is_refused_naming_the_lowest_usable(cut, e
     t_low = np.arange(body.size) / fs
     with pytest.raises(InputError, match=r"at least 10 Hz is required"):
         estimate_profile(body[None], t_low, SPEED, exact, ("body",))
+
+
+def test_waves_longer_than_the_band_do_not_spoil_a_cut_records_band(car, exact):
+    # ISO 8608's range reaches 90 m, past the band's 50 m: inverted in the band alone,
+    # their leakage through the cut ends made the band's error 1.9x the bound
+    # (benchmarks/bench_cut.py); estimated themselves they leak as the truth does.
+    from roadfrf.assess import process_spectrum, wiener_bound
+    from roadfrf.inversion import pad_length
+
+    road = iso8608_road(
+        "B", road_length_m=1500.0 + car.wheelbase_m, n_lower_cycles_m=0.011, seed=31
+    )
+    kw = dict(road_length_m=1500.0, speed_m_s=15.0, fs_hz=FS)
+    rec, truth = simulate_drive(car, road, noise=0.05, seed=32, **kw)
+    clean, _ = simulate_drive(car, road, noise=0.0, seed=0, **kw)
+    k = slice(int(20 * FS), int(80 * FS))
+    a = rec.matrix()[:, k]
+    c = clean.matrix()[:, k]
+    n = a.shape[1]
+    t = np.arange(n) / FS
+    f = np.fft.rfftfreq(pad_length(n, FS), 1.0 / FS)[1:]
+    spectrum = process_spectrum(f, n, FS, road, 15.0)
+    best = wiener_bound(a, (a - c).std(axis=1), spectrum, FS, 15.0, exact, rec.sensors)
+    ours = estimate_profile(a, t, 15.0, exact, rec.sensors).elevation_m
+    band = dict(fs_hz=FS, speed_m_s=15.0, band_m=EVALUATION_BAND_M, drop_s=10.0)
+    ratio = relative_error(ours, truth.elevation_m[k], **band) / relative_error(
+        best, truth.elevation_m[k], **band
+    )
+    assert ratio < 1.2

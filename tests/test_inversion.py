@@ -102,3 +102,39 @@ def test_wiener_filter_is_tikhonov_with_lambda_n_over_s(g, S):
     z = np.array([1.0 - 2.0j])
     out = wiener_filter(z, np.array([g]), np.array([S]), N_SAMPLES)
     assert_allclose(out, g / (g + N_SAMPLES / S) * z, rtol=1e-12)
+
+
+def test_resolved_road_spectrum_keeps_the_longest_waves_a_cliff_would_dilute():
+    # A road whose waves stop below a frequency: at the band's long end the
+    # 16-bin windows of road_psd_from_data average across the cliff; the
+    # resolved spectrum's windows are +-4 % of each bin's own frequency.
+    from roadfrf.noise import resolved_road_psd, road_psd_from_data
+
+    rng = np.random.default_rng(3)
+    df = 0.006
+    f = np.arange(17, 400) * df  # 0.1 to 2.4 Hz
+    S = np.where(f >= 0.22, 400.0 * (f / 0.22) ** -2, 2.0)
+    g = np.full(f.size, 1e4)
+    n = 1e4  # noise n / g = 1 per bin
+    z = (rng.normal(size=f.size) + 1j * rng.normal(size=f.size)) * np.sqrt((S + n / g) / 2)
+    above = (f >= 0.23) & (f < 0.27)
+    old = road_psd_from_data(z, g, n)
+    new = resolved_road_psd(z, g, n, f)
+    assert np.mean(new[above]) / np.mean(S[above]) > 0.6
+    assert np.mean(old[above]) / np.mean(S[above]) < np.mean(new[above]) / np.mean(S[above])
+    # Where nothing is resolved the spectrum stays within what the data allow: no zeros
+    # that would drop the road, nor more than the cap of the data's own mean.
+    assert np.all(new >= 0)
+    assert np.all(new[f >= 0.22] > 0)
+
+
+def test_resolved_road_spectrum_of_pure_noise_is_zero():
+    from roadfrf.noise import resolved_road_psd
+
+    rng = np.random.default_rng(4)
+    f = np.arange(10, 300) * 0.01
+    g = np.ones(f.size)
+    z = (rng.normal(size=f.size) + 1j * rng.normal(size=f.size)) * np.sqrt(0.5)
+    # Nothing resolved: no power law to take, nothing set.
+    S = resolved_road_psd(z, g, 1.0, f)
+    assert np.count_nonzero(S) <= 3

@@ -52,11 +52,12 @@ import scipy.fft
 from .ends import detrend, edge_taper, moving_ends, statistics_window
 from .errors import InputError
 from .frf import FRF, time_shift_frf
-from .noise import noise_from_data, road_psd_from_data, single_channel_noise
+from .noise import noise_from_data, resolved_road_psd, road_psd_from_data, single_channel_noise
 
 __all__ = [
     "BAND_EDGE_TOLERANCE",
     "EVALUATION_BAND_M",
+    "LONG_WAVE_FACTOR",
     "NOISE_BAND_HZ",
     "REGULARIZATIONS",
     "PARAMETER_CHOICES",
@@ -98,6 +99,19 @@ BAND_EDGE_TOLERANCE = 1e-9
 USABLE_NYQUIST_FRACTION = 0.4
 #: Points of the log grid the regularisation parameter is chosen on.
 PARAMETER_GRID = 200
+#: How far past the band's longest wave a record cut from a drive is
+#: inverted (where the FRF is trusted). Its FFT sees the record's ends as a
+#: step, through which waves longer than the band leak into the band's
+#: longest bins; inverted there at the band's FRF (about ``(f_in /
+#: f_out)^2`` too strong at the body), they become error. Estimated
+#: themselves, they leak as the truth does. On ISO 8608 roads with waves to
+#: 90 m (class B, 15 m/s, ``benchmarks/bench_cut.py``) the error against the
+#: Wiener bound went 1.91 -> 1.13; with :func:`roadfrf.noise.resolved_road_psd`
+#: roads that stop at 45 m lose nothing. A record at rest at both ends has no
+#: step and is inverted in the band alone.
+LONG_WAVE_FACTOR = 2.0
+
+
 @dataclass(frozen=True, eq=False)
 class Inversion:
     """Spectrum of the estimated rear track on the inverted bins, and how it was obtained.
@@ -459,6 +473,7 @@ class _BlockSpectra:
     H1: np.ndarray  # (q, idx.size)
     band_m: tuple[float, float] | None  # the band of waves inverted, narrowed to the rate
     tapered_ends: tuple[bool, bool] = (False, False)  # start, end: tapered (the car moving)
+    long_waves: bool = False  # waves to LONG_WAVE_FACTOR x the band's longest, resolved spectrum
 
 
 def narrowed_band_m(
@@ -493,8 +508,13 @@ def _spectra(
     sensors: tuple[str, ...],
     band_m: tuple[float, float] | None,
     taper_ends: bool = True,
+    long_waves: bool = False,
 ) -> _BlockSpectra:
-    """Spectra of a detrended block, plain and tapered, and the FRF on the bins used."""
+    """Spectra of a detrended block, plain and tapered, and the FRF on the bins used.
+
+    With ``long_waves`` and an end where the car moves, the bins reach
+    :data:`LONG_WAVE_FACTOR` times the band's longest wave (see there).
+    """
     n = accel.shape[1]
     n_fft = pad_length(n, fs_hz)
     f = scipy.fft.rfftfreq(n_fft, 1.0 / fs_hz)
@@ -515,16 +535,22 @@ def _spectra(
         tapered = (False, False)
     del y, padded  # the record's size: not kept while the spectra are used
     top = USABLE_NYQUIST_FRACTION * fs_hz
-    sp = _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, top)
-    return dataclasses.replace(sp, tapered_ends=tapered)
+    longer = long_waves and any(ends) and band_m is not None
+    factor = LONG_WAVE_FACTOR if longer else 1.0
+    sp = _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, top, factor)
+    return dataclasses.replace(sp, tapered_ends=tapered, long_waves=longer)
 
 
-def _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, top):
-    """The bins a block's inversion and noise estimate use, below ``top`` Hz."""
+def _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, top, factor=1.0):
+    """The bins a block's inversion and noise estimate use, below ``top`` Hz.
+
+    The inverted bins reach ``factor`` times the band's longest wave.
+    """
     band = narrowed_band_m(band_m, speed_m_s, top)
     # No bin above the trusted band's top or ``top`` is used: the masks stop there.
     m = int(np.searchsorted(f, min(frf.band_hz[1], NOISE_BAND_HZ, top), side="right"))
-    trusted, inband = bands(f[:m], frf, speed_m_s, band)
+    inverted = band if band is None or factor == 1.0 else (band[0], band[1] * factor)
+    trusted, inband = bands(f[:m], frf, speed_m_s, inverted)
     trusted &= f[:m] <= top
     inband &= f[:m] <= top
     if not np.any(inband):
@@ -556,13 +582,19 @@ def _road_psd(sp: _BlockSpectra, sigma: np.ndarray) -> np.ndarray:
     """The road's spectrum on a block's inverted bins, in the plain block's units.
 
     Taken from the tapered block: power per sample ``P = S_w / n_eff``, so
-    ``S = P n`` (see the module docstring).
+    ``S = P n`` (see the module docstring); at each bin's own resolution
+    (:func:`roadfrf.noise.resolved_road_psd`) when the block's bins reach the
+    long waves.
     """
     cols = sp.idx[sp.inband]
     z_w, g, _ = weighted_least_squares(sp.Yw[:, cols], sp.H1[:, sp.inband], sigma)
     road_psd = np.zeros(g.size)
     active = g > 0
-    road_psd[active] = road_psd_from_data(z_w[active], g[active], sp.n_eff)
+    if sp.long_waves:
+        f_active = sp.freq_hz[cols][active]
+        road_psd[active] = resolved_road_psd(z_w[active], g[active], sp.n_eff, f_active)
+    else:
+        road_psd[active] = road_psd_from_data(z_w[active], g[active], sp.n_eff)
     return road_psd * (sp.n_samples / sp.n_eff)
 
 
@@ -660,6 +692,7 @@ def invert_block(
     noise_std_m_s2: np.ndarray | None = None,
     band_m: tuple[float, float] | None = EVALUATION_BAND_M,
     taper_ends: bool = True,
+    long_waves: bool = False,
 ) -> tuple[np.ndarray, Inversion]:
     """Rear-track elevation (m) of one constant-speed block of accelerations.
 
@@ -693,6 +726,11 @@ def invert_block(
     taper_ends : bool
         Taper the block where the car moves at an end (:mod:`roadfrf.ends`);
         ``False`` for the paper's untapered windows (Eq. 28).
+    long_waves : bool
+        A whole record: where the car moves at an end, the Wiener filter of
+        the track form also inverts waves to :data:`LONG_WAVE_FACTOR` times
+        the band's longest, with the road spectrum of
+        :func:`roadfrf.noise.resolved_road_psd`.
 
     Returns
     -------
@@ -701,7 +739,10 @@ def invert_block(
     inversion : Inversion
         Its spectrum on the inverted bins and how it was obtained.
     """
-    sp = _spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m, taper_ends)
+    wiener_track = regularization == "wiener" and form == "track"
+    sp = _spectra(
+        accel, fs_hz, speed_m_s, frf, sensors, band_m, taper_ends, long_waves and wiener_track
+    )
     if noise_std_m_s2 is None:
         sigma = _noise(sp, fs_hz, speed_m_s)
     else:
@@ -721,7 +762,7 @@ def invert_block(
     else:
         # Untapered, the statistics' copy is the data: invert_track takes the road's
         # spectrum from the same least squares, computed once.
-        own_psd = regularization == "wiener" and sp.Yw is not sp.Y
+        own_psd = regularization == "wiener" and (sp.Yw is not sp.Y or sp.long_waves)
         road_psd = _road_psd(sp, sigma) if own_psd else None
         inv = invert_track(
             Y_in,

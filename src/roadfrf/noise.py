@@ -8,7 +8,10 @@ Estimates taken from the data themselves (empirical Bayes), for the kernel
 - :func:`single_channel_noise`: one channel's noise from Whittle's fit of
   its periodogram to noise plus a power-law road through the car;
 - :func:`road_psd_from_data`: the road's spectrum ``S = E |R1|^2`` per bin,
-  smoothed in frequency by inverse-variance weights.
+  smoothed in frequency by inverse-variance weights;
+- :func:`resolved_road_psd`: the same over +-4 % of each bin's own
+  frequency, and where the data cannot resolve it, the power law fitted
+  where they do, capped at what they could have missed.
 """
 
 from __future__ import annotations
@@ -23,7 +26,9 @@ __all__ = [
     "SNR_SIGNIFICANCE",
     "SMOOTH_FRACTION",
     "SHORTEST_ROAD_CYCLES_M",
+    "RESOLVED_MIN_BINS",
     "road_psd_from_data",
+    "resolved_road_psd",
     "noise_from_data",
     "single_channel_noise",
 ]
@@ -40,11 +45,23 @@ SMOOTH_FRACTION = 0.08
 SHORTEST_ROAD_CYCLES_M = (0.5, 1.0, 1.4142, 2.83, np.inf)
 
 
-def _window_sum(values: np.ndarray, fraction: float, min_bins: int) -> np.ndarray:
-    """Sum over ``max(min_bins, fraction * k)`` bins around bin ``k`` (cumulative sums)."""
+#: Bins :func:`resolved_road_psd` averages at least: few, so that the
+#: longest waves' spectrum is not averaged across a factor of frequency.
+RESOLVED_MIN_BINS = 4
+
+
+def _window_sum(
+    values: np.ndarray, fraction: float, min_bins: int, first_bin: int = 0
+) -> np.ndarray:
+    """Sum over ``max(min_bins, fraction * (first_bin + k))`` bins around bin ``k``.
+
+    ``first_bin`` is the index on the FFT's grid of the first value, so that
+    the window is a fraction of each bin's own frequency; 0 takes the
+    array's index for it. By cumulative sums.
+    """
     n = values.shape[-1]
     k = np.arange(n)
-    half = np.maximum(min_bins // 2, np.round(0.5 * fraction * k)).astype(int)
+    half = np.maximum(min_bins // 2, np.round(0.5 * fraction * (k + first_bin))).astype(int)
     lo = np.clip(k - half, 0, n)
     hi = np.clip(k + half + 1, 0, n)
     c = np.concatenate([[0.0], np.cumsum(values)])
@@ -81,17 +98,92 @@ def road_psd_from_data(
     ndarray, shape (nf,)
         ``S`` per bin, >= 0.
     """
+    return _smoothed_psd(z, g, n_samples, n_iter, SNR_MIN_BINS, 0)[0]
+
+
+def _smoothed_psd(z, g, n_samples, n_iter, min_bins, first_bin):
+    """:func:`road_psd_from_data`'s iteration, with its window's least bins and first bin."""
     noise = n_samples / g
     s = np.abs(z) ** 2 - noise
     S = np.zeros_like(s)
     for _ in range(n_iter + 1):  # iterations of the weights, not bins
         w = 1.0 / (S + noise) ** 2
-        sw = _window_sum(w, SMOOTH_FRACTION, SNR_MIN_BINS)
-        S = _window_sum(w * s, SMOOTH_FRACTION, SNR_MIN_BINS) / sw
+        sw = _window_sum(w, SMOOTH_FRACTION, min_bins, first_bin)
+        mean = _window_sum(w * s, SMOOTH_FRACTION, min_bins, first_bin) / sw
         # Spread of the weighted mean if there were no road (variance noise^2 per bin).
-        null_std = np.sqrt(_window_sum(w**2 * noise**2, SMOOTH_FRACTION, SNR_MIN_BINS)) / sw
-        S = np.where(S > SNR_SIGNIFICANCE * null_std, S, 0.0)
-    return S
+        null_std = np.sqrt(_window_sum(w**2 * noise**2, SMOOTH_FRACTION, min_bins, first_bin)) / sw
+        S = np.where(mean > SNR_SIGNIFICANCE * null_std, mean, 0.0)
+    return S, mean, null_std
+
+
+def resolved_road_psd(
+    z: np.ndarray, g: np.ndarray, n_samples: float, freq_hz: np.ndarray, n_iter: int = 2
+) -> np.ndarray:
+    """The road's spectrum per bin at each frequency's own resolution, none of it set to zero.
+
+    As :func:`road_psd_from_data`, with two differences that matter at the
+    longest waves of a record cut from a drive:
+
+    - The window is ``+-SMOOTH_FRACTION / 2`` of each bin's own frequency
+      ``f_k`` (at least :data:`RESOLVED_MIN_BINS` bins), not of its place in
+      the array: at the longest waves a window of 16 bins spans a factor of
+      two or three in frequency, and its inverse-variance weights, largest
+      where the road is weakest, pull the spectrum at the band's long end
+      down to a fraction of its value.
+    - A bin whose mean ``S_k`` is not significant is not given ``S = 0``
+      (which would set the estimate there to zero, the whole road's power
+      lost): the data only bound it. It takes the power law
+      ``S_pl(f) = A f^b`` fitted in log-log to the resolved bins (each
+      weighted by ``1 / f``, the same weight per octave), capped at what the
+      data could have missed:
+
+      .. math::
+
+          S_k = \\min\\big(S_{pl}(f_k),\\ \\max(\\bar s_k, 0)
+                + \\text{SNR\\_SIGNIFICANCE}\\,\\sigma_{0,k}\\big),
+
+      with ``s_bar`` the weighted mean and ``sigma_0`` its spread without
+      road. Too large an ``S`` costs the Wiener filter at most the noise of
+      that bin; too small one costs the road's.
+
+    Parameters
+    ----------
+    z : ndarray, shape (nf,), complex
+        Weighted least-squares estimate on consecutive bins of one FFT grid.
+    g : ndarray, shape (nf,)
+        ``h^H h`` on the same bins, all > 0.
+    n_samples : float
+        Whitened noise power per bin.
+    freq_hz : ndarray, shape (nf,)
+        The bins' frequencies (Hz), evenly spaced.
+    n_iter : int
+        Refinements of the weights.
+
+    Returns
+    -------
+    ndarray, shape (nf,)
+        ``S`` per bin, >= 0.
+    """
+    f = np.asarray(freq_hz, dtype=float)
+    if f.size < 2:
+        return road_psd_from_data(z, g, n_samples, n_iter)
+    first_bin = int(round(f[0] / (f[1] - f[0])))
+    S = _smoothed_psd(z, g, n_samples, n_iter, RESOLVED_MIN_BINS, first_bin)[0]
+    resolved = S > 0
+    if np.count_nonzero(resolved) < 4:
+        return S
+    sqrt_w = 1.0 / np.sqrt(f[resolved])
+    A = np.column_stack([np.ones(sqrt_w.size), np.log(f[resolved])]) * sqrt_w[:, None]
+    coef = np.linalg.lstsq(A, np.log(S[resolved]) * sqrt_w, rcond=None)[0]
+    power_law = np.exp(coef[0] + coef[1] * np.log(f))
+    # The bound the data set, with the weights of the final spectrum.
+    noise = n_samples / g
+    w = 1.0 / (S + noise) ** 2
+    sw = _window_sum(w, SMOOTH_FRACTION, RESOLVED_MIN_BINS, first_bin)
+    mean = _window_sum(w * (np.abs(z) ** 2 - noise), SMOOTH_FRACTION, RESOLVED_MIN_BINS, first_bin)
+    null_std = np.sqrt(_window_sum(w**2 * noise**2, SMOOTH_FRACTION, RESOLVED_MIN_BINS, first_bin))
+    cap = (np.maximum(mean, 0.0) + SNR_SIGNIFICANCE * null_std) / sw
+    return np.where(resolved, S, np.minimum(power_law, cap))
 
 
 def noise_from_data(

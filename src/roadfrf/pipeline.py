@@ -372,6 +372,7 @@ def estimate_profile(
             parameter_choice=parameter_choice or "gcv",
             form=form,
             band_m=band_m,
+            long_waves=True,  # a whole record: cut from a drive, its longest waves estimated
         )
         if any(inv.tapered_ends):
             warnings.append(TAPERED_WARNING)
