@@ -16,9 +16,11 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy.integrate import cumulative_trapezoid
 
+import roadfrf.posterior
+from roadfrf.calibration_error import ParameterCovariance, calibration_modes, halfcar_theta
 from roadfrf.ends import _legendre_rows, detrend, edge_taper, moving_ends, statistics_window
 from roadfrf.errors import InputError
-from roadfrf.frf import model_frf
+from roadfrf.frf import FRF, ModelResponse, model_frf
 from roadfrf.inversion import invert_block, pad_length
 from roadfrf.pipeline import TAPERED_WARNING, estimate
 from roadfrf.posterior import posterior_from_inversion
@@ -151,3 +153,39 @@ def test_a_channel_that_mostly_repeats_one_value_is_refused(drive, exact):
     rec = Recording(drive.time_s, {**drive.channels, "rear_axle": dead}, drive.speed_m_s)
     with pytest.raises(InputError, match="'rear_axle' shows no signal"):
         estimate(rec, exact)
+
+
+def _calibrated(car) -> FRF:
+    """The true car as a calibrated FRF carrying a covariance of 1 % per parameter."""
+    params = {name: float(getattr(car, name)) for name in car.__dataclass_fields__}
+    theta = halfcar_theta(params, car.wheelbase_m)
+    theta[9:11] = np.log(1e-3)  # tyres' damping: none to speak of, but a derivative
+    model = ModelResponse(car.matrices(), SENSORS)
+    covariance = ParameterCovariance("halfcar", theta, np.diag(np.full(12, 0.01**2)))
+    return FRF(SENSORS, car.wheelbase_m, "halfcar", (0.05, 50.0), model, covariance=covariance)
+
+
+def test_calibration_modes_are_made_on_first_use_and_once(drive, car, monkeypatch):
+    """The estimate keeps what the modes need; reading them makes them, the same to the bit."""
+    calls = []
+
+    def _counted(*args):
+        calls.append(1)
+        return calibration_modes(*args)
+
+    monkeypatch.setattr(roadfrf.posterior, "calibration_modes", _counted)
+    frf = _calibrated(car)
+    a = drive.matrix(SENSORS)
+    elevation, inv = invert_block(a, FS, 10.0, frf, SENSORS)
+    post = posterior_from_inversion(elevation, inv, frf, SENSORS, 10.0, FS, a.shape[1])
+    assert calls == []
+    modes = post.calibration_modes_m
+    assert calls == [1]
+    assert_array_equal(modes, calibration_modes(inv, frf, SENSORS, 10.0, FS, a.shape[1]))
+    assert post.calibration_modes_m is modes and not modes.flags.writeable
+    assert_array_equal(post.elevation_std_m, np.sqrt(post.std_m**2 + np.sum(modes**2, axis=0)))
+    assert calls == [1]
+    profile = estimate(drive, frf)
+    assert calls == [1]  # the estimate alone makes no modes
+    profile.posterior.draw(2, 0)
+    assert calls == [1, 1]

@@ -53,7 +53,9 @@ noise alone.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import scipy.fft
@@ -80,6 +82,60 @@ __all__ = [
 DEFAULT_DRAWS = 200
 #: Probability of the central IRI interval.
 DEFAULT_LEVEL = 0.9
+
+
+class _ModesOnFirstUse:
+    """The ``calibration_modes_m`` field of a :class:`Posterior`: made the first time it is read.
+
+    A data descriptor, which a dataclass field may be: given an array or
+    ``None`` it holds it, as any field; given a function of no arguments
+    (returning the modes or ``None``) it calls it once, on the first read,
+    checks the result and keeps it in its place. An estimate whose FRF
+    carries a covariance so pays for its modes (an inverse FFT of the
+    record per principal direction, two FRF evaluations per direction)
+    only when draws, ``elevation_std_m`` or an interval are asked for.
+    """
+
+    def __set_name__(self, owner, name: str) -> None:
+        self._slot = "_" + name
+
+    def __get__(self, instance, owner=None):
+        if instance is None:
+            return None  # the field's default
+        value = instance.__dict__[self._slot]
+        if callable(value):
+            value = _checked_modes(value(), instance.mean_m.size)
+            instance.__dict__[self._slot] = value  # once: later reads take these
+        return value
+
+    def __set__(self, instance, value) -> None:
+        if value is not None and not callable(value):
+            value = _checked_modes(value, np.size(instance.mean_m))
+        instance.__dict__[self._slot] = value
+
+
+def _checked_modes(modes, n: int) -> np.ndarray | None:
+    """Calibration modes as a read-only ``(m, n)`` float array, or ``None``.
+
+    Parameters
+    ----------
+    modes : array_like, shape (m, n), or None
+        ``Delta r_k`` (m).
+    n : int
+        Samples of the estimate.
+
+    Returns
+    -------
+    ndarray, shape (m, n), or None
+        A read-only copy.
+    """
+    if modes is None:
+        return None
+    out = np.array(modes, dtype=float)
+    if out.ndim != 2 or out.shape[1] != n:
+        raise InputError("A posterior needs its calibration modes on the estimate's samples.")
+    out.setflags(write=False)
+    return out
 
 
 def error_spectrum(g: np.ndarray, road_psd: np.ndarray, n_samples: float) -> np.ndarray:
@@ -126,7 +182,9 @@ class Posterior:
     calibration_modes_m : ndarray, shape (m, n), or None
         The estimate's change along each principal direction of the FRF's
         calibration error (m), ``Delta r_k`` of the module docstring;
-        ``None`` when the FRF carries no covariance.
+        ``None`` when the FRF carries no covariance. It may be given as a
+        function of no arguments that returns them: it is called the first
+        time they are read, and its result kept.
     """
 
     mean_m: np.ndarray
@@ -134,7 +192,7 @@ class Posterior:
     wavenumber_cyc_m: np.ndarray
     error_psd_m2_cyc_m: np.ndarray
     band_m: tuple[float, float] | None = None
-    calibration_modes_m: np.ndarray | None = None
+    calibration_modes_m: np.ndarray | Callable[[], np.ndarray | None] | None = _ModesOnFirstUse()
 
     def __post_init__(self) -> None:
         for name in ("mean_m", "wavenumber_cyc_m", "error_psd_m2_cyc_m"):
@@ -143,14 +201,6 @@ class Posterior:
             object.__setattr__(self, name, a)
         if self.wavenumber_cyc_m.shape != self.error_psd_m2_cyc_m.shape:
             raise InputError("A posterior needs one error PSD value per wavenumber.")
-        if self.calibration_modes_m is not None:
-            modes = np.array(self.calibration_modes_m, dtype=float)
-            if modes.ndim != 2 or modes.shape[1] != self.mean_m.size:
-                raise InputError(
-                    "A posterior needs its calibration modes on the estimate's samples."
-                )
-            modes.setflags(write=False)
-            object.__setattr__(self, "calibration_modes_m", modes)
         if not (np.isfinite(self.spacing_m) and self.spacing_m > 0):
             raise InputError(f"spacing_m = {self.spacing_m!r}; a spacing > 0 m is required.")
 
@@ -428,7 +478,11 @@ def posterior_from_inversion(
     road spectrum the inversion estimated from the data (``g`` as the
     inversion kept it, when it did: the FRF is not evaluated twice), ``S_e`` by
     :func:`error_spectrum`, converted to ``G_e = 2 |v| S_e / (n f_s)`` at
-    ``f / |v|`` cycles/m.
+    ``f / |v|`` cycles/m. When the FRF carries a covariance, the
+    calibration modes (:func:`roadfrf.calibration_error.calibration_modes`)
+    are left to be made from the inversion and the FRF the first time they
+    are read (by draws, ``elevation_std_m`` or an interval): the estimate
+    alone does not pay for them.
 
     Parameters
     ----------
@@ -464,13 +518,16 @@ def posterior_from_inversion(
     s_e = error_spectrum(g, inversion.road_psd, float(n_samples))
     v = abs(float(speed_m_s))
     order = np.argsort(f)
+    modes = None  # made on first use: the inversion and the FRF are all they need
+    if getattr(frf, "covariance", None) is not None:
+        modes = partial(calibration_modes, inversion, frf, sensors, speed_m_s, fs_hz, n_samples)
     return Posterior(
         mean_m=elevation_m,
         spacing_m=v / fs_hz,
         wavenumber_cyc_m=f[order] / v,
         error_psd_m2_cyc_m=(2.0 * v * s_e / (n_samples * fs_hz))[order],
         band_m=inversion.band_m,
-        calibration_modes_m=calibration_modes(inversion, frf, sensors, speed_m_s, fs_hz, n_samples),
+        calibration_modes_m=modes,
     )
 
 
