@@ -26,7 +26,9 @@ process (goal: 4x), with the extra peak memory (tracemalloc; goal 600 MB);
 and the same estimate with an FRF that carries no calibration covariance,
 whose posterior therefore has no calibration modes (the inverse FFT of the
 whole record per mode, :func:`roadfrf.calibration_error.calibration_modes`;
-goal: 3x).
+goal: 3x). The posterior makes its modes the first time they are read
+(draws, ``elevation_std_m``, intervals), so neither estimate pays for them
+and the two rows measure the same work.
 """
 
 from __future__ import annotations
