@@ -22,7 +22,7 @@ Accuracy (each figure against its reference measured in the same run):
 
 Speed: one hour (1.44 M samples, 3 channels) estimated, against the bare FFT
 work of the same length (rfft of the 3 channels and one irfft) in the same
-process (goal: 4x), with the extra peak memory (tracemalloc; goal 600 MB);
+process (goal: 3x, issue 11's), with the extra peak memory (tracemalloc; goal 600 MB);
 and the same estimate with an FRF that carries no calibration covariance,
 whose posterior therefore has no calibration modes (the inverse FFT of the
 whole record per mode, :func:`roadfrf.calibration_error.calibration_modes`;
@@ -245,7 +245,7 @@ def speed() -> list[dict]:
             f"one hour ({a.shape[1]} samples x {a.shape[0]}), estimate / bare FFT work (s)",
             t_est,
             t_bare,
-            4.0,
+            3.0,
         ),
         _row(
             "one hour, FRF without calibration covariance, estimate / bare FFT work (s)",
