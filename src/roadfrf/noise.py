@@ -98,7 +98,22 @@ def road_psd_from_data(
     ndarray, shape (nf,)
         ``S`` per bin, >= 0.
     """
-    return _smoothed_psd(z, g, n_samples, n_iter, SNR_MIN_BINS, 0)[0]
+    return _smoothed_psd(z, g, n_samples, n_iter, SNR_MIN_BINS, 0)
+
+
+def _weighted_sums(s, noise, S, min_bins, first_bin):
+    """Window sums of ``w``, ``w s`` and ``w^2 noise^2`` with ``w = 1 / (S + noise)^2``.
+
+    The weighted mean is the second over the first; the square root of the
+    third over the first is its spread if there were no road (variance
+    ``noise^2`` per bin).
+    """
+    w = 1.0 / (S + noise) ** 2
+    return (
+        _window_sum(w, SMOOTH_FRACTION, min_bins, first_bin),
+        _window_sum(w * s, SMOOTH_FRACTION, min_bins, first_bin),
+        _window_sum(w**2 * noise**2, SMOOTH_FRACTION, min_bins, first_bin),
+    )
 
 
 def _smoothed_psd(z, g, n_samples, n_iter, min_bins, first_bin):
@@ -107,13 +122,11 @@ def _smoothed_psd(z, g, n_samples, n_iter, min_bins, first_bin):
     s = np.abs(z) ** 2 - noise
     S = np.zeros_like(s)
     for _ in range(n_iter + 1):  # iterations of the weights, not bins
-        w = 1.0 / (S + noise) ** 2
-        sw = _window_sum(w, SMOOTH_FRACTION, min_bins, first_bin)
-        mean = _window_sum(w * s, SMOOTH_FRACTION, min_bins, first_bin) / sw
-        # Spread of the weighted mean if there were no road (variance noise^2 per bin).
-        null_std = np.sqrt(_window_sum(w**2 * noise**2, SMOOTH_FRACTION, min_bins, first_bin)) / sw
+        sw, sum_ws, sum_null2 = _weighted_sums(s, noise, S, min_bins, first_bin)
+        mean = sum_ws / sw
+        null_std = np.sqrt(sum_null2) / sw
         S = np.where(mean > SNR_SIGNIFICANCE * null_std, mean, 0.0)
-    return S, mean, null_std
+    return S
 
 
 def resolved_road_psd(
@@ -168,7 +181,7 @@ def resolved_road_psd(
     if f.size < 2:
         return road_psd_from_data(z, g, n_samples, n_iter)
     first_bin = int(round(f[0] / (f[1] - f[0])))
-    S = _smoothed_psd(z, g, n_samples, n_iter, RESOLVED_MIN_BINS, first_bin)[0]
+    S = _smoothed_psd(z, g, n_samples, n_iter, RESOLVED_MIN_BINS, first_bin)
     resolved = S > 0
     if np.count_nonzero(resolved) < 4:
         return S
@@ -178,11 +191,10 @@ def resolved_road_psd(
     power_law = np.exp(coef[0] + coef[1] * np.log(f))
     # The bound the data set, with the weights of the final spectrum.
     noise = n_samples / g
-    w = 1.0 / (S + noise) ** 2
-    sw = _window_sum(w, SMOOTH_FRACTION, RESOLVED_MIN_BINS, first_bin)
-    mean = _window_sum(w * (np.abs(z) ** 2 - noise), SMOOTH_FRACTION, RESOLVED_MIN_BINS, first_bin)
-    null_std = np.sqrt(_window_sum(w**2 * noise**2, SMOOTH_FRACTION, RESOLVED_MIN_BINS, first_bin))
-    cap = (np.maximum(mean, 0.0) + SNR_SIGNIFICANCE * null_std) / sw
+    sw, sum_ws, sum_null2 = _weighted_sums(
+        np.abs(z) ** 2 - noise, noise, S, RESOLVED_MIN_BINS, first_bin
+    )
+    cap = (np.maximum(sum_ws, 0.0) + SNR_SIGNIFICANCE * np.sqrt(sum_null2)) / sw
     return np.where(resolved, S, np.minimum(power_law, cap))
 
 
