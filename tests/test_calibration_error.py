@@ -41,6 +41,23 @@ def _params(car: HalfCar) -> dict:
     return {name: float(getattr(car, name)) for name in car.__dataclass_fields__}
 
 
+def _hump_tests(car: HalfCar, speeds_m_s, noise, seed) -> list:
+    """Passes of a 2 cm x 0.5 m hump at 200 Hz, one per speed, settling 3 s."""
+    return [
+        simulate_hump(
+            car,
+            v,
+            fs_hz=200.0,
+            hump_height_m=0.02,
+            hump_length_m=0.5,
+            noise=noise,
+            seed=seed,
+            decay_s=3.0,
+        )
+        for v in speeds_m_s
+    ]
+
+
 def _halfcar_frf(theta, cov, wheelbase_m, sensors=SENSORS) -> FRF:
     """The half car of ``theta`` as a calibrated FRF carrying ``cov``."""
     model = ModelResponse(halfcar_from_theta(theta, wheelbase_m).matrices(), tuple(sensors))
@@ -72,19 +89,7 @@ def test_covariance_matches_the_spread_of_fits_over_noise_seeds(car):
     d2, sds = [], []
     for seed in range(6):
         rng = np.random.default_rng(100 + seed)
-        tests = [
-            simulate_hump(
-                car,
-                v,
-                fs_hz=200.0,
-                hump_height_m=0.02,
-                hump_length_m=0.5,
-                noise=0.05,
-                seed=rng,
-                decay_s=3.0,
-            )
-            for v in (15.0, 11.0, 5.0)
-        ]
+        tests = _hump_tests(car, (15.0, 11.0, 5.0), 0.05, rng)
         data = hump_data(tests, wheelbase_m=car.wheelbase_m, hump_height_m=0.02, hump_length_m=0.5)
         sigma = np.sqrt(quiet_noise_power(tests, data, 0.5).mean(axis=0)[:, 0] / data.n_fft)
         band = (data.freq_hz > 0.05) & (data.freq_hz <= 50.0)
@@ -102,19 +107,7 @@ def test_covariance_matches_the_spread_of_fits_over_noise_seeds(car):
 def test_halfcar_covariance_scales_with_the_noise_left(car):
     """Doubling the noise doubles each standard deviation (the residual scales the covariance)."""
     rng = np.random.default_rng(7)
-    clean = [
-        simulate_hump(
-            car,
-            v,
-            fs_hz=200.0,
-            hump_height_m=0.02,
-            hump_length_m=0.5,
-            noise=0.0,
-            seed=0,
-            decay_s=3.0,
-        )
-        for v in (15.0, 5.0)
-    ]
+    clean = _hump_tests(car, (15.0, 5.0), 0.0, 0)
     data0 = hump_data(clean, wheelbase_m=car.wheelbase_m, hump_height_m=0.02, hump_length_m=0.5)
     H = ModelResponse(car.matrices(), SENSORS).response(data0.freq_hz)
     data0 = dataclasses.replace(data0, Y=np.einsum("qcf,tcf->tqf", H, data0.R))  # exact, no noise
@@ -279,19 +272,7 @@ def test_calibrate_gives_the_half_car_its_covariance(car, tmp_path):
     from roadfrf.identify import calibrate
 
     rng = np.random.default_rng(11)
-    tests = [
-        simulate_hump(
-            car,
-            v,
-            fs_hz=200.0,
-            hump_height_m=0.02,
-            hump_length_m=0.5,
-            noise=0.05,
-            seed=rng,
-            decay_s=3.0,
-        )
-        for v in (15.0, 11.0, 5.0)
-    ]
+    tests = _hump_tests(car, (15.0, 11.0, 5.0), 0.05, rng)
     frf = calibrate(tests, wheelbase_m=car.wheelbase_m, hump_height_m=0.02, hump_length_m=0.5)
     assert frf.method == "halfcar" and frf.covariance is not None
     sd = np.sqrt(np.diag(frf.covariance.covariance))[WELL_DETERMINED]
