@@ -287,6 +287,25 @@ def test_find_humps_through_the_cli(hump_drive, tmp_path, capsys):
     assert_allclose([p["time_s"] for p in frf.info["passes"]], truth, atol=0.01)
 
 
+def test_body_alone_from_a_drive_is_refused_when_its_passes_leave_the_body_open(
+    hump_drive, tmp_path, capsys
+):
+    # The road around the humps drowns the body's bounce: a car with its centre
+    # of mass anywhere between the axles explains the body channel as well.
+    path = tmp_path / "drive.csv"
+    write_recording(path, hump_drive)
+    out = tmp_path / "phone.frf"
+    argv = ["calibrate", str(path), "--find-humps", "--wheelbase", str(L), "--sensors", "body"]
+    argv += ["--hump-height", "0.02", "--hump-length", "0.5", "--out", str(out)]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "does not determine the car's body" in err and "Traceback" not in err
+    assert not out.exists()
+    assert main([*argv, "--force"]) == 0
+    verdict = roadfrf.load_frf(out).info["verdict"]
+    assert not verdict["accepted"] and "does not determine the car's body" in verdict["reason"]
+
+
 def test_drive_without_a_hump_is_refused():
     rec = _drive(with_humps=False, duration=40.0)
     with pytest.raises(InputError, match="no pass over the hump found"):
@@ -364,7 +383,8 @@ def test_body_sensor_alone_fits_the_body_and_says_what_it_held(tmp_path, capsys)
     argv = ["calibrate", *map(str, paths), "--wheelbase", str(L), "--hump-height", "0.02"]
     assert main([*argv, "--hump-length", "0.5", "--sensors", "body", "--out", str(out)]) == 0
     err = capsys.readouterr().err
-    assert "body sensor alone" in err and "rear_tyre_n_m 300" in err
+    assert "body sensor alone" in err and "tyre stiffness 300 N/m" in err
+    assert "_" not in err.split("body sensor alone")[1].splitlines()[0]  # no internal names
     frf = roadfrf.load_frf(out)
     assert frf.sensors == ("body",) and frf.info["halfcar"]["fixed"]["rear_axle_mass_kg"] == 0.1
     f = np.linspace(0.2, 30.0, 2000)

@@ -177,7 +177,11 @@ def _say_fixed(sensors) -> None:
     if tuple(sensors) == ("body",):
         from .halfcar_fit import BODY_ONLY_FIXED
 
-        held = ", ".join(f"{k} {v:g}" for k, v in BODY_ONLY_FIXED.items())
+        f = BODY_ONLY_FIXED
+        held = (
+            f"axle masses {f['rear_axle_mass_kg']:g} (rear) and {f['front_axle_mass_kg']:g} "
+            f"(front) kg, tyre stiffness {f['rear_tyre_n_m']:g} N/m, no tyre damping"
+        )
         print(
             f"{PROG}: warning: body sensor alone: the body's modes (pitch inertia, springs, "
             "dampers, centre of mass) are identified; the axle masses and tyres, which the "

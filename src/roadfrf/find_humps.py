@@ -472,7 +472,7 @@ def calibrate_drive(
         remain, or the FRF does not explain them (unless ``force``).
     """
     from .identify import fit_passes
-    from .verdict import UnexplainedData
+    from .verdict import UnexplainedData, Verdict, refused
 
     search = find_humps(
         recording,
@@ -545,7 +545,16 @@ def calibrate_drive(
             f"{recording.source}: the passes used are all at {data.speeds_m_s[0]:.3g} m/s; "
             "passes at two or more different speeds are required."
         )
-    verdict = frf.info["verdict"]
+    verdict = Verdict.from_info(frf.info["verdict"])
+    if names == ("body",) and frf.method != "halfcar" and verdict.accepted:
+        verdict = refused(
+            verdict,
+            "the body channel alone does not determine the car's body from these passes: no "
+            "half car explains them, and a free modal model of one channel is not checked "
+            "against the physics; calibrate with the axle channels too, or over humps on a "
+            "smooth road",
+        )
+        frf.info["verdict"] = verdict.as_info()
     if road_free is not None and frf.method == "halfcar":
         frf.info["drive_ratios"] = road_free.as_info()
     frf.info["passes"] = [
@@ -558,19 +567,8 @@ def calibrate_drive(
         }
         for r in reports
     ]
-    if not verdict["accepted"] and not force:
-        from .verdict import Verdict
-
-        v = Verdict(
-            accepted=False,
-            residual_ratio=verdict["residual_ratio"],
-            pass_ratios=tuple(verdict["pass_ratios"]),
-            coherence=verdict["coherence"],
-            best_coherence=verdict["best_coherence"],
-            band_hz=tuple(verdict["band_hz"]),
-            reason=verdict["reason"],
-        )
-        raise UnexplainedData(f"Calibration refused: {verdict['reason']}.", v)
+    if not verdict.accepted and not force:
+        raise UnexplainedData(f"Calibration refused: {verdict.reason}.", verdict)
     final = HumpSearch(passes, reports, search.background_psd, search.psd_freq_hz, names)
     return frf, final
 

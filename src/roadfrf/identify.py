@@ -299,7 +299,7 @@ def fit_passes(
         needs them; :class:`~roadfrf.verdict.UnexplainedData` when the FRF
         does not explain them and ``force`` is not set.
     """
-    from .verdict import MAX_RESIDUAL_RATIO, UnexplainedData, judge_fit
+    from .verdict import MAX_RESIDUAL_RATIO, UnexplainedData, judge_body_modes, judge_fit
 
     if not isinstance(method, str) or method not in METHODS:
         raise InputError(
@@ -368,6 +368,8 @@ def fit_passes(
         noise = dict(zip(data.sensors, map(float, _noise_std(data, H, inband)), strict=True))
     judged = (f > max(band[0], 0.0)) & (f <= min(band[1], MODAL_BAND_HZ[1], data.fs_hz / 2))
     verdict = judge_fit(data.Y, data.R, H, noise_power, judged, f, list(names))
+    if method == "halfcar" and tuple(data.sensors) == ("body",) and covariance is not None:
+        verdict = judge_body_modes(verdict, covariance)
     common["verdict"] = verdict.as_info()
     if not verdict.accepted and not force:
         raise UnexplainedData(f"Calibration refused: {verdict.reason}.", verdict)

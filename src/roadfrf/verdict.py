@@ -22,18 +22,46 @@ is reported beside the best the noise allows, ``1 - sum E|N|^2 / sum|Y|^2``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from .errors import InputError
 
-__all__ = ["MAX_RESIDUAL_RATIO", "Verdict", "UnexplainedData", "judge_fit"]
+__all__ = [
+    "MAX_BODY_LOG_STD",
+    "MAX_BODY_PLACE_STD",
+    "MAX_RESIDUAL_RATIO",
+    "Verdict",
+    "UnexplainedData",
+    "judge_body_modes",
+    "judge_fit",
+    "refused",
+]
 
 #: Largest residual-to-noise power ratio of an FRF that explains its data:
 #: a right model leaves about 1 (measured 0.9 to 1.3 on simulated passes
 #: with 5 % noise), a wrong hump or wheelbase leaves 5 to 1000.
 MAX_RESIDUAL_RATIO = 2.0
+#: Largest standard deviation of the logarithm of a body parameter (pitch
+#: inertia, springs, dampers) a calibration from the body channel alone may
+#: leave: the body-only estimate rests on the track response near the body's
+#: modes and its zero at ``f = v / (2 L)``, where 30 % on one spring cost 3.7
+#: times the Wiener bound's error and 8 % cost 1.5 times (the paper's car, 10
+#: m/s). The paper's hump tests on a level road leave 0.01 to 0.025.
+MAX_BODY_LOG_STD = 0.05
+#: The same for the centre of mass's place ``e1 / L``, as a fraction of the
+#: wheelbase: 1 % of it off cost 1.6 times the bound; the hump tests leave 0.004.
+MAX_BODY_PLACE_STD = 0.01
+#: The body's fitted parameters by their index in the half car's parameter
+#: vector (:func:`roadfrf.halfcar_fit.halfcar_from_theta`), in words.
+_BODY_PARAMETERS = {
+    0: "the pitch inertia",
+    3: "the rear spring",
+    4: "the front spring",
+    7: "the rear damper",
+    8: "the front damper",
+}
 
 
 @dataclass(frozen=True)
@@ -65,6 +93,30 @@ class Verdict:
     best_coherence: float
     band_hz: tuple[float, float]
     reason: str
+
+    @classmethod
+    def from_info(cls, info: dict) -> Verdict:
+        """The verdict :meth:`as_info` wrote.
+
+        Parameters
+        ----------
+        info : dict
+            As :meth:`as_info` returns it.
+
+        Returns
+        -------
+        Verdict
+            The same verdict.
+        """
+        return cls(
+            accepted=bool(info["accepted"]),
+            residual_ratio=float(info["residual_ratio"]),
+            pass_ratios=tuple(float(r) for r in info["pass_ratios"]),
+            coherence=float(info["coherence"]),
+            best_coherence=float(info["best_coherence"]),
+            band_hz=tuple(float(b) for b in info["band_hz"]),
+            reason=str(info["reason"]),
+        )
 
     def as_info(self) -> dict:
         """The verdict as JSON-able values, for the FRF file.
@@ -171,4 +223,71 @@ def judge_fit(
         best_coherence=best,
         band_hz=band,
         reason=reason,
+    )
+
+
+def refused(verdict: Verdict, reason: str) -> Verdict:
+    """``verdict`` refused for ``reason`` (one phrase), its figures kept.
+
+    Parameters
+    ----------
+    verdict : Verdict
+        The verdict of the residual (:func:`judge_fit`).
+    reason : str
+        Why the FRF is refused anyway.
+
+    Returns
+    -------
+    Verdict
+        Not accepted, with ``reason``.
+    """
+    return replace(verdict, accepted=False, reason=reason)
+
+
+def judge_body_modes(verdict: Verdict, covariance) -> Verdict:
+    """Refuse a body-only half car whose passes do not determine the body's modes.
+
+    From the body channel alone the passes must fix the body's parameters:
+    the standard deviation of each fitted ``ln p`` (pitch inertia, springs,
+    dampers) at most :data:`MAX_BODY_LOG_STD`, and that of the centre of
+    mass's place ``u = e1 / L`` at most :data:`MAX_BODY_PLACE_STD`, where
+    ``sigma_u = u (1 - u) sigma_logit`` (the logit's derivative). Passes
+    over a rough road drown the body's bounce in the road's response: the
+    residual is then as low for a car with its centre of mass on an axle as
+    for the true one.
+
+    Parameters
+    ----------
+    verdict : Verdict
+        The residual's verdict (:func:`judge_fit`).
+    covariance : roadfrf.calibration_error.ParameterCovariance
+        The half car's parameters and their covariance.
+
+    Returns
+    -------
+    Verdict
+        ``verdict`` when the body's modes are determined (or it is already
+        refused), else refused with a sentence naming what is not.
+    """
+    if not verdict.accepted:
+        return verdict
+    sd = np.sqrt(np.maximum(np.diag(covariance.covariance), 0.0))
+    loose = [(name, sd[i]) for i, name in _BODY_PARAMETERS.items() if sd[i] > MAX_BODY_LOG_STD]
+    u = 1.0 / (1.0 + np.exp(-covariance.theta[11]))
+    place_sd = u * (1 - u) * sd[11]
+    what = [f"{name} to +-{100 * min(s, 9.99):.0f} %" for name, s in loose]
+    if place_sd > MAX_BODY_PLACE_STD:
+        what.insert(
+            0,
+            f"the centre of mass's place only to +-{100 * min(place_sd, 1):.0f} % of the wheelbase",
+        )
+    if not what:
+        return verdict
+    return refused(
+        verdict,
+        "the body channel alone does not determine the car's body from these passes: they fix "
+        + ", ".join(what)
+        + f", where an estimate near its best needs {100 * MAX_BODY_LOG_STD:g} % and "
+        f"{100 * MAX_BODY_PLACE_STD:g} % of the wheelbase (the road around the humps drowns the "
+        "body's bounce); calibrate with the axle channels too, or over humps on a smooth road",
     )
