@@ -279,6 +279,7 @@ def test_find_humps_through_the_cli(hump_drive, tmp_path, capsys):
     err = capsys.readouterr().err
     assert status == 0, err
     assert err.count("pass at t = ") == 2 and err.count(": used") == 2
+    assert "ratios between its channels over" in err and "s of steady driving at" in err
     frf = roadfrf.load_frf(out)
     f = np.linspace(0.2, 30.0, 2000)
     assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.1
