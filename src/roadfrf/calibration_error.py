@@ -54,6 +54,7 @@ import scipy.fft
 
 from .errors import InputError
 from .frf import FRF, ModelResponse, output_frf, time_shift_frf
+from .halfcar_fit import THETA_INDEX
 
 __all__ = [
     "PARAMETRISATIONS",
@@ -76,20 +77,8 @@ JACOBIAN_STEP = 1e-6
 #: Eigenvalues of the covariance below this fraction of the largest are
 #: no direction (rounding of a zero).
 EIGEN_FLOOR = 1e-12
-#: The half car's fields in the order of theta (the last entry is the centre of mass).
-_HALFCAR_ORDER = (
-    "pitch_inertia_kg_m2",
-    "rear_axle_mass_kg",
-    "front_axle_mass_kg",
-    "rear_spring_n_m",
-    "front_spring_n_m",
-    "rear_tyre_n_m",
-    "front_tyre_n_m",
-    "rear_damper_n_s_m",
-    "front_damper_n_s_m",
-    "rear_tyre_damping_n_s_m",
-    "front_tyre_damping_n_s_m",
-)
+#: The half car's fields in the order of theta's logarithms (the logit of e1 / L follows).
+_HALFCAR_ORDER = tuple(THETA_INDEX)
 
 
 @dataclass(frozen=True, eq=False)

@@ -33,7 +33,7 @@ import scipy.optimize
 from .frf import ModelResponse, output_frf
 from .vehicle import HalfCar
 
-__all__ = ["HALF_CAR_SENSORS", "fit_halfcar", "halfcar_from_theta"]
+__all__ = ["HALF_CAR_SENSORS", "THETA_INDEX", "fit_halfcar", "halfcar_from_theta"]
 
 #: Sensor names the grey-box model knows where to place.
 HALF_CAR_SENSORS = ("body", "rear_axle", "front_axle")
@@ -52,7 +52,10 @@ BODY_ONLY_FIXED = {
     "rear_tyre_damping_n_s_m": 1e-6,
     "front_tyre_damping_n_s_m": 1e-6,
 }
-_THETA_INDEX = {
+#: Index of each parameter's logarithm in the parameter vector of
+#: :func:`halfcar_from_theta`, by :class:`~roadfrf.vehicle.HalfCar` field name;
+#: the logit of ``e1 / L`` follows them.
+THETA_INDEX = {
     "pitch_inertia_kg_m2": 0,
     "rear_axle_mass_kg": 1,
     "front_axle_mass_kg": 2,
@@ -250,7 +253,7 @@ def fit_halfcar(
             return out
         return np.concatenate([out, ratios.residual(output_frf(mats, ratios.freq_hz, sensors))])
 
-    held = {_THETA_INDEX[k]: np.log(v) for k, v in (fixed or {}).items()}
+    held = {THETA_INDEX[k]: np.log(v) for k, v in (fixed or {}).items()}
     free = np.array([i for i in range(12) if i not in held])
 
     def _full(x):

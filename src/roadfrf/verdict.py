@@ -53,14 +53,14 @@ MAX_BODY_LOG_STD = 0.05
 #: The same for the centre of mass's place ``e1 / L``, as a fraction of the
 #: wheelbase: 1 % of it off cost 1.6 times the bound; the hump tests leave 0.004.
 MAX_BODY_PLACE_STD = 0.01
-#: The body's fitted parameters by their index in the half car's parameter
-#: vector (:func:`roadfrf.halfcar_fit.halfcar_from_theta`), in words.
+#: The body's fitted parameters (:class:`~roadfrf.vehicle.HalfCar` field
+#: names), in words.
 _BODY_PARAMETERS = {
-    0: "the pitch inertia",
-    3: "the rear spring",
-    4: "the front spring",
-    7: "the rear damper",
-    8: "the front damper",
+    "pitch_inertia_kg_m2": "the pitch inertia",
+    "rear_spring_n_m": "the rear spring",
+    "front_spring_n_m": "the front spring",
+    "rear_damper_n_s_m": "the rear damper",
+    "front_damper_n_s_m": "the front damper",
 }
 
 
@@ -269,12 +269,16 @@ def judge_body_modes(verdict: Verdict, covariance) -> Verdict:
         ``verdict`` when the body's modes are determined (or it is already
         refused), else refused with a sentence naming what is not.
     """
+    from .halfcar_fit import THETA_INDEX
+
     if not verdict.accepted:
         return verdict
     sd = np.sqrt(np.maximum(np.diag(covariance.covariance), 0.0))
-    loose = [(name, sd[i]) for i, name in _BODY_PARAMETERS.items() if sd[i] > MAX_BODY_LOG_STD]
-    u = 1.0 / (1.0 + np.exp(-covariance.theta[11]))
-    place_sd = u * (1 - u) * sd[11]
+    loose = [(w, sd[THETA_INDEX[k]]) for k, w in _BODY_PARAMETERS.items()]
+    loose = [(w, s) for w, s in loose if s > MAX_BODY_LOG_STD]
+    place = len(THETA_INDEX)  # the logit of e1 / L follows the logarithms
+    u = 1.0 / (1.0 + np.exp(-covariance.theta[place]))
+    place_sd = u * (1 - u) * sd[place]
     what = [f"{name} to +-{100 * min(s, 9.99):.0f} %" for name, s in loose]
     if place_sd > MAX_BODY_PLACE_STD:
         what.insert(
