@@ -17,7 +17,7 @@ from roadfrf.cli import main
 from roadfrf.drive_sim import simulate_road_drive
 from roadfrf.errors import InputError
 from roadfrf.find_humps import calibrate_drive, find_humps
-from roadfrf.frf import output_frf
+from roadfrf.frf import model_frf, output_frf
 from roadfrf.halfcar_fit import halfcar_from_theta
 from roadfrf.hump_shapes import CosineHump, MeasuredHump, TrapezoidHump
 from roadfrf.humpfile import read_hump_profile
@@ -215,7 +215,7 @@ PASS_SPEEDS = (14.0, 7.0)
 HUMP = CosineHump(0.02, 0.5)
 
 
-def _drive(with_humps=True, duration=70.0, seed=3):
+def _drive(with_humps=True, duration=70.0, seed=3, noise=0.05):
     knots_t = [0, 28, 40, duration]
     knots_v = [PASS_SPEEDS[0], PASS_SPEEDS[0], PASS_SPEEDS[1], PASS_SPEEDS[1]]
 
@@ -238,7 +238,9 @@ def _drive(with_humps=True, duration=70.0, seed=3):
                 out = out + HUMP.elevation(x - xh)
         return out
 
-    rec, _, _ = simulate_road_drive(CAR, elevation, speed, duration_s=duration, seed=seed + 1)
+    rec, _, _ = simulate_road_drive(
+        CAR, elevation, speed, duration_s=duration, noise=noise, seed=seed + 1
+    )
     return rec
 
 
@@ -305,6 +307,32 @@ def test_body_alone_from_a_drive_is_refused_when_its_passes_leave_the_body_open(
     assert main([*argv, "--force"]) == 0
     verdict = roadfrf.load_frf(out).info["verdict"]
     assert not verdict["accepted"] and "does not determine the car's body" in verdict["reason"]
+
+
+def test_the_channel_ratios_see_the_road_without_the_humps_slow_response(hump_drive):
+    """The drive less the passes' predicted response is, well below
+    HUMP_FREE_BELOW_HZ, the same drive over the road without its humps (noise-free
+    drives: the noise is a fraction of each channel's spread, humps or not)."""
+    import scipy.signal
+
+    from roadfrf.find_humps import HUMP_FREE_BELOW_HZ, _without_humps
+
+    _, search = calibrate_drive(hump_drive, wheelbase_m=L, hump_shape=HUMP)  # passes timed
+    names = list(search.sensors)
+    clean, road = _drive(noise=0.0).matrix(names), _drive(False, noise=0.0).matrix(names)
+    exact = model_frf(CAR.matrices(), L)
+    free = _without_humps(
+        Recording(hump_drive.time_s, dict(zip(names, clean, strict=True)), None),
+        names,
+        search.passes,
+        HUMP,
+        exact,
+    ).matrix(names)
+    cut_hz = 0.5 * HUMP_FREE_BELOW_HZ[0]  # where the whole prediction is taken out
+    sos = scipy.signal.butter(4, cut_hz, fs=hump_drive.fs_hz, output="sos")
+    left = np.linalg.norm(scipy.signal.sosfiltfilt(sos, free - road, axis=-1), axis=-1)
+    humps = np.linalg.norm(scipy.signal.sosfiltfilt(sos, clean - road, axis=-1), axis=-1)
+    assert np.all(left < 0.05 * humps), left / humps  # 0.6 to 1.6 % measured
 
 
 def test_drive_without_a_hump_is_refused():

@@ -58,7 +58,7 @@ import scipy.signal
 from .drive_ratios import channel_ratios
 from .errors import InputError
 from .frf import output_frf
-from .humps import HumpData, HumpPass, _sampled_spectrum, pass_data
+from .humps import HumpData, HumpPass, _sampled_spectrum, hump_spectra, pass_data
 from .records import Recording
 
 __all__ = [
@@ -99,6 +99,16 @@ DELAY_TOLERANCE = 0.15
 MISMATCH_RATIO = 4.0
 #: Largest change of a pass's timing at the first re-timing (s).
 FIRST_LAG_S = 0.5
+#: The channel ratios are taken with the humps' predicted response removed
+#: below these frequencies (Hz, a raised-cosine taper between them). There
+#: the body's response lasts seconds, and a hump's transient cut by a ratio
+#: window's edges biases the ratios (the centre of mass 2 % of the wheelbase
+#: off behind a 7 cm road hump); above, the wheel hop's response is short, and
+#: the hump is the ratios' best input, where a smooth road gives little and
+#: the ratios are what tells the tyre's damping from the passes' timing.
+HUMP_FREE_BELOW_HZ = (4.0, 8.0)
+#: How long past a pass's record its predicted response is taken out (s).
+PREDICTION_TAIL_S = 10.0
 #: Re-timing and refitting rounds after the first fit.
 REFINE_ROUNDS = 1
 #: The same without an axle channel: the body alone times a pass too
@@ -489,9 +499,8 @@ def calibrate_drive(
             f"({_summary(reports)}); at least two at different speeds are required."
         )
     names = tuple(search.sensors)
-    road_free = channel_ratios(
-        recording, names, wheelbase_m=wheelbase_m, speeds_m_s=_speeds(recording, speed_m_s)
-    )
+    speeds = _speeds(recording, speed_m_s)
+    road_free = channel_ratios(recording, names, wheelbase_m=wheelbase_m, speeds_m_s=speeds)
     frf = None
     timed = any(c in ("rear_axle", "front_axle") for c in names)  # shifts fitted with the car
     rounds = REFINE_ROUNDS if timed else BODY_REFINE_ROUNDS
@@ -499,6 +508,13 @@ def calibrate_drive(
         data = pass_data(passes, wheelbase_m=wheelbase_m, shape=hump_shape, sensors=names)
         noise = _searched(search, passes).noise_power(data)
         last = round_ == rounds
+        if frf is not None and road_free is not None:  # the ratios of the road alone
+            road_free = channel_ratios(
+                _without_humps(recording, names, passes, hump_shape, frf),
+                names,
+                wheelbase_m=wheelbase_m,
+                speeds_m_s=speeds,
+            )
         frf = fit_passes(
             data,
             noise,
@@ -571,6 +587,34 @@ def calibrate_drive(
         raise UnexplainedData(f"Calibration refused: {verdict.reason}.", verdict)
     final = HumpSearch(passes, reports, search.background_psd, search.psd_freq_hz, names)
     return frf, final
+
+
+def _without_humps(recording: Recording, names, passes, shape, frf) -> Recording:
+    """The drive less each pass's predicted hump response below :data:`HUMP_FREE_BELOW_HZ`.
+
+    ``y(t) - irfft(T H R_k)`` from the start of pass ``k``'s record over its
+    length and :data:`PREDICTION_TAIL_S` more (the body's slow response
+    outlasts the record: on the record's own grid it would wrap), ``T`` the
+    raised-cosine taper of :data:`HUMP_FREE_BELOW_HZ`: the road around the
+    humps alone below it, for the channel ratios.
+    """
+    fs = recording.fs_hz
+    longest = max(p.recording.time_s.size for p in passes)
+    n = scipy.fft.next_fast_len(longest + int(PREDICTION_TAIL_S * fs), real=True)
+    f = scipy.fft.rfftfreq(n, 1.0 / fs)
+    lo, hi = HUMP_FREE_BELOW_HZ
+    taper = np.clip((hi - f) / (hi - lo), 0.0, 1.0)
+    taper = 0.5 - 0.5 * np.cos(np.pi * taper)  # 1 below lo, 0 above hi, raised cosine between
+    H = frf.response(f, names) * taper
+    R = hump_spectra(passes, shape=shape, freq_hz=f)
+    predicted = scipy.fft.irfft(np.einsum("qcf,kcf->kqf", H, R), n=n, axis=-1)
+    t = recording.time_s
+    a = recording.matrix(list(names)).copy()
+    for k, p in enumerate(passes):  # a handful of passes
+        i0 = int(np.searchsorted(t, p.recording.time_s[0]))
+        m = min(n, t.size - i0)
+        a[:, i0 : i0 + m] -= predicted[k, :, :m]
+    return Recording(t, dict(zip(names, a, strict=True)), None, source=recording.source)
 
 
 def _shifted(passes, shift_s) -> list:

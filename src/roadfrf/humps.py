@@ -178,16 +178,10 @@ def pass_data(
     n_fft = scipy.fft.next_fast_len(max(p.recording.time_s.size for p in passes), real=True)
     f = scipy.fft.rfftfreq(n_fft, 1.0 / fs)
     Y = np.stack([scipy.fft.rfft(p.recording.matrix(sensors), n=n_fft, axis=-1) for p in passes])
-    R = np.empty((len(passes), 2, f.size), dtype=complex)
     if road is not None:
-        R[0] = scipy.fft.rfft(np.vstack(road), n=n_fft, axis=-1)
-    for k, p in enumerate(passes if road is None else ()):
-        t0 = p.recording.time_s[0]
-        lead = _sampled_spectrum(shape, f, fs, p.speed_m_s, p.lead_time_s - t0)
-        trail = _sampled_spectrum(
-            shape, f, fs, p.trail_speed_m_s, p.lead_time_s + p.trail_delay_s - t0
-        )
-        R[k] = (trail, lead) if p.speed_m_s > 0 else (lead, trail)
+        R = scipy.fft.rfft(np.vstack(road), n=n_fft, axis=-1)[None]
+    else:
+        R = hump_spectra(passes, shape=shape, freq_hz=f)
     return HumpData(
         freq_hz=f,
         Y=Y,
@@ -198,6 +192,39 @@ def pass_data(
         fs_hz=fs,
         wheelbase_m=float(wheelbase_m),
     )
+
+
+def hump_spectra(passes: Sequence[HumpPass], *, shape, freq_hz: np.ndarray) -> np.ndarray:
+    """The hump under each contact of each pass, on the FFT grid ``freq_hz``.
+
+    ``R_i = fs / |v_i| Z(f / |v_i|) exp(-2 pi j f (t_i - t_0))`` (with its
+    images, :func:`_sampled_spectrum`), ``t_0`` the pass record's first
+    sample, ``t_i`` the instant the contact meets the hump.
+
+    Parameters
+    ----------
+    passes : sequence of HumpPass
+        The crossings, all at one sampling rate (Hz).
+    shape : CosineHump, TrapezoidHump or MeasuredHump
+        The hump (:mod:`roadfrf.hump_shapes`).
+    freq_hz : ndarray, shape (nf,)
+        The grid (Hz), ``rfftfreq`` of any length at the passes' rate.
+
+    Returns
+    -------
+    ndarray, shape (k, 2, nf), complex
+        Rows rear then front (m per unit of the FFT, as the records').
+    """
+    f = np.asarray(freq_hz, dtype=float)
+    R = np.empty((len(passes), 2, f.size), dtype=complex)
+    for k, p in enumerate(passes):
+        fs, t0 = p.recording.fs_hz, p.recording.time_s[0]
+        lead = _sampled_spectrum(shape, f, fs, p.speed_m_s, p.lead_time_s - t0)
+        trail = _sampled_spectrum(
+            shape, f, fs, p.trail_speed_m_s, p.lead_time_s + p.trail_delay_s - t0
+        )
+        R[k] = (trail, lead) if p.speed_m_s > 0 else (lead, trail)
+    return R
 
 
 #: Images of the hump's spectrum summed on each side of the band (Poisson's
