@@ -335,6 +335,38 @@ def test_the_channel_ratios_see_the_road_without_the_humps_slow_response(hump_dr
     assert np.all(left < 0.05 * humps), left / humps  # 0.6 to 1.6 % measured
 
 
+def test_a_pass_over_another_bump_is_left_out_not_fitted():
+    """Four passes, one over a 3 cm x 0.4 m bump instead of the 2 cm x 0.5 m hump:
+    every residual stays within the rough road's, but fitted it moved the FRF 40 %."""
+    odd = CosineHump(0.03, 0.4)
+    times = np.array([15.3, 40.7, 65.2, 88.9])
+
+    def speed(t):
+        return np.interp(t, [0, 25, 30, 50, 55, 100], [8, 8, 12, 12, 16, 16])
+
+    tf = np.linspace(0, 100, 100_001)
+    s = np.concatenate([[0], np.cumsum(0.5 * (speed(tf[1:]) + speed(tf[:-1])) * np.diff(tf))])
+    xs = np.interp(times, tf, s)
+    length = s[-1] + 10
+    road = iso8608_road("A", road_length_m=length + L, seed=21)
+    grid = np.arange(0, length + L + 1, 0.05)
+    base = road.sample(0.0, 0.05, grid.size) * level_ends(grid, length, L, 10.0)
+
+    def elevation(x):
+        out = np.interp(x, grid, base)
+        for k, xh in enumerate(xs):
+            out = out + (odd if k == 2 else HUMP).elevation(x - xh)
+        return out
+
+    rec, _, _ = simulate_road_drive(CAR, elevation, speed, duration_s=100.0, seed=22)
+    frf, search = calibrate_drive(rec, wheelbase_m=L, hump_shape=HUMP)
+    left = [r for r in search.reports if not r.used]
+    assert len(left) == 1 and abs(left[0].time_s - (times[2] - L / 16)) < 0.05
+    assert "times as large in it as in the others" in left[0].reason
+    f = np.linspace(0.2, 30.0, 2000)
+    assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.03  # 1.3 % measured
+
+
 def test_drive_without_a_hump_is_refused():
     rec = _drive(with_humps=False, duration=40.0)
     with pytest.raises(InputError, match="no pass over the hump found"):

@@ -39,7 +39,11 @@ only need finding, timing and checking.
    passes alone, in the road's own response, left the body modes 20 %
    off below 2 Hz. A pass whose residual stays far above the noise while
    the others fit (:data:`MISMATCH_RATIO`) is not this hump (an
-   obstacle, a pothole, another bump) and is left out.
+   obstacle, a pothole, another bump) and is left out; so is one in which
+   the hump looks larger or smaller than in the others (the least-squares
+   gain of its predicted response, :data:`MAX_GAIN_SPREAD`), and the FRF is
+   refitted without it: over a rough road a residual can stay within the
+   road's while the FRF's scale follows the odd pass.
 
 The noise each pass should leave is the drive's own background: the
 channels' Welch PSD ``S(f)`` away from the passes, ``E |N|^2 = n fs S / 2``
@@ -97,6 +101,11 @@ DELAY_TOLERANCE = 0.15
 #: A pass whose residual exceeds this many times the noise, while the fit
 #: as a whole explains its data, is not a pass of this hump.
 MISMATCH_RATIO = 4.0
+#: Largest relative departure of a pass's hump gain from the median's
+#: (:func:`_pass_gains`): the same hump's passes agree within 1.4 % at 5 %
+#: noise on a class A road; a 3 cm x 0.4 m bump among 2 cm x 0.5 m passes
+#: stands 49 % off.
+MAX_GAIN_SPREAD = 0.05
 #: Largest change of a pass's timing at the first re-timing (s).
 FIRST_LAG_S = 0.5
 #: The channel ratios are taken with the humps' predicted response removed
@@ -481,7 +490,6 @@ def calibrate_drive(
         As :func:`find_humps`; when fewer than two passes at distinct speeds
         remain, or the FRF does not explain them (unless ``force``).
     """
-    from .identify import fit_passes
     from .verdict import UnexplainedData, Verdict, refused
 
     search = find_humps(
@@ -501,6 +509,98 @@ def calibrate_drive(
     names = tuple(search.sensors)
     speeds = _speeds(recording, speed_m_s)
     road_free = channel_ratios(recording, names, wheelbase_m=wheelbase_m, speeds_m_s=speeds)
+    initial_ratios = road_free
+    fit = dict(
+        search=search,
+        recording=recording,
+        names=names,
+        speeds=speeds,
+        hump_shape=hump_shape,
+        wheelbase_m=wheelbase_m,
+        method=method,
+    )
+    frf, passes, reports, data, road_free = _fit_rounds(passes, reports, road_free, **fit)
+    gains, gain_sd = _pass_gains(search, passes, frf, hump_shape, wheelbase_m)
+    departure = np.abs(gains - np.median(gains))
+    odd = (departure > MAX_GAIN_SPREAD * np.median(gains)) & (departure > 5 * gain_sd)
+    if odd.any() and len(passes) >= 3 and (~odd).sum() >= 2:
+        for k in np.flatnonzero(odd):
+            reports = _drop(
+                reports,
+                passes[k],
+                f"the hump looks {gains[k] / np.median(gains):.3g} times as large in it as "
+                "in the others (not this hump, or disturbed)",
+            )
+        # Refitted from the passes as found: the timing fitted with the odd pass is its.
+        left = [p.lead_time_s for k, p in enumerate(passes) if odd[k]]
+        kept = [p for p in search.passes if min(abs(p.lead_time_s - t) for t in left) > 0.5]
+        kept = [p for p in kept if any(abs(p.lead_time_s - q.lead_time_s) < 0.5 for q in passes)]
+        frf, passes, reports, data, road_free = _fit_rounds(kept, reports, initial_ratios, **fit)
+    if np.unique(np.round(data.speeds_m_s, 1)).size < 2:
+        raise InputError(
+            f"{recording.source}: the passes used are all at {data.speeds_m_s[0]:.3g} m/s; "
+            "passes at two or more different speeds are required."
+        )
+    verdict = Verdict.from_info(frf.info["verdict"])
+    if names == ("body",) and frf.method != "halfcar" and verdict.accepted:
+        verdict = refused(
+            verdict,
+            "the body channel alone does not determine the car's body from these passes: no "
+            "half car explains them, and a free modal model of one channel is not checked "
+            "against the physics; calibrate with the axle channels too, or over humps on a "
+            "smooth road",
+        )
+        frf.info["verdict"] = verdict.as_info()
+    if road_free is not None and frf.method == "halfcar":
+        frf.info["drive_ratios"] = road_free.as_info()
+    frf.info["passes"] = [
+        {
+            "time_s": r.time_s,
+            "speed_m_s": r.speed_m_s,
+            "level": r.level,
+            "used": r.used,
+            "reason": r.reason,
+        }
+        for r in reports
+    ]
+    if not verdict.accepted and not force:
+        raise UnexplainedData(f"Calibration refused: {verdict.reason}.", verdict)
+    final = HumpSearch(passes, reports, search.background_psd, search.psd_freq_hz, names)
+    return frf, final
+
+
+def _pass_gains(search, passes, frf, shape, wheelbase_m: float):
+    """How large the hump looks in each pass under the FRF: the weighted LS gain and its error.
+
+    ``a_k = sum Re(conj(P) Y) / E|N|^2 / sum |P|^2 / E|N|^2`` over the fitted
+    band, ``P = H R_k`` the pass's predicted response as finally timed and
+    ``E |N|^2`` its background. The same hump gives the same ``a`` in every
+    pass (within a percent at 5 % noise); the shape of the FRF comes from the
+    passes and the drive's channel ratios together, its scale from the
+    passes alone, so one pass of another bump among four moved the FRF by 40 %
+    while every residual stayed within the background's. Its standard error
+    is ``sqrt(1 / (2 sum |P|^2 / E|N|^2))`` (real part of a complex Gaussian).
+    """
+    data = pass_data(passes, wheelbase_m=wheelbase_m, shape=shape, sensors=search.sensors)
+    noise = _searched(search, passes).noise_power(data)
+    band = (data.freq_hz > 0.2) & (data.freq_hz <= min(40.0, data.fs_hz / 2.2))
+    P = np.einsum("qcf,kcf->kqf", frf.response(data.freq_hz[band]), data.R[..., band])
+    w = 1.0 / noise[..., band]
+    num = np.sum(np.real(np.conj(P) * data.Y[..., band]) * w, axis=(1, 2))
+    den = np.sum(np.abs(P) ** 2 * w, axis=(1, 2))
+    return num / den, np.sqrt(0.5 / den)
+
+
+def _fit_rounds(
+    passes, reports, road_free, *, search, recording, names, speeds, hump_shape, wheelbase_m, method
+):
+    """Fit, drop passes that are not this hump's, re-time, refit (module docstring, step 4).
+
+    Returns the FRF, the passes kept as finally timed, the reports, the
+    passes' data and the channel ratios the last fit used.
+    """
+    from .identify import fit_passes
+
     frf = None
     timed = any(c in ("rear_axle", "front_axle") for c in names)  # shifts fitted with the car
     rounds = REFINE_ROUNDS if timed else BODY_REFINE_ROUNDS
@@ -556,37 +656,7 @@ def calibrate_drive(
         else:
             shift = _retime(data, H, noise, band, FIRST_LAG_S if round_ == 0 else 0.05)
         passes = _shifted(passes, shift)
-    if np.unique(np.round(data.speeds_m_s, 1)).size < 2:
-        raise InputError(
-            f"{recording.source}: the passes used are all at {data.speeds_m_s[0]:.3g} m/s; "
-            "passes at two or more different speeds are required."
-        )
-    verdict = Verdict.from_info(frf.info["verdict"])
-    if names == ("body",) and frf.method != "halfcar" and verdict.accepted:
-        verdict = refused(
-            verdict,
-            "the body channel alone does not determine the car's body from these passes: no "
-            "half car explains them, and a free modal model of one channel is not checked "
-            "against the physics; calibrate with the axle channels too, or over humps on a "
-            "smooth road",
-        )
-        frf.info["verdict"] = verdict.as_info()
-    if road_free is not None and frf.method == "halfcar":
-        frf.info["drive_ratios"] = road_free.as_info()
-    frf.info["passes"] = [
-        {
-            "time_s": r.time_s,
-            "speed_m_s": r.speed_m_s,
-            "level": r.level,
-            "used": r.used,
-            "reason": r.reason,
-        }
-        for r in reports
-    ]
-    if not verdict.accepted and not force:
-        raise UnexplainedData(f"Calibration refused: {verdict.reason}.", verdict)
-    final = HumpSearch(passes, reports, search.background_psd, search.psd_freq_hz, names)
-    return frf, final
+    return frf, passes, reports, data, road_free
 
 
 def _without_humps(recording: Recording, names, passes, shape, frf) -> Recording:
