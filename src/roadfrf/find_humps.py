@@ -8,8 +8,9 @@ only need finding, timing and checking.
    car (the paper's, on this wheelbase) to the hump at speed ``v``,
    ``T_v = IFFT(H R_v)``, correlated with each channel; each sample takes
    the filter of the speed recorded there. The channels' outputs, each in
-   units of its robust spread over the drive (median absolute deviation),
-   are summed; a pass is a peak above :data:`DETECTION_LEVEL`. The peak's
+   units of its robust spread (median absolute deviation),
+   are summed; a pass is a peak above :data:`DETECTION_LEVEL`. The spread is
+   the one near that filter's speed (:data:`SPREAD_SPEED_BAND`). The peak's
    time is refined by a parabola through its three samples.
 2. **Cut.** Each pass from :data:`PRE_S` before the leading wheel meets the
    hump to :data:`POST_S` after the trailing wheel has left it: the car's
@@ -87,6 +88,11 @@ __all__ = [
 #: (measured on class A drives), whence :data:`BODY_DETECTION_LEVEL` for one
 #: channel.
 DETECTION_LEVEL = 12.0
+#: The robust spread of each speed's matched filter is taken where the
+#: speed is within this band of it (in its logarithm: +-15 %), when the
+#: drive holds :data:`SPREAD_MIN_S` seconds there; else over the whole drive.
+SPREAD_SPEED_BAND = 0.15
+SPREAD_MIN_S = 10.0
 #: The same for a single channel (a phone on the floor).
 BODY_DETECTION_LEVEL = 8.0
 #: Record kept before the leading wheel meets the hump (s).
@@ -263,7 +269,12 @@ def _matched_filter(rec, names, shape, wheelbase_m, v):
         T = scipy.fft.rfft(template, n=n_fft)
         A = scipy.fft.rfft(a[[names.index(c) for c in known]], n=n_fft)
         corr = scipy.fft.irfft(A * np.conj(T), n=n_fft)[:, :n]  # corr[n0] = sum a[n0+k] T[k]
-        mad = np.median(np.abs(corr - np.median(corr, axis=1, keepdims=True)), axis=1)
+        # The spread where the car drives near this speed: the road's response grows
+        # with speed, and the whole drive's spread let a fast stretch's road pass
+        # for humps (six false finds at 20 m/s in a drive mostly at 4-10 m/s).
+        near = np.abs(np.log(np.maximum(speeds, 0.5) / vg)) < SPREAD_SPEED_BAND
+        ref = corr[:, near] if near.sum() >= SPREAD_MIN_S * fs else corr
+        mad = np.median(np.abs(ref - np.median(ref, axis=1, keepdims=True)), axis=1)
         z = (corr / (1.4826 * np.maximum(mad, 1e-30))[:, None]).sum(axis=0) / np.sqrt(len(known))
         out[use] = z[use]
     return out
