@@ -367,6 +367,45 @@ def test_a_pass_over_another_bump_is_left_out_not_fitted():
     assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.03  # 1.3 % measured
 
 
+def test_a_fast_stretch_of_road_is_no_hump():
+    """100 s at 5 m/s, then 20 m/s: the road's response at 20 m/s is much larger
+    than at 5, and spread measured over the whole drive had made five false
+    finds of it; measured near each speed, only the three humps are found."""
+    car = HalfCar(
+        body_mass_kg=1800.0,
+        pitch_inertia_kg_m2=3200.0,
+        rear_axle_mass_kg=130.0,
+        front_axle_mass_kg=150.0,
+        rear_spring_n_m=35e3,
+        front_spring_n_m=30e3,
+        rear_distance_m=1.7,
+        front_distance_m=1.3,
+        rear_tyre_damping_n_s_m=400.0,
+        front_tyre_damping_n_s_m=400.0,
+    )
+    wheelbase = car.wheelbase_m
+    times = np.array([30.3, 70.2, 115.7])
+
+    def speed(t):
+        return np.interp(t, [0, 100, 105, 130], [5, 5, 20, 20])
+
+    tf = np.linspace(0, 130, 130_001)
+    s = np.concatenate([[0], np.cumsum(0.5 * (speed(tf[1:]) + speed(tf[:-1])) * np.diff(tf))])
+    xs = np.interp(times, tf, s)
+    length = s[-1] + 10
+    road = iso8608_road("A", road_length_m=length + wheelbase, seed=31)
+    grid = np.arange(0, length + wheelbase + 1, 0.05)
+    base = road.sample(0.0, 0.05, grid.size) * level_ends(grid, length, wheelbase, 10.0)
+
+    def elevation(x):
+        return np.interp(x, grid, base) + sum(HUMP.elevation(x - xh) for xh in xs)
+
+    rec, _, _ = simulate_road_drive(car, elevation, speed, duration_s=130.0, seed=32)
+    search = find_humps(rec, wheelbase_m=wheelbase, hump_shape=HUMP)
+    found = [r.time_s for r in search.reports]
+    assert_allclose(found, times - wheelbase / speed(times), atol=0.05)
+
+
 def test_drive_without_a_hump_is_refused():
     rec = _drive(with_humps=False, duration=40.0)
     with pytest.raises(InputError, match="no pass over the hump found"):
