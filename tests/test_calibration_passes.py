@@ -249,6 +249,21 @@ def hump_drive():
     return _drive()
 
 
+def test_each_pass_is_weighed_by_the_background_at_its_own_speed(hump_drive):
+    """The road's response at 14 m/s is larger than at 7: each pass's noise is the
+    background of the drive's quiet segments near its speed, not one spectrum."""
+    search = find_humps(hump_drive, wheelbase_m=L, hump_shape=HUMP)
+    f = search.psd_freq_hz
+    for v in PASS_SPEEDS:
+        near = np.abs(search.background_speeds_m_s - v) < 0.01 * v
+        assert near.sum() >= 4
+        own = search.background_psd[near].mean(axis=0)  # the ramps' segments count a little
+        assert np.median(np.abs(search.background(v) / own - 1)) < 0.1
+    fast, slow = search.background(max(PASS_SPEEDS)), search.background(min(PASS_SPEEDS))
+    band = (f > 2.0) & (f < 30.0)
+    assert np.all(np.median(fast[:, band] / slow[:, band], axis=-1) > 1.5)
+
+
 def test_passes_are_found_at_their_times_and_speeds(hump_drive):
     search = find_humps(hump_drive, wheelbase_m=L, hump_shape=HUMP)
     leads = [p.lead_time_s for p in search.passes]

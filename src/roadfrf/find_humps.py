@@ -46,9 +46,20 @@ only need finding, timing and checking.
    refitted without it: over a rough road a residual can stay within the
    road's while the FRF's scale follows the odd pass.
 
-The noise each pass should leave is the drive's own background: the
-channels' Welch PSD ``S(f)`` away from the passes, ``E |N|^2 = n fs S / 2``
-per bin of an ``n``-sample cut.
+The noise each pass should leave is the drive's own background at that
+pass's speed: the channels' periodograms ``S_s(f)`` over Hann segments away
+from the passes, each at its segment's mean speed ``v_s``, scaled to the
+pass's speed ``v`` as the response to a road of ISO 8608's ``n^-2``
+spectrum grows (``S_v(f) = C v / f^2`` at the road) and weighted by how near
+``v_s`` is,
+
+.. math::
+
+    S(f; v) = \\frac{\\sum_s w_s S_s(f) v / v_s}{\\sum_s w_s}, \\qquad
+    w_s = \\exp\\left(-\\frac{\\ln^2(v_s / v)}{2 \\beta^2}\\right),
+
+``beta`` = :data:`BACKGROUND_SPEED_WIDTH`, and ``E |N|^2 = n fs S / 2`` per
+bin of an ``n``-sample cut.
 """
 
 from __future__ import annotations
@@ -107,6 +118,9 @@ DELAY_TOLERANCE = 0.15
 #: A pass whose residual exceeds this many times the noise, while the fit
 #: as a whole explains its data, is not a pass of this hump.
 MISMATCH_RATIO = 4.0
+#: Width ``beta`` of the background's weights in the logarithm of speed
+#: (module docstring): segments within about 15 % of a pass's speed count.
+BACKGROUND_SPEED_WIDTH = 0.15
 #: Largest relative departure of a pass's hump gain from the median's
 #: (:func:`_pass_gains`): the same hump's passes agree within 1.4 % at 5 %
 #: noise on a class A road; a 3 cm x 0.4 m bump among 2 cm x 0.5 m passes
@@ -172,10 +186,13 @@ class HumpSearch:
         The passes used, cut from the drive.
     reports : list of PassReport
         Every candidate, used or not, in time order.
-    background_psd : ndarray, shape (q, nf)
-        One-sided PSD of each channel away from the passes ((m/s^2)^2/Hz).
+    background_psd : ndarray, shape (m, q, nf)
+        One-sided periodogram of each channel over each of ``m`` Hann
+        segments away from the passes ((m/s^2)^2/Hz).
     psd_freq_hz : ndarray, shape (nf,)
         Its frequencies (Hz).
+    background_speeds_m_s : ndarray, shape (m,)
+        Each segment's mean speed (m/s, > 0).
     sensors : tuple of str
         The channels, in the order of the PSD's rows.
     """
@@ -185,10 +202,30 @@ class HumpSearch:
     background_psd: np.ndarray
     psd_freq_hz: np.ndarray
     sensors: tuple[str, ...]
+    background_speeds_m_s: np.ndarray
     notes: list = field(default_factory=list)
 
+    def background(self, speed_m_s: float) -> np.ndarray:
+        """The background's PSD at one speed, ``S(f; v)`` of the module docstring.
+
+        Parameters
+        ----------
+        speed_m_s : float
+            The speed (m/s, signed or not).
+
+        Returns
+        -------
+        ndarray, shape (q, nf)
+            ((m/s^2)^2/Hz) on :attr:`psd_freq_hz`.
+        """
+        v = abs(float(speed_m_s))
+        log_ratio = np.log(self.background_speeds_m_s / v)
+        w = np.exp(-0.5 * (log_ratio**2 - np.min(log_ratio**2)) / BACKGROUND_SPEED_WIDTH**2)
+        scale = w * v / self.background_speeds_m_s
+        return np.einsum("m,mqf->qf", scale, self.background_psd) / w.sum()
+
     def noise_power(self, data: HumpData) -> np.ndarray:
-        """Expected noise power per bin of each pass, ``n fs S(f) / 2``.
+        """Expected noise power per bin of each pass, ``n fs S(f; v) / 2``.
 
         Parameters
         ----------
@@ -200,9 +237,12 @@ class HumpSearch:
         ndarray, shape (k, q, nf)
             ((m/s^2)^2, unnormalised FFT units).
         """
-        S = np.stack([np.interp(data.freq_hz, self.psd_freq_hz, s) for s in self.background_psd])
-        n = np.array([p.recording.time_s.size for p in self.passes], dtype=float)
-        return n[:, None, None] * data.fs_hz * S[None] / 2.0
+        out = np.empty((len(self.passes), len(self.sensors), data.freq_hz.size))
+        for k, p in enumerate(self.passes):  # a handful of passes
+            S = self.background(p.speed_m_s)
+            out[k] = [np.interp(data.freq_hz, self.psd_freq_hz, row) for row in S]
+            out[k] *= p.recording.time_s.size * data.fs_hz / 2.0
+        return out
 
 
 def _generic_car(wheelbase_m: float):
@@ -384,8 +424,8 @@ def find_humps(
     quiet = np.ones(t.size, dtype=bool)
     for r in reports:
         quiet &= ~((t >= r.time_s - PRE_S) & (t <= r.time_s + PRE_S + POST_S + 2 * L / 1.0))
-    f_psd, psd = _background_psd(rec, names, quiet)
-    return HumpSearch(passes, reports, psd, f_psd, tuple(names))
+    f_psd, psd, speeds = _background_psd(rec, names, quiet, v)
+    return HumpSearch(passes, reports, psd, f_psd, tuple(names), speeds)
 
 
 def _delay_check(rec, names, inside, t_lead, delay, v) -> str:
@@ -416,21 +456,29 @@ def _delay_check(rec, names, inside, t_lead, delay, v) -> str:
     return ""
 
 
-def _background_psd(rec, names, quiet):
-    """Welch PSD of each channel over the longest quiet stretches ((m/s^2)^2/Hz)."""
+def _background_psd(rec, names, quiet, speeds_m_s):
+    """Periodograms of each channel over the Hann segments of the quiet stretches.
+
+    Segments of 4 s (at most a quarter of the quiet samples), half
+    overlapping, each wholly quiet and moving; with none, every moving one
+    (an overestimate). Returns the frequencies (Hz), the periodograms
+    ((m, q, nf), (m/s^2)^2/Hz) and each segment's mean speed (m/s).
+    """
     fs = rec.fs_hz
     nper = int(min(4.0 * fs, max(quiet.sum() // 4, 16)))
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], quiet.astype(int), [0]])))
-    runs = [(a, b) for a, b in zip(edges[::2], edges[1::2], strict=True) if b - a >= nper]
-    total, weight = None, 0
-    for a, b in runs:
-        f, p = scipy.signal.welch(rec.matrix(names)[:, a:b], fs=fs, nperseg=nper, axis=-1)
-        total = p * (b - a) if total is None else total + p * (b - a)
-        weight += b - a
-    if total is None:  # no quiet stretch long enough: the whole drive (an overestimate)
-        f, total = scipy.signal.welch(rec.matrix(names), fs=fs, nperseg=nper, axis=-1)
-        weight = 1
-    return f, total / weight
+    f, times, P = scipy.signal.spectrogram(
+        rec.matrix(names), fs=fs, window="hann", nperseg=nper, noverlap=nper // 2, axis=-1
+    )  # (q, nf, m)
+    starts = np.round(times * fs).astype(int) - nper // 2
+    hit = np.concatenate([[0], np.cumsum(~quiet)])
+    travel = np.concatenate([[0.0], np.cumsum(np.abs(speeds_m_s))])
+    mean_v = (travel[starts + nper] - travel[starts]) / nper
+    keep = (hit[starts + nper] == hit[starts]) & (mean_v > 0.5)
+    if not keep.any():
+        keep = mean_v > 0.5
+    if not keep.any():
+        keep, mean_v = np.ones(starts.size, dtype=bool), np.maximum(mean_v, 0.5)
+    return f, np.moveaxis(P[..., keep], -1, 0), mean_v[keep]
 
 
 def _retime(
@@ -531,21 +579,26 @@ def calibrate_drive(
         method=method,
     )
     frf, passes, reports, data, road_free = _fit_rounds(passes, reports, road_free, **fit)
-    gains, gain_sd = _pass_gains(search, passes, frf, hump_shape, wheelbase_m)
-    departure = np.abs(gains - np.median(gains))
-    odd = (departure > MAX_GAIN_SPREAD * np.median(gains)) & (departure > 5 * gain_sd)
-    if odd.any() and len(passes) >= 3 and (~odd).sum() >= 2:
-        for k in np.flatnonzero(odd):
-            reports = _drop(
-                reports,
-                passes[k],
-                f"the hump looks {gains[k] / np.median(gains):.3g} times as large in it as "
-                "in the others (not this hump, or disturbed)",
-            )
+    while len(passes) >= 3:  # one at a time: an odd pass pulls the FRF, and so the others' gains
+        gains, gain_sd = _pass_gains(search, passes, frf, hump_shape, wheelbase_m)
+        others = np.array([np.median(np.delete(gains, k)) for k in range(gains.size)])
+        departure = np.abs(gains / others - 1)
+        k = int(np.argmax(departure))
+        if departure[k] <= max(MAX_GAIN_SPREAD, 5 * gain_sd[k] / others[k]):
+            break
+        reports = _drop(
+            reports,
+            passes[k],
+            f"the hump looks {gains[k] / others[k]:.3g} times as large in it as "
+            "in the others (not this hump, or disturbed)",
+        )
         # Refitted from the passes as found: the timing fitted with the odd pass is its.
-        left = [p.lead_time_s for k, p in enumerate(passes) if odd[k]]
-        kept = [p for p in search.passes if min(abs(p.lead_time_s - t) for t in left) > 0.5]
-        kept = [p for p in kept if any(abs(p.lead_time_s - q.lead_time_s) < 0.5 for q in passes)]
+        kept = [
+            p
+            for p in search.passes
+            if abs(p.lead_time_s - passes[k].lead_time_s) > 0.5
+            and any(abs(p.lead_time_s - q.lead_time_s) < 0.5 for q in passes)
+        ]
         frf, passes, reports, data, road_free = _fit_rounds(kept, reports, initial_ratios, **fit)
     if np.unique(np.round(data.speeds_m_s, 1)).size < 2:
         raise InputError(
@@ -576,7 +629,14 @@ def calibrate_drive(
     ]
     if not verdict.accepted and not force:
         raise UnexplainedData(f"Calibration refused: {verdict.reason}.", verdict)
-    final = HumpSearch(passes, reports, search.background_psd, search.psd_freq_hz, names)
+    final = HumpSearch(
+        passes,
+        reports,
+        search.background_psd,
+        search.psd_freq_hz,
+        names,
+        search.background_speeds_m_s,
+    )
     return frf, final
 
 
@@ -713,7 +773,12 @@ def _modes(frf) -> tuple:
 
 def _searched(search: HumpSearch, passes) -> HumpSearch:
     return HumpSearch(
-        passes, search.reports, search.background_psd, search.psd_freq_hz, search.sensors
+        passes,
+        search.reports,
+        search.background_psd,
+        search.psd_freq_hz,
+        search.sensors,
+        search.background_speeds_m_s,
     )
 
 
