@@ -53,19 +53,20 @@ PASS_SPEEDS_M_S = (6.0, 9.0, 13.0, 17.0)
 DRIVE_S = 300.0
 
 
-def hump_drive(car: HalfCar, seed: int = 5, hump=HUMP, background: float = 1.0):
+def hump_drive(
+    car: HalfCar, seed: int = 5, hump=HUMP, background: float = 1.0, speeds=PASS_SPEEDS_M_S
+):
     """A 5-minute drive over a class A road with the hump at four places (module docstring).
 
-    The speed holds each pass speed for 16 s around its pass and changes
-    linearly in between; the passes fall at times that are no sample's. The
-    road's elevation is scaled by ``background`` (0: the humps on a level road).
+    The speed holds each pass speed (``speeds``, m/s) for 16 s around its pass
+    and changes linearly in between; the passes fall at times that are no
+    sample's. The road's elevation is scaled by ``background`` (0: the humps
+    on a level road).
     """
-    centres = np.linspace(0, DRIVE_S, len(PASS_SPEEDS_M_S) + 2)[1:-1]
+    centres = np.linspace(0, DRIVE_S, len(speeds) + 2)[1:-1]
     times = centres + np.array([7.013, -11.21, 5.377, -3.0911])
     knots_t = np.concatenate([[0], np.ravel([[tk - 8, tk + 8] for tk in times]), [DRIVE_S]])
-    knots_v = np.concatenate(
-        [[PASS_SPEEDS_M_S[0]], np.repeat(PASS_SPEEDS_M_S, 2), [PASS_SPEEDS_M_S[-1]]]
-    )
+    knots_v = np.concatenate([[speeds[0]], np.repeat(speeds, 2), [speeds[-1]]])
 
     def speed(t):
         return np.interp(t, knots_t, knots_v)

@@ -2,7 +2,8 @@
 
 ``python benchmarks/run.py [name ...]`` runs the named ones (``simulate``,
 ``identify``, ``estimate``, ``cut``, ``online``, ``iri``, ``fullcar``,
-``uncertainty``, ``survey``, ``calibrate_drive``) or all of them.
+``uncertainty``, ``survey``, ``calibrate_drive``, ``calibrate_sweep``) or all
+of them.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ ALL = (
     "uncertainty",
     "survey",
     "calibrate_drive",
+    "calibrate_sweep",
 )
 
 
