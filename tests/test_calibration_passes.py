@@ -215,7 +215,7 @@ PASS_SPEEDS = (14.0, 7.0)
 HUMP = CosineHump(0.02, 0.5)
 
 
-def _drive(with_humps=True, duration=70.0, seed=3, noise=0.05):
+def _drive(with_humps=True, duration=70.0, seed=3, noise=0.05, car=CAR):
     knots_t = [0, 28, 40, duration]
     knots_v = [PASS_SPEEDS[0], PASS_SPEEDS[0], PASS_SPEEDS[1], PASS_SPEEDS[1]]
 
@@ -239,7 +239,7 @@ def _drive(with_humps=True, duration=70.0, seed=3, noise=0.05):
         return out
 
     rec, _, _ = simulate_road_drive(
-        CAR, elevation, speed, duration_s=duration, noise=noise, seed=seed + 1
+        car, elevation, speed, duration_s=duration, noise=noise, seed=seed + 1
     )
     return rec
 
@@ -297,12 +297,36 @@ def test_find_humps_through_the_cli(hump_drive, tmp_path, capsys):
     assert status == 0, err
     assert err.count("pass at t = ") == 2 and err.count(": used") == 2
     assert "ratios between its channels over" in err and "s of steady driving at" in err
+    assert "the tyres' damping held at none" in err  # the paper's car has none
     frf = roadfrf.load_frf(out)
     f = np.linspace(0.2, 30.0, 2000)
     assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.1
     truth = [t - L / v for t, v in zip(PASS_TIMES_S, PASS_SPEEDS, strict=True)]
     assert frf.info["verdict"]["accepted"]
     assert_allclose([p["time_s"] for p in frf.info["passes"]], truth, atol=0.01)
+
+
+def test_tyre_damping_is_fitted_only_when_the_passes_show_it(hump_drive):
+    """A common shift of the passes and the tyres' phase lead are nearly one: the
+    tyres' damping is held at none unless it fits better than chance would."""
+    frf, _ = calibrate_drive(hump_drive, wheelbase_m=L, hump_shape=HUMP)
+    test = frf.info["halfcar"]["tyre_damping_test"]
+    assert test["held"] and test["F"] <= test["needed"]
+    assert frf.info["halfcar"]["fixed"]["rear_tyre_damping_n_s_m"] < 1e-5
+    f = np.linspace(0.2, 30.0, 2000)
+    assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.02
+
+    damped = HalfCar(rear_tyre_damping_n_s_m=600.0, front_tyre_damping_n_s_m=600.0)  # 2 ms
+    frf, _ = calibrate_drive(_drive(car=damped), wheelbase_m=L, hump_shape=HUMP)
+    test = frf.info["halfcar"]["tyre_damping_test"]
+    assert not test["held"] and test["F"] > test["needed"]
+    lead_s = [
+        frf.info["halfcar"]["half_car_per_unit_body_mass"][f"{axle}_tyre_damping_n_s_m"]
+        / frf.info["halfcar"]["half_car_per_unit_body_mass"][f"{axle}_tyre_n_m"]
+        for axle in ("rear", "front")
+    ]
+    assert_allclose(lead_s, 2e-3, rtol=0.1)  # 2.02 and 2.04 ms measured
+    assert _rel(frf.response(f), output_frf(damped.matrices(), f)) < 0.02
 
 
 def test_body_alone_from_a_drive_is_refused_when_its_passes_leave_the_body_open(
@@ -324,13 +348,11 @@ def test_body_alone_from_a_drive_is_refused_when_its_passes_leave_the_body_open(
     assert not verdict["accepted"] and "does not determine the car's body" in verdict["reason"]
 
 
-def test_the_channel_ratios_see_the_road_without_the_humps_slow_response(hump_drive):
-    """The drive less the passes' predicted response is, well below
-    HUMP_FREE_BELOW_HZ, the same drive over the road without its humps (noise-free
-    drives: the noise is a fraction of each channel's spread, humps or not)."""
-    import scipy.signal
-
-    from roadfrf.find_humps import HUMP_FREE_BELOW_HZ, _without_humps
+def test_the_channel_ratios_see_the_road_without_the_humps(hump_drive):
+    """The drive less the passes' predicted response is the same drive over the
+    road without its humps (noise-free drives: the noise is a fraction of each
+    channel's spread, humps or not)."""
+    from roadfrf.find_humps import _without_humps
 
     _, search = calibrate_drive(hump_drive, wheelbase_m=L, hump_shape=HUMP)  # passes timed
     names = list(search.sensors)
@@ -343,11 +365,9 @@ def test_the_channel_ratios_see_the_road_without_the_humps_slow_response(hump_dr
         HUMP,
         exact,
     ).matrix(names)
-    cut_hz = 0.5 * HUMP_FREE_BELOW_HZ[0]  # where the whole prediction is taken out
-    sos = scipy.signal.butter(4, cut_hz, fs=hump_drive.fs_hz, output="sos")
-    left = np.linalg.norm(scipy.signal.sosfiltfilt(sos, free - road, axis=-1), axis=-1)
-    humps = np.linalg.norm(scipy.signal.sosfiltfilt(sos, clean - road, axis=-1), axis=-1)
-    assert np.all(left < 0.05 * humps), left / humps  # 0.6 to 1.6 % measured
+    left = np.linalg.norm(free - road, axis=-1)
+    humps = np.linalg.norm(clean - road, axis=-1)
+    assert np.all(left < 0.01 * humps), left / humps  # 0.2 to 0.3 % measured
 
 
 def test_a_pass_over_another_bump_is_left_out_not_fitted():

@@ -144,6 +144,7 @@ def calibrate_command(args, recordings):
             )
             _report_passes(frf.info.get("passes", []))
             _report_ratios(frf.info.get("drive_ratios"))
+            _report_tyres(frf.info.get("halfcar", {}).get("tyre_damping_test"))
         else:
             if args.speed is not None:
                 raise InputError(
@@ -209,6 +210,22 @@ def _report_ratios(ratios) -> None:
         print(
             f"{PROG}: the car also fitted to the ratios between its channels over "
             f"{seconds:.0f} s of steady driving at {speeds} m/s",
+            file=sys.stderr,
+        )
+
+
+def _report_tyres(test) -> None:
+    """Whether the passes showed the tyres' damping (find_humps, the half car's F-test)."""
+    if test:
+        said = (
+            "held at none: it would add a phase lead that a common shift of the passes, "
+            "found in a drive with no timing of their own, explains as well"
+            if test["held"]
+            else "fitted: the passes need more than a common shift of their timing"
+        )
+        print(
+            f"{PROG}: the tyres' damping {said} (F = {test['F']:.3g}, "
+            f"{test['needed']:.3g} would show it)",
             file=sys.stderr,
         )
 

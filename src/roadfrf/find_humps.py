@@ -128,14 +128,6 @@ BACKGROUND_SPEED_WIDTH = 0.15
 MAX_GAIN_SPREAD = 0.05
 #: Largest change of a pass's timing at the first re-timing (s).
 FIRST_LAG_S = 0.5
-#: The channel ratios are taken with the humps' predicted response removed
-#: below these frequencies (Hz, a raised-cosine taper between them). There
-#: the body's response lasts seconds, and a hump's transient cut by a ratio
-#: window's edges biases the ratios (the centre of mass 2 % of the wheelbase
-#: off behind a 7 cm road hump); above, the wheel hop's response is short, and
-#: the hump is the ratios' best input, where a smooth road gives little and
-#: the ratios are what tells the tyre's damping from the passes' timing.
-HUMP_FREE_BELOW_HZ = (4.0, 8.0)
 #: How long past a pass's record its predicted response is taken out (s).
 PREDICTION_TAIL_S = 10.0
 #: Re-timing and refitting rounds after the first fit.
@@ -731,22 +723,23 @@ def _fit_rounds(
 
 
 def _without_humps(recording: Recording, names, passes, shape, frf) -> Recording:
-    """The drive less each pass's predicted hump response below :data:`HUMP_FREE_BELOW_HZ`.
+    """The drive less each pass's predicted hump response: the road alone, for the channel ratios.
 
-    ``y(t) - irfft(T H R_k)`` from the start of pass ``k``'s record over its
+    ``y(t) - irfft(H R_k)`` from the start of pass ``k``'s record over its
     length and :data:`PREDICTION_TAIL_S` more (the body's slow response
-    outlasts the record: on the record's own grid it would wrap), ``T`` the
-    raised-cosine taper of :data:`HUMP_FREE_BELOW_HZ`: the road around the
-    humps alone below it, for the channel ratios.
+    outlasts the record: on the record's own grid it would wrap). Left in,
+    a hump's transient cut by a ratio window's edges biases the ratios: the
+    front and rear wheels' responses, a wheelbase apart, fall under
+    different parts of the window. Below 4 Hz that had put the centre of
+    mass 2 % of the wheelbase off behind a 7 cm road hump; at wheel hop it
+    read as the tyres' damping (a 0.6 ms lead fitted to a car with none,
+    6.6 % of its FRF). The passes are in the fit once, as passes.
     """
     fs = recording.fs_hz
     longest = max(p.recording.time_s.size for p in passes)
     n = scipy.fft.next_fast_len(longest + int(PREDICTION_TAIL_S * fs), real=True)
     f = scipy.fft.rfftfreq(n, 1.0 / fs)
-    lo, hi = HUMP_FREE_BELOW_HZ
-    taper = np.clip((hi - f) / (hi - lo), 0.0, 1.0)
-    taper = 0.5 - 0.5 * np.cos(np.pi * taper)  # 1 below lo, 0 above hi, raised cosine between
-    H = frf.response(f, names) * taper
+    H = frf.response(f, names)
     R = hump_spectra(passes, shape=shape, freq_hz=f)
     predicted = scipy.fft.irfft(np.einsum("qcf,kcf->kqf", H, R), n=n, axis=-1)
     t = recording.time_s

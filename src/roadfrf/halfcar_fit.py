@@ -23,12 +23,30 @@ frequencies) for two axle-to-body mass ratios. Passes found in a drive
 add a time shift per pass to the unknowns and, when the drive holds the
 three channels, the normalised residuals of its road-free channel ratios
 (:mod:`roadfrf.drive_ratios`) to the cost.
+
+Such passes carry no timing of their own, and a shift common to all of
+them is, to first order, the tyres' phase lead ``arg(k_t + j w c_t) ~ w
+c_t / k_t``: only the tyres' small share of the wheel-hop damping tells
+the two apart. The tyres' damping is then held at none (method.md's car)
+unless the passes need it: the fit with it free is kept only when it
+lowers the cost by more than chance would, an F-test at
+:data:`TYRE_DAMPING_LEVEL`,
+
+.. math::
+
+    F = \frac{(c_0 - c_1) / 2}{c_1 / (N - p)} > F_{2, N-p}(1 - \alpha),
+
+``c_0, c_1`` the cost (half the sum of squares) held and free, ``N`` the
+residuals and ``p`` the free fit's unknowns. On the paper's car a free fit
+of a drive's passes had put a lead of 0.23 ms into the tyres (the cost
+0.25 lower than with none, of 3973): 2.5 % of the FRF over 0.2-30 Hz.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.optimize
+import scipy.stats
 
 from .frf import ModelResponse, output_frf
 from .vehicle import HalfCar
@@ -39,6 +57,9 @@ __all__ = ["HALF_CAR_SENSORS", "THETA_INDEX", "fit_halfcar", "halfcar_from_theta
 HALF_CAR_SENSORS = ("body", "rear_axle", "front_axle")
 #: Closest the centre of mass may come to an axle, as a fraction of the wheelbase.
 MIN_AXLE_FRACTION = 0.02
+#: Tyre damping of a car with none, per kg of body mass (N s/m/kg): its
+#: logarithm must stay finite.
+NO_TYRE_DAMPING = 1e-6
 #: What the body channel alone cannot tell, held at a typical passenger car's
 #: values per unit body mass (the paper's car): the axle masses, the tyre
 #: stiffnesses and damping. The body feels them only near wheel hop, where
@@ -49,8 +70,8 @@ BODY_ONLY_FIXED = {
     "front_axle_mass_kg": 0.15,
     "rear_tyre_n_m": 300.0,
     "front_tyre_n_m": 300.0,
-    "rear_tyre_damping_n_s_m": 1e-6,
-    "front_tyre_damping_n_s_m": 1e-6,
+    "rear_tyre_damping_n_s_m": NO_TYRE_DAMPING,
+    "front_tyre_damping_n_s_m": NO_TYRE_DAMPING,
 }
 #: Index of each parameter's logarithm in the parameter vector of
 #: :func:`halfcar_from_theta`, by :class:`~roadfrf.vehicle.HalfCar` field name;
@@ -122,6 +143,9 @@ def halfcar_from_theta(theta: np.ndarray, wheelbase_m: float) -> HalfCar:
 #: next to nothing the search could not raise it (the cost is flat in its
 #: logarithm there) and would put the tyre's phase lead into the timing.
 TYRE_LEAD_S = 5e-4
+#: Chance that tyre damping is taken where the passes hold none (module docstring).
+TYRE_DAMPING_LEVEL = 1e-3
+_TYRE_DAMPING = ("rear_tyre_damping_n_s_m", "front_tyre_damping_n_s_m")
 
 
 def _starts(
@@ -240,8 +264,7 @@ def fit_halfcar(
 
     n_delays = R.shape[0] if delays else 0
 
-    def _residual(x):
-        theta, tau_ms = _full(x[: x.size - n_delays]), x[x.size - n_delays :]
+    def _residual(theta, tau_ms):
         mats = halfcar_from_theta(theta, wheelbase).matrices()
         H = output_frf(mats, f, sensors)  # (q, 2, nf)
         Rt = R
@@ -253,39 +276,64 @@ def fit_halfcar(
             return out
         return np.concatenate([out, ratios.residual(output_frf(mats, ratios.freq_hz, sensors))])
 
-    held = {THETA_INDEX[k]: np.log(v) for k, v in (fixed or {}).items()}
-    free = np.array([i for i in range(12) if i not in held])
+    def _solve(held: dict, starts: list[np.ndarray]):
+        """Best least-squares optimum with ``held`` (theta index: value) fixed, and its theta."""
+        free = np.array([i for i in range(12) if i not in held])
 
-    def _full(x):
-        theta = np.empty(12)
-        theta[free] = x
-        for i, value in held.items():
-            theta[i] = value
-        return theta
+        def _full(x):
+            theta = np.empty(12)
+            theta[free] = x[: free.size]
+            theta[list(held)] = list(held.values())
+            return theta
 
-    best = None
-    for theta0 in _starts(poles_hz, damping, wheelbase, TYRE_LEAD_S if delays else 0.0):
-        sol = scipy.optimize.least_squares(
-            _residual,
-            np.concatenate([theta0[free], np.zeros(n_delays)]),
-            method="lm",
-            xtol=1e-10,
-            ftol=1e-12,
-            max_nfev=4000,
+        best = None
+        for x0 in starts:
+            sol = scipy.optimize.least_squares(
+                lambda x: _residual(_full(x), x[free.size :]),
+                np.concatenate([x0[free], x0[12:]]),
+                method="lm",
+                xtol=1e-10,
+                ftol=1e-12,
+                max_nfev=4000,
+            )
+            if best is None or sol.cost < best.cost:
+                best = sol
+        return best, np.concatenate([_full(best.x), best.x[free.size :]])
+
+    fixed = dict(fixed or {})
+    held = {THETA_INDEX[k]: np.log(v) for k, v in fixed.items()}
+    starts = [
+        np.concatenate([theta0, np.zeros(n_delays)])
+        for theta0 in _starts(poles_hz, damping, wheelbase, TYRE_LEAD_S if delays else 0.0)
+    ]
+    best, x = _solve(held, starts)
+    tyre_test = None
+    if n_delays and not set(_TYRE_DAMPING) & set(fixed):  # a lead the timing may have taken
+        none = {k: NO_TYRE_DAMPING for k in _TYRE_DAMPING}
+        start = x.copy()
+        start[[THETA_INDEX[k] for k in none]] = np.log(NO_TYRE_DAMPING)
+        held_best, held_x = _solve(
+            held | {THETA_INDEX[k]: np.log(v) for k, v in none.items()}, [start]
         )
-        if best is None or sol.cost < best.cost:
-            best = sol
-    car = halfcar_from_theta(_full(best.x[: best.x.size - n_delays]), wheelbase)
+        dof = best.fun.size - (best.x.size)
+        F = (held_best.cost - best.cost) / 2.0 / (best.cost / dof)
+        needed = scipy.stats.f.ppf(1.0 - TYRE_DAMPING_LEVEL, 2, dof)
+        tyre_test = {"F": float(F), "needed": float(needed), "held": bool(F <= needed)}
+        if F <= needed:
+            best, x, fixed = held_best, held_x, fixed | none
+    car = halfcar_from_theta(x[:12], wheelbase)
     model = ModelResponse(car.matrices(), tuple(sensors))
     params = {name: float(getattr(car, name)) for name in car.__dataclass_fields__}
     n_hump = 2 * Y.size
     cost = 0.5 * float(np.sum(best.fun[:n_hump] ** 2))  # the passes' part, as the modal fit's
     info = {"cost": cost, "half_car_per_unit_body_mass": params}
     if n_delays:
-        info["delays_s"] = [float(d) * 1e-3 for d in best.x[best.x.size - n_delays :]]
+        info["delays_s"] = [float(d) * 1e-3 for d in x[12:]]
     if ratios is not None:
         info["ratio_cost"] = 0.5 * float(np.sum(best.fun[n_hump:] ** 2))
         info["ratio_bins"] = int(best.fun.size - n_hump) // 2
     if fixed:
         info["fixed"] = {k: float(v) for k, v in fixed.items()}
+    if tyre_test is not None:
+        info["tyre_damping_test"] = tyre_test
     return model, info
