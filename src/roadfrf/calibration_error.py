@@ -54,7 +54,7 @@ import scipy.fft
 
 from .errors import InputError
 from .frf import FRF, ModelResponse, output_frf, time_shift_frf
-from .halfcar_fit import THETA_INDEX
+from .halfcar_fit import THETA_INDEX, halfcar_theta
 
 __all__ = [
     "PARAMETRISATIONS",
@@ -77,8 +77,6 @@ JACOBIAN_STEP = 1e-6
 #: Eigenvalues of the covariance below this fraction of the largest are
 #: no direction (rounding of a zero).
 EIGEN_FLOOR = 1e-12
-#: The half car's fields in the order of theta's logarithms (the logit of e1 / L follows).
-_HALFCAR_ORDER = tuple(THETA_INDEX)
 
 
 @dataclass(frozen=True, eq=False)
@@ -201,33 +199,6 @@ class ParameterCovariance:
         return out
 
 
-def halfcar_theta(params: dict, wheelbase_m: float) -> np.ndarray:
-    """The parameter vector of :func:`roadfrf.halfcar_fit.halfcar_from_theta` of a half car.
-
-    ``theta = log [J, m3, m4, k1, k2, k3, k4, c1, c2, ct3, ct4] / m1`` and
-    ``logit(e1 / L)``.
-
-    Parameters
-    ----------
-    params : dict
-        The half car's fields by :class:`~roadfrf.vehicle.HalfCar` name
-        (SI units), as a fit's ``half_car_per_unit_body_mass``.
-    wheelbase_m : float
-        Distance between the axles ``L`` (m).
-
-    Returns
-    -------
-    ndarray, shape (12,)
-        ``theta``.
-    """
-    m1 = float(params.get("body_mass_kg", 1.0))
-    values = np.array([float(params[name]) / m1 for name in _HALFCAR_ORDER])
-    frac = float(params["rear_distance_m"]) / float(wheelbase_m)
-    with np.errstate(divide="ignore"):
-        logs = np.log(np.maximum(values, np.exp(-30.0)))
-    return np.concatenate([logs, [np.log(frac / (1.0 - frac))]])
-
-
 def halfcar_covariance(
     data, band: np.ndarray, noise_std: np.ndarray, halfcar_info: dict, noise_power=None
 ) -> ParameterCovariance:
@@ -277,7 +248,7 @@ def halfcar_covariance(
         H = output_frf(halfcar_from_theta(th, wheelbase).matrices(), f, data.sensors)
         return (Y - np.einsum("qcf,tcf->tqf", H, R)) * sqrt_w  # (k, q, nf), complex
 
-    held = {_HALFCAR_ORDER.index(k) for k in (halfcar_info.get("fixed") or {})}
+    held = {THETA_INDEX[k] for k in (halfcar_info.get("fixed") or {})}
     free = [i for i in range(theta.size) if i not in held]
     r0 = _residual(theta)
     J = np.empty(r0.shape + (len(free),), dtype=complex)

@@ -130,8 +130,11 @@ MAX_GAIN_SPREAD = 0.05
 FIRST_LAG_S = 0.5
 #: How long past a pass's record its predicted response is taken out (s).
 PREDICTION_TAIL_S = 10.0
-#: Re-timing and refitting rounds after the first fit.
-REFINE_ROUNDS = 1
+#: Re-timing and refitting rounds after the first fit. Each round takes the
+#: channel ratios from the drive less the passes as the last FRF predicts
+#: them; a second round took what the first FRF's error had left of the
+#: humps there (a 7 cm road hump's, heavy car: FRF error 2.5 % -> 1.4 %).
+REFINE_ROUNDS = 2
 #: The same without an axle channel: the body alone times a pass too
 #: loosely for its shift to be fitted with the car, so each round re-times
 #: the passes against the FRF and refits it, the last with the background
@@ -691,6 +694,7 @@ def _fit_rounds(
             starts=None if frf is None else [_modes(frf)],
             ratios=road_free,
             delays=timed,
+            car_start=_car(frf),
         )
         ratios = np.array(frf.info["verdict"]["pass_ratios"])
         if last:
@@ -762,6 +766,13 @@ def _shifted(passes, shift_s) -> list:
 def _modes(frf) -> tuple:
     """A fitted FRF's modes as a start of the next modal search (frequencies, damping)."""
     return tuple(frf.info["poles_hz"]), tuple(frf.info["damping_ratio"])
+
+
+def _car(frf) -> dict | None:
+    """A fitted half car's parameters per kg of body mass, as the next search's start."""
+    if frf is None or frf.method != "halfcar":
+        return None
+    return frf.info["halfcar"]["half_car_per_unit_body_mass"]
 
 
 def _searched(search: HumpSearch, passes) -> HumpSearch:

@@ -51,7 +51,7 @@ import scipy.stats
 from .frf import ModelResponse, output_frf
 from .vehicle import HalfCar
 
-__all__ = ["HALF_CAR_SENSORS", "THETA_INDEX", "fit_halfcar", "halfcar_from_theta"]
+__all__ = ["HALF_CAR_SENSORS", "THETA_INDEX", "fit_halfcar", "halfcar_from_theta", "halfcar_theta"]
 
 #: Sensor names the grey-box model knows where to place.
 HALF_CAR_SENSORS = ("body", "rear_axle", "front_axle")
@@ -138,6 +138,33 @@ def halfcar_from_theta(theta: np.ndarray, wheelbase_m: float) -> HalfCar:
     )
 
 
+def halfcar_theta(params: dict, wheelbase_m: float) -> np.ndarray:
+    """The parameter vector of :func:`roadfrf.halfcar_fit.halfcar_from_theta` of a half car.
+
+    ``theta = log [J, m3, m4, k1, k2, k3, k4, c1, c2, ct3, ct4] / m1`` and
+    ``logit(e1 / L)``.
+
+    Parameters
+    ----------
+    params : dict
+        The half car's fields by :class:`~roadfrf.vehicle.HalfCar` name
+        (SI units), as a fit's ``half_car_per_unit_body_mass``.
+    wheelbase_m : float
+        Distance between the axles ``L`` (m).
+
+    Returns
+    -------
+    ndarray, shape (12,)
+        ``theta``.
+    """
+    m1 = float(params.get("body_mass_kg", 1.0))
+    values = np.array([float(params[name]) / m1 for name in THETA_INDEX])
+    frac = float(params["rear_distance_m"]) / float(wheelbase_m)
+    with np.errstate(divide="ignore"):
+        logs = np.log(np.maximum(values, np.exp(-30.0)))
+    return np.concatenate([logs, [np.log(frac / (1.0 - frac))]])
+
+
 #: Starting tyre damping over tyre stiffness (s) when the passes' timing is
 #: fitted too: a typical tyre's (100 to 500 N s/m on 200 to 300 kN/m). From
 #: next to nothing the search could not raise it (the cost is flat in its
@@ -199,6 +226,7 @@ def fit_halfcar(
     fixed: dict | None = None,
     ratios=None,
     delays: bool = False,
+    start: dict | None = None,
 ) -> tuple[ModelResponse, dict]:
     """Fit a half car to hump data (see the module docstring).
 
@@ -240,6 +268,11 @@ def fit_halfcar(
         spectra ``R_t exp(-2 pi j f tau_t)`` (passes found in a drive, whose
         timing a separate re-timing would trade against the car's tyre
         damping, a phase lead of nearly the same form).
+    start : dict, optional
+        A half car (SI units per kg of body mass, by
+        :class:`~roadfrf.vehicle.HalfCar` field name, as a previous fit's
+        ``half_car_per_unit_body_mass``) to start from as well, with no time
+        shifts: a refit after re-timing starts where the last fit ended.
 
     Returns
     -------
@@ -306,6 +339,8 @@ def fit_halfcar(
         np.concatenate([theta0, np.zeros(n_delays)])
         for theta0 in _starts(poles_hz, damping, wheelbase, TYRE_LEAD_S if delays else 0.0)
     ]
+    if start is not None:
+        starts.insert(0, np.concatenate([halfcar_theta(start, wheelbase), np.zeros(n_delays)]))
     best, x = _solve(held, starts)
     tyre_test = None
     if n_delays and not set(_TYRE_DAMPING) & set(fixed):  # a lead the timing may have taken

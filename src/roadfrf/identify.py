@@ -95,7 +95,12 @@ HALFCAR_TOLERANCE = 5.0
 
 
 def _prefer_halfcar(
-    data: HumpData, fit: ModalFit, noise_power=None, ratios=None, delays: bool = False
+    data: HumpData,
+    fit: ModalFit,
+    noise_power=None,
+    ratios=None,
+    delays: bool = False,
+    start: dict | None = None,
 ):
     """The grey-box half car when the sensors allow it and the data do not reject it.
 
@@ -106,7 +111,8 @@ def _prefer_halfcar(
     record of the comparison. ``ratios`` (a drive's road-free channel
     ratios, :mod:`roadfrf.drive_ratios`) join the half car's fit; the
     comparison is on the passes' cost alone. With ``delays`` the half car
-    is fitted with a time shift of each pass (kept only with the half car).
+    is fitted with a time shift of each pass (kept only with the half car);
+    ``start``, a previous half car per unit body mass, is one more start.
     """
     from .halfcar_fit import BODY_ONLY_FIXED, HALF_CAR_SENSORS, fit_halfcar
 
@@ -120,7 +126,16 @@ def _prefer_halfcar(
     modal_cost = 0.5 * float(np.sum(np.abs(data.Y[..., band] - pred) ** 2 * weights))
     fixed = BODY_ONLY_FIXED if tuple(data.sensors) == ("body",) else None
     model, info = fit_halfcar(
-        data, band, sigma, fit.poles_hz, fit.damping_ratio, noise_power, fixed, ratios, delays
+        data,
+        band,
+        sigma,
+        fit.poles_hz,
+        fit.damping_ratio,
+        noise_power,
+        fixed,
+        ratios,
+        delays,
+        start,
     )
     n_modal = 4 * modal.poles_rad_s.size + data.Y.shape[1] * (2 * modal.poles_rad_s.size - 1)
     margin = HALFCAR_TOLERANCE * max(n_modal - 12 + len(fixed or ()), 1)
@@ -247,6 +262,7 @@ def fit_passes(
     starts=None,
     ratios=None,
     delays: bool = False,
+    car_start: dict | None = None,
 ) -> FRF:
     """The FRF of hump passes on one grid by ``method``, judged against the noise.
 
@@ -286,6 +302,9 @@ def fit_passes(
         is kept, ``info["halfcar"]["delays_s"]`` holds them (s, positive when
         a pass's record is later than its timing said) and the verdict
         judges the passes so shifted.
+    car_start : dict, optional
+        A previous fit's ``half_car_per_unit_body_mass``: one more start of
+        the half car's search (:func:`roadfrf.halfcar_fit.fit_halfcar`).
 
     Returns
     -------
@@ -337,7 +356,7 @@ def fit_passes(
                 raise UnexplainedData(f"Calibration refused: {early.reason}.", early)
         if method == "halfcar":
             model, method, common["halfcar"] = _prefer_halfcar(
-                data, fit, noise_power if coloured else None, ratios, delays
+                data, fit, noise_power if coloured else None, ratios, delays, car_start
             )
             if method == "halfcar" and "delays_s" in common["halfcar"]:
                 tau = np.array(common["halfcar"]["delays_s"])[:, None, None]
