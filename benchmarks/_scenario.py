@@ -145,13 +145,15 @@ def _spectrum(road, n: int, speed_m_s: float) -> np.ndarray:
 
 def table(rows: list[dict]) -> str:
     """Rows of figures as a fixed-width table."""
-    lines = [f"{'figure':58s} {'value':>12s} {'baseline':>12s} {'ratio':>8s}  goal"]
+    width = min(max([len("figure")] + [len(r["name"]) for r in rows]), 100)
+    lines = [f"{'figure':{width}s} {'value':>12s} {'baseline':>12s} {'ratio':>8s}  goal"]
     for r in rows:
         val = f"{r['value']:.4g} {r.get('unit', '')}".strip()
         base = "" if r.get("baseline") is None else f"{r['baseline']:.4g}"
         ratio = "" if r.get("ratio") is None else f"{r['ratio']:.3f}"
         mark = {True: "met", False: "MISSED", None: ""}[r.get("passed")]
         lines.append(
-            f"{r['name'][:58]:58s} {val:>12s} {base:>12s} {ratio:>8s}  {r.get('goal', '')} {mark}"
+            f"{r['name'][:width]:{width}s} {val:>12s} {base:>12s} {ratio:>8s}  "
+            f"{r.get('goal', '')} {mark}"
         )
     return "\n".join(lines)

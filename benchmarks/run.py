@@ -2,8 +2,8 @@
 
 ``python benchmarks/run.py [name ...]`` runs the named ones (``simulate``,
 ``identify``, ``estimate``, ``cut``, ``online``, ``iri``, ``fullcar``,
-``uncertainty``, ``survey``, ``calibrate_drive``, ``calibrate_sweep``) or all
-of them.
+``uncertainty``, ``survey``, ``calibrate_drive``, ``calibrate_sweep``,
+``calibrate_unseen``) or all of them.
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ ALL = (
     "survey",
     "calibrate_drive",
     "calibrate_sweep",
+    "calibrate_unseen",
 )
 
 
