@@ -282,9 +282,12 @@ def fit_halfcar(
         ``cost``, half the weighted residual sum of squares of the passes
         (dimensionless); with ``ratios``, ``ratio_cost`` the same of the
         ratios and ``ratio_bins`` their number of bins; with ``delays``,
-        ``delays_s`` the time shift of each pass (s);
-        and ``half_car_per_unit_body_mass``, the fitted parameters (SI units
-        per kg of body mass) by :class:`~roadfrf.vehicle.HalfCar` field name.
+        ``delays_s`` the time shift of each pass (s) and, unless ``fixed``
+        holds the tyres' damping, ``tyre_damping_test`` (``F``, the ``needed``
+        quantile and whether the damping was ``held`` at none, which
+        ``fixed`` then also lists); and ``half_car_per_unit_body_mass``, the
+        fitted parameters (SI units per kg of body mass) by
+        :class:`~roadfrf.vehicle.HalfCar` field name.
     """
     f = data.freq_hz[band]
     Y = data.Y[..., band]
@@ -345,12 +348,12 @@ def fit_halfcar(
     tyre_test = None
     if n_delays and not set(_TYRE_DAMPING) & set(fixed):  # a lead the timing may have taken
         none = {k: NO_TYRE_DAMPING for k in _TYRE_DAMPING}
-        start = x.copy()
-        start[[THETA_INDEX[k] for k in none]] = np.log(NO_TYRE_DAMPING)
+        x0 = x.copy()  # from the free fit, the tyres' damping put to none
+        x0[[THETA_INDEX[k] for k in none]] = np.log(NO_TYRE_DAMPING)
         held_best, held_x = _solve(
-            held | {THETA_INDEX[k]: np.log(v) for k, v in none.items()}, [start]
+            held | {THETA_INDEX[k]: np.log(v) for k, v in none.items()}, [x0]
         )
-        dof = best.fun.size - (best.x.size)
+        dof = best.fun.size - best.x.size
         F = (held_best.cost - best.cost) / 2.0 / (best.cost / dof)
         needed = scipy.stats.f.ppf(1.0 - TYRE_DAMPING_LEVEL, 2, dof)
         tyre_test = {"F": float(F), "needed": float(needed), "held": bool(F <= needed)}
