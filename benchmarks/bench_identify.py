@@ -8,6 +8,11 @@ For each method (direct, shape, modal, halfcar = the default) and case:
   10 m/s, 5 % noise, sensor case A, the default estimator), as the paper
   measures it (whole record), and its ratio to the exact FRF's error in the
   same run (goal for the default: within 1.10).
+
+The paper's own methods (direct, shape) do not explain their tests within
+the noise in every case, and the verdict refuses such an FRF; here each is
+taken with ``force`` so that its figures can still be compared, and the
+row says when it was refused.
 """
 
 from __future__ import annotations
@@ -57,21 +62,24 @@ def run() -> list[dict]:
                 hump_height_m=HUMP_H_M,
                 hump_length_m=HUMP_L_M,
                 method=method,
+                force=True,
             )
             seconds = time.perf_counter() - start
+            refused = "" if frf.info["verdict"]["accepted"] else ", refused by the verdict"
             H = frf.response(f)
             frf_err = float(np.linalg.norm(H - exact_H) / np.linalg.norm(exact_H))
             road = errors(estimate(rec, frf).elevation_m, truth, 10.0)
             default = method == "halfcar"
             rows.append(
                 {
-                    "name": f"{method} {case}: FRF error 0.2-30 Hz ({frf.method}, {seconds:.1f} s)",
+                    "name": f"{method} {case}: FRF error 0.2-30 Hz "
+                    f"({frf.method}, {seconds:.1f} s{refused})",
                     "value": frf_err,
                     "unit": "",
                     "baseline": None,
                     "ratio": None,
-                    "goal": "<= 0.02" if default else "",
-                    "passed": frf_err <= 0.02 if default else None,
+                    "goal": "<= 0.02, accepted" if default else "",
+                    "passed": frf_err <= 0.02 and not refused if default else None,
                 }
             )
             ratio = road[0] / exact_err[0]
