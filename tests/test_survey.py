@@ -327,6 +327,26 @@ def test_every_engine_returns_the_results_in_the_jobs_order():
         map_drives(operator.add, jobs, 10, scheduler="local", window=0)
 
 
+def _blas_threads(job, common) -> int:
+    """The most threads a BLAS library may use while a drive's work runs."""
+    import threadpoolctl
+
+    return max(p["num_threads"] for p in threadpoolctl.threadpool_info() if p["user_api"] == "blas")
+
+
+def test_every_engine_runs_the_drives_with_blas_on_one_thread():
+    """BLAS reductions split over threads sum in another order: a serial survey had
+    differed from a cluster's (whose workers run one thread) in an IRI's last digit."""
+    import threadpoolctl
+
+    from roadfrf.survey.engine import map_drives
+
+    before = threadpoolctl.threadpool_info()
+    for scheduler in ("serial", "local", "processes"):
+        assert map_drives(_blas_threads, [0, 1, 2], None, scheduler=scheduler) == [1, 1, 1]
+    assert threadpoolctl.threadpool_info() == before  # this process's limit lifted after
+
+
 def test_a_given_centreline_is_the_reference_line(survey):
     sim, files = survey["sim"], survey["files"]
     drives = files["drives"][:2]

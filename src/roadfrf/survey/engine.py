@@ -4,7 +4,11 @@
 the results in the jobs' order, whatever ran them and whenever each
 finished, so a survey's result does not depend on its scheduler (given the
 same versions of numpy and scipy on every worker, each drive's numbers are
-the same bits wherever it runs):
+the same bits wherever it runs). Every drive's work runs with the BLAS
+library on one thread (:func:`threadpoolctl.threadpool_limits`): its
+reductions split over more threads sum in another order, and dask's
+workers run on one, so a serial survey had differed from a cluster's in a
+pass's IRI's last digit. The drives themselves are the parallel work:
 
 - ``"serial"``: one after the other in this process (no dask);
 - ``"local"`` (the default): dask's threaded scheduler in this process,
@@ -72,6 +76,12 @@ def _progress(total: int, show: bool):
     return tqdm(total=total, file=sys.stderr, disable=not show, unit="drive", desc="survey")
 
 
+def _one_blas_thread(work: Callable, job, common):
+    """``work(job, common)`` in a worker process, its BLAS library on one thread from then on."""
+    _optional("threadpoolctl").threadpool_limits(1)
+    return work(job, common)
+
+
 def _batched(jobs, size):
     for start in range(0, len(jobs), size):
         yield jobs[start : start + size]
@@ -94,7 +104,7 @@ def _local(work, jobs, common, *, processes: bool, window: int | None, bar) -> l
     try:
         shared = dask.delayed(common, pure=True)
         for batch in _batched(list(jobs), size):  # memory: one batch of drives in flight
-            tasks = [dask.delayed(work, pure=True)(job, shared) for job in batch]
+            tasks = [dask.delayed(_one_blas_thread, pure=True)(work, job, shared) for job in batch]
             results.extend(dask.compute(*tasks, **options))
             bar.update(len(batch))
     finally:
@@ -143,7 +153,7 @@ def _cluster(work, jobs, common, client, *, window: int | None, bar) -> list:
     order = {}
 
     def _submit(k, job):
-        future = client.submit(work, job, shared, pure=False)
+        future = client.submit(_one_blas_thread, work, job, shared, pure=False)
         order[future.key] = k
         return future
 
@@ -194,18 +204,31 @@ def map_drives(
     jobs = list(jobs)
     if window is not None and window < 1:
         raise InputError(f"window={window!r}: at least 1 drive in flight.", parameter="window")
-    if isinstance(scheduler, str) and scheduler == "serial":
+    if isinstance(scheduler, str) and scheduler in ("serial", "local"):
+        # this process's threads: one limit for all of them, lifted when done
+        with _optional("threadpoolctl").threadpool_limits(1):
+            return _map_here(work, jobs, common, scheduler, window, progress)
+    return _map_elsewhere(work, jobs, common, scheduler, window, progress)
+
+
+def _map_here(work, jobs, common, scheduler, window, progress) -> list:
+    """:func:`map_drives` in this process: one after the other, or dask's threads."""
+    if scheduler == "serial":
         out = []
         with _progress(len(jobs), progress) as bar:
             for job in jobs:  # one drive at a time, in this process
                 out.append(work(job, common))
                 bar.update(1)
         return out
-    if isinstance(scheduler, str) and scheduler in ("local", "processes"):
+    with _progress(len(jobs), progress) as bar:
+        return _local(work, jobs, common, processes=False, window=window, bar=bar)
+
+
+def _map_elsewhere(work, jobs, common, scheduler, window, progress) -> list:
+    """:func:`map_drives` in other processes: dask's process pool or a cluster."""
+    if isinstance(scheduler, str) and scheduler == "processes":
         with _progress(len(jobs), progress) as bar:
-            return _local(
-                work, jobs, common, processes=scheduler == "processes", window=window, bar=bar
-            )
+            return _local(work, jobs, common, processes=True, window=window, bar=bar)
     if isinstance(scheduler, str):
         client = connect(scheduler)
         try:
