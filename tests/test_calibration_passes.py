@@ -215,33 +215,42 @@ PASS_SPEEDS = (14.0, 7.0)
 HUMP = CosineHump(0.02, 0.5)
 
 
-def _drive(with_humps=True, duration=70.0, seed=3, noise=0.05, car=CAR):
-    knots_t = [0, 28, 40, duration]
-    knots_v = [PASS_SPEEDS[0], PASS_SPEEDS[0], PASS_SPEEDS[1], PASS_SPEEDS[1]]
+def _humped_drive(car, knots_t, knots_v, humps, *, seed, noise=0.05, travel_points=None):
+    """A drive over a class A road at the speed ``interp(t, knots_t, knots_v)``, with
+    a hump laid where the car's travel is at each time of ``humps`` ({time: shape});
+    the road is drawn with ``seed``, the recording's noise with ``seed + 1``."""
+    duration = knots_t[-1]
 
     def speed(t):
         return np.interp(t, knots_t, knots_v)
 
-    tf = np.linspace(0, duration, 70_001)
+    tf = np.linspace(0, duration, travel_points or int(1000 * duration) + 1)
     s = np.concatenate([[0], np.cumsum(0.5 * (speed(tf[1:]) + speed(tf[:-1])) * np.diff(tf))])
-    hump_x = np.interp(PASS_TIMES_S, tf, s)  # rear wheel on the hump at PASS_TIMES_S
+    placed = [(float(np.interp(t, tf, s)), shape) for t, shape in humps.items()]
+    wheelbase, spacing = car.wheelbase_m, 0.05
     length = s[-1] + 10
-    road = iso8608_road("A", road_length_m=length + L, seed=seed)
-    spacing = 0.05
-    grid = np.arange(0, length + L + 1, spacing)
-    base = road.sample(0.0, spacing, grid.size) * level_ends(grid, length, L, 10.0)
+    road = iso8608_road("A", road_length_m=length + wheelbase, seed=seed)
+    grid = np.arange(0, length + wheelbase + 1, spacing)
+    base = road.sample(0.0, spacing, grid.size) * level_ends(grid, length, wheelbase, 10.0)
 
     def elevation(x):
         out = np.interp(x, grid, base)
-        if with_humps:
-            for xh in hump_x:
-                out = out + HUMP.elevation(x - xh)
+        for xh, shape in placed:
+            out = out + shape.elevation(x - xh)
         return out
 
     rec, _, _ = simulate_road_drive(
         car, elevation, speed, duration_s=duration, noise=noise, seed=seed + 1
     )
     return rec
+
+
+def _drive(with_humps=True, duration=70.0, seed=3, noise=0.05, car=CAR):
+    """The paper's hump passed at PASS_SPEEDS, at PASS_TIMES_S (the travel's positions then)."""
+    knots_t = [0, 28, 40, duration]
+    knots_v = [PASS_SPEEDS[0], PASS_SPEEDS[0], PASS_SPEEDS[1], PASS_SPEEDS[1]]
+    humps = dict.fromkeys(PASS_TIMES_S, HUMP) if with_humps else {}
+    return _humped_drive(car, knots_t, knots_v, humps, seed=seed, noise=noise, travel_points=70_001)
 
 
 @pytest.fixture(scope="module")
@@ -375,25 +384,9 @@ def test_a_pass_over_another_bump_is_left_out_not_fitted():
     every residual stays within the rough road's, but fitted it moved the FRF 40 %."""
     odd = CosineHump(0.03, 0.4)
     times = np.array([15.3, 40.7, 65.2, 88.9])
-
-    def speed(t):
-        return np.interp(t, [0, 25, 30, 50, 55, 100], [8, 8, 12, 12, 16, 16])
-
-    tf = np.linspace(0, 100, 100_001)
-    s = np.concatenate([[0], np.cumsum(0.5 * (speed(tf[1:]) + speed(tf[:-1])) * np.diff(tf))])
-    xs = np.interp(times, tf, s)
-    length = s[-1] + 10
-    road = iso8608_road("A", road_length_m=length + L, seed=21)
-    grid = np.arange(0, length + L + 1, 0.05)
-    base = road.sample(0.0, 0.05, grid.size) * level_ends(grid, length, L, 10.0)
-
-    def elevation(x):
-        out = np.interp(x, grid, base)
-        for k, xh in enumerate(xs):
-            out = out + (odd if k == 2 else HUMP).elevation(x - xh)
-        return out
-
-    rec, _, _ = simulate_road_drive(CAR, elevation, speed, duration_s=100.0, seed=22)
+    humps = {t: odd if k == 2 else HUMP for k, t in enumerate(times)}
+    knots_t, knots_v = [0, 25, 30, 50, 55, 100], [8, 8, 12, 12, 16, 16]
+    rec = _humped_drive(CAR, knots_t, knots_v, humps, seed=21)
     frf, search = calibrate_drive(rec, wheelbase_m=L, hump_shape=HUMP)
     left = [r for r in search.reports if not r.used]
     assert len(left) == 1 and abs(left[0].time_s - (times[2] - L / 16)) < 0.05
@@ -420,25 +413,11 @@ def test_a_fast_stretch_of_road_is_no_hump():
     )
     wheelbase = car.wheelbase_m
     times = np.array([30.3, 70.2, 115.7])
-
-    def speed(t):
-        return np.interp(t, [0, 100, 105, 130], [5, 5, 20, 20])
-
-    tf = np.linspace(0, 130, 130_001)
-    s = np.concatenate([[0], np.cumsum(0.5 * (speed(tf[1:]) + speed(tf[:-1])) * np.diff(tf))])
-    xs = np.interp(times, tf, s)
-    length = s[-1] + 10
-    road = iso8608_road("A", road_length_m=length + wheelbase, seed=31)
-    grid = np.arange(0, length + wheelbase + 1, 0.05)
-    base = road.sample(0.0, 0.05, grid.size) * level_ends(grid, length, wheelbase, 10.0)
-
-    def elevation(x):
-        return np.interp(x, grid, base) + sum(HUMP.elevation(x - xh) for xh in xs)
-
-    rec, _, _ = simulate_road_drive(car, elevation, speed, duration_s=130.0, seed=32)
+    knots_t, knots_v = [0, 100, 105, 130], [5, 5, 20, 20]
+    rec = _humped_drive(car, knots_t, knots_v, dict.fromkeys(times, HUMP), seed=31)
     search = find_humps(rec, wheelbase_m=wheelbase, hump_shape=HUMP)
     found = [r.time_s for r in search.reports]
-    assert_allclose(found, times - wheelbase / speed(times), atol=0.05)
+    assert_allclose(found, times - wheelbase / np.interp(times, knots_t, knots_v), atol=0.05)
 
 
 def test_drive_without_a_hump_is_refused():
