@@ -45,15 +45,15 @@ bench: $(VENV)/.stamp-test
 	$(BIN)/python benchmarks/run.py
 
 # Style (ruff), docstrings against their signatures (numpydoc, configured in
-# pyproject.toml) and import cycles (grimp); all three run, any failure fails.
+# pyproject.toml) and import cycles and stage layers (grimp); all three run, any failure fails.
 lint: $(VENV)/.stamp-test
 	@status=0; \
 	echo "ruff check src tests benchmarks tools"; \
 	$(BIN)/ruff check src tests benchmarks tools || status=1; \
 	echo "numpydoc lint src/roadfrf"; \
 	$(BIN)/numpydoc lint $$(find src/roadfrf -name "*.py" | sort) && echo "docstrings match their signatures" || status=1; \
-	echo "import cycles in roadfrf"; \
-	$(BIN)/python tools/check_import_cycles.py roadfrf || status=1; \
+	echo "import cycles and layers in roadfrf"; \
+	$(BIN)/python tools/check_imports.py roadfrf || status=1; \
 	exit $$status
 
 clean:

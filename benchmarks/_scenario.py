@@ -11,13 +11,18 @@ from functools import cache
 import numpy as np
 import scipy.fft
 
-from roadfrf.assess import EVALUATION_BAND_M, process_spectrum, relative_error, wiener_bound
-from roadfrf.frf import model_frf
-from roadfrf.identify import calibrate
-from roadfrf.inversion import pad_length
-from roadfrf.roads import iso8608_road
-from roadfrf.simulate import simulate_drive, simulate_hump
-from roadfrf.vehicle import HalfCar
+from roadfrf.assessment.accuracy import (
+    EVALUATION_BAND_M,
+    process_spectrum,
+    relative_error,
+    wiener_bound,
+)
+from roadfrf.calibration.dispatch import calibrate
+from roadfrf.estimation.kernel import pad_length
+from roadfrf.model.frf import model_frf
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_drive, simulate_hump
 
 PAPER_CAR = HalfCar.paper()
 FS_HZ = 400.0
@@ -126,7 +131,7 @@ def bound(car: HalfCar, rec, clean, road, sensors, speed_m_s: float) -> np.ndarr
     """The Wiener bound's estimate: exact FRF, true noise and the road's true spectrum.
 
     The spectrum is the PSD of the road process the road was drawn from,
-    seen through the record (:func:`roadfrf.assess.process_spectrum`).
+    seen through the record (:func:`roadfrf.assessment.accuracy.process_spectrum`).
     """
     a = rec.matrix(sensors)
     noise = (a - clean.matrix(sensors)).std(axis=1)

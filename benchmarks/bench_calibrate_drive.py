@@ -30,17 +30,17 @@ import warnings
 import numpy as np
 from scipy.interpolate import CubicSpline
 
-from roadfrf.drive_sim import simulate_road_drive
+from roadfrf.calibration.dispatch import calibrate
+from roadfrf.calibration.find_humps import calibrate_drive
+from roadfrf.calibration.reference import calibrate_reference
 from roadfrf.errors import InputError
-from roadfrf.find_humps import calibrate_drive
-from roadfrf.frf import output_frf
-from roadfrf.hump_shapes import CosineHump, TrapezoidHump
-from roadfrf.identify import calibrate
-from roadfrf.pipeline import estimate
-from roadfrf.reference_fit import calibrate_reference
-from roadfrf.roads import iso8608_road, level_ends
-from roadfrf.simulate import simulate_drive
-from roadfrf.vehicle import HalfCar
+from roadfrf.estimation.pipeline import estimate
+from roadfrf.model.frf import output_frf
+from roadfrf.model.hump_shapes import CosineHump, TrapezoidHump
+from roadfrf.model.roads import iso8608_road, level_ends
+from roadfrf.model.vehicle import HalfCar
+from roadfrf.simulation.drives import simulate_road_drive
+from roadfrf.simulation.response import simulate_drive
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import CASES, HUMP_H_M, HUMP_L_M, bound, drive, errors, humps, table  # noqa: E402

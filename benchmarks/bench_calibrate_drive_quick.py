@@ -19,9 +19,9 @@ import warnings
 
 import numpy as np
 
-from roadfrf.find_humps import calibrate_drive
-from roadfrf.frf import output_frf
-from roadfrf.vehicle import HalfCar
+from roadfrf.calibration.find_humps import calibrate_drive
+from roadfrf.model.frf import output_frf
+from roadfrf.model.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from bench_calibrate_drive import HUMP, _bound_ratio, hump_drive  # noqa: E402

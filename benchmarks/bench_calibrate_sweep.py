@@ -18,11 +18,11 @@ import warnings
 
 import numpy as np
 
+from roadfrf.calibration.find_humps import calibrate_drive
 from roadfrf.errors import InputError
-from roadfrf.find_humps import calibrate_drive
-from roadfrf.frf import output_frf
-from roadfrf.hump_shapes import CosineHump, TrapezoidHump
-from roadfrf.vehicle import HalfCar
+from roadfrf.model.frf import output_frf
+from roadfrf.model.hump_shapes import CosineHump, TrapezoidHump
+from roadfrf.model.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from bench_calibrate_drive import HUMP, ROAD_HUMP, _bound_ratio, hump_drive  # noqa: E402

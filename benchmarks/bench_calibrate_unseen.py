@@ -30,11 +30,11 @@ from pathlib import Path
 import numpy as np
 
 import roadfrf
-from roadfrf.cli import main
-from roadfrf.frf import model_frf
-from roadfrf.hump_shapes import CosineHump, TrapezoidHump
-from roadfrf.io import write_recording
-from roadfrf.vehicle import HalfCar
+from roadfrf.cli.main import main
+from roadfrf.io.tables import write_recording
+from roadfrf.model.frf import model_frf
+from roadfrf.model.hump_shapes import CosineHump, TrapezoidHump
+from roadfrf.model.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from bench_calibrate_drive import _bound_ratio, _frf_error, hump_drive  # noqa: E402

@@ -19,13 +19,18 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
-from roadfrf.assess import EVALUATION_BAND_M, process_spectrum, relative_error, wiener_bound
-from roadfrf.frf import model_frf
-from roadfrf.inversion import pad_length
-from roadfrf.pipeline import estimate_profile
-from roadfrf.roads import iso8608_road
-from roadfrf.simulate import simulate_drive
-from roadfrf.vehicle import HalfCar
+from roadfrf.assessment.accuracy import (
+    EVALUATION_BAND_M,
+    process_spectrum,
+    relative_error,
+    wiener_bound,
+)
+from roadfrf.estimation.kernel import pad_length
+from roadfrf.estimation.pipeline import estimate_profile
+from roadfrf.model.frf import model_frf
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_drive
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import SENSOR_CASES, table  # noqa: E402

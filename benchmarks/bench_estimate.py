@@ -18,14 +18,14 @@ Accuracy (each figure against its reference measured in the same run):
   (goal 1 m);
 - a car braking from 12 to 2 m/s over 300 m of class C road: the worst
   relative IRI error per 50 m (goal 10 %), beside the windows inverted at
-  their mean speed that varying speed used before (:mod:`roadfrf.spatial`).
+  their mean speed that varying speed used before (:mod:`roadfrf.estimation.spatial`).
 
 Speed: one hour (1.44 M samples, 3 channels) estimated, against the bare FFT
 work of the same length (rfft of the 3 channels and one irfft) in the same
 process (goal: 3x, issue 11's), with the extra peak memory (tracemalloc; goal 600 MB);
 and the same estimate with an FRF that carries no calibration covariance,
 whose posterior therefore has no calibration modes (the inverse FFT of the
-whole record per mode, :func:`roadfrf.calibration_error.calibration_modes`;
+whole record per mode, :func:`roadfrf.calibration.uncertainty.calibration_modes`;
 goal: 3x). The posterior makes its modes the first time they are read
 (draws, ``elevation_std_m``, intervals), so neither estimate pays for them
 and the two rows measure the same work.
@@ -40,12 +40,12 @@ import tracemalloc
 import numpy as np
 import scipy.fft
 
-from roadfrf.inversion import pad_length
-from roadfrf.pipeline import estimate
+from roadfrf.assessment.roughness import iri
+from roadfrf.estimation.kernel import pad_length
+from roadfrf.estimation.pipeline import estimate
+from roadfrf.estimation.windows import varying_speed as windows_at_mean_speed
+from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Profile, Recording
-from roadfrf.roughness import iri
-from roadfrf.vehicle import HalfCar
-from roadfrf.windows import varying_speed as windows_at_mean_speed
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import (  # noqa: E402

@@ -9,12 +9,12 @@ per class), estimated with the exact full-car FRF by ``roadfrf.estimate``
 - Each path's error in the band of waves (method.md section 6) against the
   two-track Wiener bound of the same path: the exact multichannel Wiener
   estimate with the true noise and the true spectra of both paths
-  (:func:`roadfrf.assess.wheel_paths_wiener_bound`). Goal: ratio <= 1.15.
+  (:func:`roadfrf.assessment.accuracy.wheel_paths_wiener_bound`). Goal: ratio <= 1.15.
 - IRI per 100 m of each path against the IRI of the true path: the worst
   segment's relative error. Goal: <= 5 %.
 - MRI per 100 m against the true MRI, worst segment. Goal: <= 3 %.
 - Coverage of the nominal 90 % intervals of each path's IRI and of MRI
-  (:func:`roadfrf.posterior_paths.with_wheel_paths_interval`) over 240
+  (:func:`roadfrf.estimation.posterior_paths.with_wheel_paths_interval`) over 240
   segments of 100 m (classes A-C, five drives each with its own seed, exact
   FRF, noise and road spectra from the data), with all seven sensors (case
   A) and with the body's three alone (case D); and case A with the
@@ -22,7 +22,7 @@ per class), estimated with the exact full-car FRF by ``roadfrf.estimate``
   85 to 95 %.
 
 Each figure twice: with the exact FRF, and with the FRF calibrated from
-simulated hump passes (:func:`roadfrf.fullcar_fit.calibrate_full_car`; full
+simulated hump passes (:func:`roadfrf.calibration.fullcar_fit.calibrate_full_car`; full
 width at 20, 15, 11 and 5 m/s, under each path alone at 15 and 8 m/s, 5 %
 noise), judged against the same bound. Then two harder cases: records of
 140 s cut out of each drive (the car moving at both ends, judged against
@@ -39,25 +39,25 @@ import numpy as np
 import scipy.fft
 
 import roadfrf
-from roadfrf.assess import (
+from roadfrf.assessment.accuracy import (
     EVALUATION_BAND_M,
     process_spectrum,
     relative_error,
     wheel_paths_wiener_bound,
 )
-from roadfrf.frf import model_frf
-from roadfrf.fullcar_fit import calibrate_full_car
-from roadfrf.inversion import pad_length
-from roadfrf.iri_paths import iri_wheel_paths
-from roadfrf.posterior_paths import with_wheel_paths_interval
+from roadfrf.assessment.iri_paths import iri_wheel_paths
+from roadfrf.calibration.fullcar_fit import calibrate_full_car
+from roadfrf.estimation.kernel import pad_length
+from roadfrf.estimation.posterior_paths import with_wheel_paths_interval
+from roadfrf.estimation.wheel_paths import estimate_wheel_paths
+from roadfrf.model.frf import model_frf
+from roadfrf.model.vehicle import FullCar
 from roadfrf.records import Profile, Recording
-from roadfrf.simulate_fullcar import (
+from roadfrf.simulation.fullcar import (
     simulate_fullcar_drive,
     simulate_fullcar_hump,
     two_track_roads,
 )
-from roadfrf.vehicle import FullCar
-from roadfrf.wheel_paths import estimate_wheel_paths
 
 CAR = FullCar()
 FS_HZ = 400.0

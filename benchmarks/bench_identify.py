@@ -22,10 +22,10 @@ import time
 
 import numpy as np
 
-from roadfrf.frf import model_frf, output_frf
-from roadfrf.identify import calibrate
-from roadfrf.pipeline import estimate
-from roadfrf.vehicle import HalfCar
+from roadfrf.calibration.dispatch import calibrate
+from roadfrf.estimation.pipeline import estimate
+from roadfrf.model.frf import model_frf, output_frf
+from roadfrf.model.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import CASES, HUMP_H_M, HUMP_L_M, drive, errors, humps, table  # noqa: E402

@@ -12,9 +12,9 @@ import sys
 
 import numpy as np
 
-from roadfrf.pipeline import estimate
-from roadfrf.roughness import iri
-from roadfrf.vehicle import HalfCar
+from roadfrf.assessment.roughness import iri
+from roadfrf.estimation.pipeline import estimate
+from roadfrf.model.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import calibrated, drive, table  # noqa: E402

@@ -8,7 +8,7 @@ the FRF calibrated by the default method from the hump tests of Case 1
 Figures, each against its reference measured in the same run:
 
 - the streaming estimator (default settings, pushed block by block through
-  :class:`~roadfrf.online.StreamingEstimator`) over the offline estimate
+  :class:`~roadfrf.estimation.online.StreamingEstimator`) over the offline estimate
   of the same record, as the paper measures (whole record) and in the
   road's band of waves (0.7-50 m, 10 s ends dropped). Goal 1.2;
 - the paper's Eq. 28 scheme over the offline estimate (reported);
@@ -27,9 +27,9 @@ import time
 
 import numpy as np
 
-from roadfrf.online import StreamingEstimator
-from roadfrf.pipeline import estimate_profile
-from roadfrf.vehicle import HalfCar
+from roadfrf.estimation.online import StreamingEstimator
+from roadfrf.estimation.pipeline import estimate_profile
+from roadfrf.model.vehicle import HalfCar
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import (  # noqa: E402

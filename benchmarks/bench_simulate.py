@@ -1,4 +1,4 @@
-"""Speed and accuracy of the time simulation (roadfrf.simulate).
+"""Speed and accuracy of the time simulation (roadfrf.simulation.response).
 
 Speed: one hour at 400 Hz (1.44 M samples) of the paper's half car, three
 acceleration outputs, both schemes, against
@@ -29,10 +29,10 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
-from roadfrf.frf import output_frf
-from roadfrf.roads import hump_contacts
-from roadfrf.simulate import newmark_step_by_step, simulate_hump, simulate_response
-from roadfrf.vehicle import HalfCar
+from roadfrf.model.frf import output_frf
+from roadfrf.model.roads import hump_contacts
+from roadfrf.model.vehicle import HalfCar
+from roadfrf.simulation.response import newmark_step_by_step, simulate_hump, simulate_response
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import best_time  # noqa: E402
@@ -158,7 +158,7 @@ def print_table(rows: list[dict]) -> None:
 
 if __name__ == "__main__":
     results = run()
-    print("roadfrf.simulate: speed (best of repeats, wall time) and accuracy")
+    print("roadfrf.simulation.response: speed (best of repeats, wall time) and accuracy")
     print(
         f"The Python loop was timed on {N_SAMPLES // LOOP_FRACTION} samples "
         f"(1/{LOOP_FRACTION} of the record) and its time scaled by {LOOP_FRACTION}.\n"

@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from roadfrf.io import read_recording
+from roadfrf.io.tables import read_recording
 from roadfrf.records import travel_m
 from roadfrf.survey import run_survey, write_survey_files
 from roadfrf.survey.aggregate import pass_segment_iri

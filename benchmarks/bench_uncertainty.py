@@ -6,10 +6,10 @@ seeds each, 5 % noise), estimated with an FRF calibrated from the Case 1
 hump tests (the scenario's default method, the half car's parameters);
 each class its own seeds (with the noise relative to each channel's signal,
 one seed in every class would give the same drive scaled). Each 100 m
-segment's nominal 90 % interval (``roadfrf.posterior``, 200 draws from the
+segment's nominal 90 % interval (``roadfrf.estimation.posterior``, 200 draws from the
 posterior built on the noise and road spectrum estimated from the drive,
 and on the calibration's parameter covariance,
-``roadfrf.calibration_error``) is checked against the IRI of the true
+``roadfrf.calibration.uncertainty``) is checked against the IRI of the true
 profile: the share covered, beside the 85-95 % target.
 
 A calibration's error is one draw shared by every drive it serves, so a
@@ -41,13 +41,13 @@ import time
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from roadfrf.frf import model_frf
-from roadfrf.golden_car import IRI_SPEED_M_S, golden_car_state_space
-from roadfrf.pipeline import estimate
-from roadfrf.posterior import central_interval, iri_draws
-from roadfrf.roads import iso8608_road
-from roadfrf.roughness import iri
-from roadfrf.stretches import stretch_iri
+from roadfrf.assessment.golden_car import IRI_SPEED_M_S, golden_car_state_space
+from roadfrf.assessment.roughness import iri
+from roadfrf.estimation.pipeline import estimate
+from roadfrf.estimation.posterior import central_interval, iri_draws
+from roadfrf.estimation.stretches import stretch_iri
+from roadfrf.model.frf import model_frf
+from roadfrf.model.roads import iso8608_road
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import PAPER_CAR, SENSOR_CASES, calibrated, drive  # noqa: E402

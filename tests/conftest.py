@@ -7,8 +7,8 @@ import pytest
 import scipy.fft
 from hypothesis import settings
 
-from roadfrf.frf import output_frf
-from roadfrf.vehicle import HalfCar, VehicleMatrices
+from roadfrf.model.frf import output_frf
+from roadfrf.model.vehicle import HalfCar, VehicleMatrices
 
 # Property tests draw their examples deterministically (no unseeded randomness,
 # the same examples on every run) and have no per-example deadline, which a

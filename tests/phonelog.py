@@ -22,9 +22,9 @@ import pyproj
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from roadfrf.roads import iso8608_road, level_ends
-from roadfrf.simulate import simulate_response
-from roadfrf.vehicle import HalfCar
+from roadfrf.model.roads import iso8608_road, level_ends
+from roadfrf.model.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_response
 
 G = 9.80665
 FS_SIM_HZ = 400.0

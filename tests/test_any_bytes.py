@@ -19,7 +19,7 @@ from hypothesis import strategies as st
 
 from roadfrf import iri
 from roadfrf.errors import InputError
-from roadfrf.io import read_profile, read_recording
+from roadfrf.io.tables import read_profile, read_recording
 from roadfrf.records import Recording
 
 _TOKENS = st.sampled_from(

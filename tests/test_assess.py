@@ -1,11 +1,11 @@
-"""Judging estimates (roadfrf.assess): band limits, Eq. 33, and the spectra of the bound."""
+"""Judging estimates (roadfrf.assessment.accuracy): band limits, Eq. 33, the bound's spectra."""
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.testing import assert_allclose
 
-from roadfrf.assess import band_limit, record_line_spectrum, relative_error
+from roadfrf.assessment.accuracy import band_limit, record_line_spectrum, relative_error
 
 FS = 400.0
 

@@ -22,9 +22,9 @@ import pytest
 from numpy.testing import assert_allclose
 
 import roadfrf
-from roadfrf.cli import main
+from roadfrf.cli.main import main
 from roadfrf.errors import InputError
-from roadfrf.io import read_recording
+from roadfrf.io.tables import read_recording
 
 GEOMETRY = ["--wheelbase", "3.2", "--hump-height", "0.02", "--hump-length", "0.5"]
 OLD = "old output, must survive\n"
@@ -584,16 +584,16 @@ def test_existing_output_keeps_its_mode(good, tmp_path, capsys):
 
 
 def test_numerical_warnings_become_one_roadfrf_line(good, tmp_path, capsys, monkeypatch):
-    import roadfrf.roughness
+    import roadfrf.assessment.roughness
 
-    real = roadfrf.roughness.iri
+    real = roadfrf.assessment.roughness.iri
 
     def noisy(*args, **kwargs):
         np.array([1e308]) * 10.0  # overflow: a RuntimeWarning from numpy
         np.array([0.0]) / 0.0
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(roadfrf.roughness, "iri", noisy)
+    monkeypatch.setattr(roadfrf.assessment.roughness, "iri", noisy)
     status, stdout, err = _run(capsys, ["iri", good.profile, "--out", tmp_path / "iri.csv"])
     assert status == 0
     assert err.count("\n") == 1 and err.startswith("roadfrf: warning: the computation met ")
@@ -635,13 +635,13 @@ def test_report_into_a_read_only_folder_writes_no_profile(good, tmp_path, capsys
 @pytest.mark.parametrize("command", ["simulate", "reproduce"])
 def test_out_dir_that_cannot_be_created(tmp_path, capsys, monkeypatch, command):
     """Whoever runs it (root too): a folder that cannot be made is one sentence, exit 2."""
-    import roadfrf.files
+    import roadfrf.io.atomic
 
     def refuse(self, *args, **kwargs):
         raise PermissionError(13, "Permission denied", str(self))
 
-    monkeypatch.setattr(roadfrf.files.Path, "mkdir", refuse)
-    monkeypatch.setattr(roadfrf.files.os, "access", lambda *a, **k: command == "simulate")
+    monkeypatch.setattr(roadfrf.io.atomic.Path, "mkdir", refuse)
+    monkeypatch.setattr(roadfrf.io.atomic.os, "access", lambda *a, **k: command == "simulate")
     if command == "simulate":
         argv = ["simulate", "hump", "--speeds", "20,11", "--out-dir", tmp_path / "ro" / "sub"]
     else:
@@ -731,9 +731,9 @@ LIBRARY = {
         lambda g: roadfrf.io.write_recording(g.root / "x.csv", [1, 2]),
         "recording",
     ),
-    "ride_category text": (lambda g: roadfrf.roughness.ride_category("x"), "iri_m_km"),
+    "ride_category text": (lambda g: roadfrf.assessment.roughness.ride_category("x"), "iri_m_km"),
     "rectified_slope spacing None": (
-        lambda g: roadfrf.roughness.rectified_slope(np.zeros(100), None),
+        lambda g: roadfrf.assessment.roughness.rectified_slope(np.zeros(100), None),
         "spacing_m",
     ),
 }
@@ -757,32 +757,32 @@ def test_library_iri_reports_gaps_and_ride_category_of_no_data():
     report = roadfrf.iri(x, _road(x))
     assert report.ride_category.count("no data") == 1 and len(report.warnings) == 1
     assert np.isfinite(report.overall_iri_m_km)
-    assert roadfrf.roughness.ride_category([np.nan, 1.0]) == ("no data", "good")
+    assert roadfrf.assessment.roughness.ride_category([np.nan, 1.0]) == ("no data", "good")
 
 
 @pytest.mark.parametrize("reader", ["recording", "profile", "frf"])
 def test_files_over_the_size_limit_are_refused_unread(tmp_path, monkeypatch, reader):
-    import roadfrf.frffile
-    import roadfrf.io
-    import roadfrf.textfiles
+    import roadfrf.io.frffile
+    import roadfrf.io.tables
+    import roadfrf.io.text
 
-    monkeypatch.setattr(roadfrf.textfiles, "MAX_FILE_BYTES", 4096)
+    monkeypatch.setattr(roadfrf.io.text, "MAX_FILE_BYTES", 4096)
     path = tmp_path / "big.csv"
     with open(path, "wb") as fh:
         fh.truncate(2 * 2**20)  # 2 MiB, sparse
     read = {
         "recording": roadfrf.io.read_recording,
         "profile": roadfrf.io.read_profile,
-        "frf": roadfrf.frffile.load_frf,
+        "frf": roadfrf.io.frffile.load_frf,
     }[reader]
     with pytest.raises(InputError, match=r"is 2 MiB, more than the 0.00391 MiB roadfrf reads"):
         read(path)
 
 
 def test_the_size_limit_is_generous_and_stated():
-    import roadfrf.textfiles
+    import roadfrf.io.text
 
-    assert roadfrf.textfiles.MAX_FILE_BYTES == 2**30  # an hour of 4 channels at 400 Hz is ~90 MB
+    assert roadfrf.io.text.MAX_FILE_BYTES == 2**30  # an hour of 4 channels at 400 Hz is ~90 MB
 
 
 #: Issue 12, case by case: the tests above that answer it.

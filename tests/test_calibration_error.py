@@ -1,4 +1,4 @@
-"""Tests of roadfrf.calibration_error: a half-car fit's covariance, what it does to a posterior."""
+"""Tests of roadfrf.calibration.uncertainty: a half-car fit's covariance and its effect."""
 
 from __future__ import annotations
 
@@ -9,23 +9,23 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from roadfrf.calibration_error import (
+from roadfrf.calibration.halfcar_fit import fit_halfcar, halfcar_from_theta
+from roadfrf.calibration.passes import hump_data, quiet_noise_power
+from roadfrf.calibration.uncertainty import (
     ParameterCovariance,
     calibration_modes,
     halfcar_covariance,
     halfcar_theta,
 )
 from roadfrf.errors import FileFormatError, InputError
-from roadfrf.frf import FRF, ModelResponse
-from roadfrf.frffile import frf_to_json, load_frf, save_frf
-from roadfrf.halfcar_fit import fit_halfcar, halfcar_from_theta
-from roadfrf.humps import hump_data, quiet_noise_power
-from roadfrf.inversion import invert_block
-from roadfrf.pipeline import estimate
-from roadfrf.posterior import iri_interval
-from roadfrf.roads import iso8608_road
-from roadfrf.simulate import simulate_drive, simulate_hump
-from roadfrf.vehicle import HalfCar
+from roadfrf.estimation.kernel import invert_block
+from roadfrf.estimation.pipeline import estimate
+from roadfrf.estimation.posterior import iri_interval
+from roadfrf.io.frffile import frf_to_json, load_frf, save_frf
+from roadfrf.model.frf import FRF, ModelResponse
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_drive, simulate_hump
 
 SENSORS = ("body", "rear_axle", "front_axle")
 #: The paper's car per kg of body mass, as theta (the tyres' damping, zero, left out).
@@ -249,8 +249,8 @@ def test_estimate_report_from_a_file_with_a_covariance_is_wider(
     drive, calibrated, tmp_path, capsys
 ):
     """``roadfrf estimate --report`` reads the covariance from the FRF file: wider intervals."""
-    from roadfrf.cli import main
-    from roadfrf.io import write_recording
+    from roadfrf.cli.main import main
+    from roadfrf.io.tables import write_recording
 
     rec, _ = drive
     path = tmp_path / "drive.csv"
@@ -269,7 +269,7 @@ def test_estimate_report_from_a_file_with_a_covariance_is_wider(
 
 def test_calibrate_gives_the_half_car_its_covariance(car, tmp_path):
     """The default method's FRF carries its fit's covariance, through the FRF file."""
-    from roadfrf.identify import calibrate
+    from roadfrf.calibration.dispatch import calibrate
 
     rng = np.random.default_rng(11)
     tests = _hump_tests(car, (15.0, 11.0, 5.0), 0.05, rng)

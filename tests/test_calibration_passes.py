@@ -13,21 +13,21 @@ import pytest
 from numpy.testing import assert_allclose
 
 import roadfrf
-from roadfrf.cli import main
-from roadfrf.drive_sim import simulate_road_drive
+from roadfrf.calibration.find_humps import calibrate_drive, find_humps
+from roadfrf.calibration.halfcar_fit import halfcar_from_theta
+from roadfrf.calibration.reference import calibrate_reference
+from roadfrf.calibration.verdict import judge_fit
+from roadfrf.cli.main import main
 from roadfrf.errors import InputError
-from roadfrf.find_humps import calibrate_drive, find_humps
-from roadfrf.frf import model_frf, output_frf
-from roadfrf.halfcar_fit import halfcar_from_theta
-from roadfrf.hump_shapes import CosineHump, MeasuredHump, TrapezoidHump
-from roadfrf.humpfile import read_hump_profile
-from roadfrf.io import write_recording
+from roadfrf.io.humpfile import read_hump_profile
+from roadfrf.io.tables import write_recording
+from roadfrf.model.frf import model_frf, output_frf
+from roadfrf.model.hump_shapes import CosineHump, MeasuredHump, TrapezoidHump
+from roadfrf.model.roads import hump_elevation, iso8608_road, level_ends
+from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Recording
-from roadfrf.reference_fit import calibrate_reference
-from roadfrf.roads import hump_elevation, iso8608_road, level_ends
-from roadfrf.simulate import simulate_drive, simulate_hump
-from roadfrf.vehicle import HalfCar
-from roadfrf.verdict import judge_fit
+from roadfrf.simulation.drives import simulate_road_drive
+from roadfrf.simulation.response import simulate_drive, simulate_hump
 
 CAR = HalfCar.paper()
 L = CAR.wheelbase_m
@@ -361,7 +361,7 @@ def test_the_channel_ratios_see_the_road_without_the_humps(hump_drive):
     """The drive less the passes' predicted response is the same drive over the
     road without its humps (noise-free drives: the noise is a fraction of each
     channel's spread, humps or not)."""
-    from roadfrf.find_humps import _without_humps
+    from roadfrf.calibration.find_humps import _without_humps
 
     _, search = calibrate_drive(hump_drive, wheelbase_m=L, hump_shape=HUMP)  # passes timed
     names = list(search.sensors)

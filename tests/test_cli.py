@@ -22,13 +22,13 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from roadfrf.assess import relative_error
-from roadfrf.cli import main
-from roadfrf.frf import ModalResponse, ModelResponse
-from roadfrf.frffile import load_frf
-from roadfrf.io import read_recording
-from roadfrf.roughness import iri
-from roadfrf.vehicle import modes
+from roadfrf.assessment.accuracy import relative_error
+from roadfrf.assessment.roughness import iri
+from roadfrf.cli.main import main
+from roadfrf.io.frffile import load_frf
+from roadfrf.io.tables import read_recording
+from roadfrf.model.frf import ModalResponse, ModelResponse
+from roadfrf.model.vehicle import modes
 
 GEOMETRY = ["--wheelbase", "3.2", "--hump-height", "0.02", "--hump-length", "0.5"]
 SPEED_M_S = 10.0

@@ -18,9 +18,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from roadfrf.cli import main
-from roadfrf.frffile import load_frf
-from roadfrf.io import read_recording
+from roadfrf.cli.main import main
+from roadfrf.io.frffile import load_frf
+from roadfrf.io.tables import read_recording
 
 GEOMETRY = ["--wheelbase", "3.2", "--hump-height", "0.02", "--hump-length", "0.5"]
 OLD = "old output, must survive\n"
@@ -1033,7 +1033,7 @@ def test_every_listed_problem_has_a_case(issue):
 def test_interrupted_write_leaves_old_output_and_no_temporary(
     good, tmp_path, capsys, monkeypatch, error, old_output
 ):
-    import roadfrf.files as rio
+    import roadfrf.io.atomic as rio
 
     out = tmp_path / "profile.csv"
     if old_output:
@@ -1062,7 +1062,7 @@ def test_interrupted_write_leaves_old_output_and_no_temporary(
 
 
 def test_failed_rename_leaves_old_frf(good, tmp_path, capsys, monkeypatch):
-    import roadfrf.files as rio
+    import roadfrf.io.atomic as rio
 
     out = tmp_path / "car.frf"
     out.write_text(OLD, encoding="utf-8")

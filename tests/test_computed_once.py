@@ -16,18 +16,24 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 from scipy.integrate import cumulative_trapezoid
 
-import roadfrf.posterior
-from roadfrf.calibration_error import ParameterCovariance, calibration_modes, halfcar_theta
-from roadfrf.ends import _legendre_rows, detrend, edge_taper, moving_ends, statistics_window
+import roadfrf.estimation.posterior
+from roadfrf.calibration.uncertainty import ParameterCovariance, calibration_modes, halfcar_theta
 from roadfrf.errors import InputError
-from roadfrf.frf import FRF, ModelResponse, model_frf
-from roadfrf.inversion import invert_block, pad_length
-from roadfrf.pipeline import TAPERED_WARNING, estimate
-from roadfrf.posterior import posterior_from_inversion
+from roadfrf.estimation.ends import (
+    _legendre_rows,
+    detrend,
+    edge_taper,
+    moving_ends,
+    statistics_window,
+)
+from roadfrf.estimation.kernel import invert_block, pad_length
+from roadfrf.estimation.pipeline import TAPERED_WARNING, estimate
+from roadfrf.estimation.posterior import posterior_from_inversion
+from roadfrf.model.frf import FRF, ModelResponse, model_frf
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Recording, travel_m
-from roadfrf.roads import iso8608_road
-from roadfrf.simulate import simulate_drive
-from roadfrf.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_drive
 
 FS = 400.0
 SENSORS = ("body", "rear_axle", "front_axle")
@@ -173,7 +179,7 @@ def test_calibration_modes_are_made_on_first_use_and_once(drive, car, monkeypatc
         calls.append(1)
         return calibration_modes(*args)
 
-    monkeypatch.setattr(roadfrf.posterior, "calibration_modes", _counted)
+    monkeypatch.setattr(roadfrf.estimation.posterior, "calibration_modes", _counted)
     frf = _calibrated(car)
     a = drive.matrix(SENSORS)
     elevation, inv = invert_block(a, FS, 10.0, frf, SENSORS)

@@ -7,14 +7,14 @@ import pytest
 import scipy.signal
 from numpy.testing import assert_allclose
 
-from roadfrf.assess import EVALUATION_BAND_M, relative_error
+from roadfrf.assessment.accuracy import EVALUATION_BAND_M, relative_error
 from roadfrf.errors import InputError
-from roadfrf.frf import model_frf
-from roadfrf.pipeline import estimate, estimate_profile
+from roadfrf.estimation.pipeline import estimate, estimate_profile
+from roadfrf.model.frf import model_frf
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Recording
-from roadfrf.roads import iso8608_road
-from roadfrf.simulate import simulate_drive
-from roadfrf.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_drive
 
 FS = 400.0
 SPEED = 10.0
@@ -160,8 +160,8 @@ def test_waves_longer_than_the_band_do_not_spoil_a_cut_records_band(car, exact):
     # ISO 8608's range reaches 90 m, past the band's 50 m: inverted in the band alone,
     # their leakage through the cut ends made the band's error 1.9x the bound
     # (benchmarks/bench_cut.py); estimated themselves they leak as the truth does.
-    from roadfrf.assess import process_spectrum, wiener_bound
-    from roadfrf.inversion import pad_length
+    from roadfrf.assessment.accuracy import process_spectrum, wiener_bound
+    from roadfrf.estimation.kernel import pad_length
 
     road = iso8608_road(
         "B", road_length_m=1500.0 + car.wheelbase_m, n_lower_cycles_m=0.011, seed=31

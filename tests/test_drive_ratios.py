@@ -8,14 +8,14 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from roadfrf.drive_ratios import RATIO_WINDOW_S, channel_ratios
-from roadfrf.frf import output_frf
-from roadfrf.hump_shapes import CosineHump
-from roadfrf.humps import HumpPass, pass_data, quiet_noise_power
-from roadfrf.identify import fit_passes
-from roadfrf.roads import iso8608_road
-from roadfrf.simulate import simulate_drive, simulate_hump
-from roadfrf.vehicle import HalfCar
+from roadfrf.calibration.dispatch import fit_passes
+from roadfrf.calibration.drive_ratios import RATIO_WINDOW_S, channel_ratios
+from roadfrf.calibration.passes import HumpPass, pass_data, quiet_noise_power
+from roadfrf.model.frf import output_frf
+from roadfrf.model.hump_shapes import CosineHump
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_drive, simulate_hump
 
 CAR = HalfCar.paper()
 

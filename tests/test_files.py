@@ -1,4 +1,4 @@
-"""roadfrf.files: atomic writes and a command's outputs as one transaction."""
+"""roadfrf.io.atomic: atomic writes and a command's outputs as one transaction."""
 
 from __future__ import annotations
 
@@ -9,9 +9,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-import roadfrf.files as files
+import roadfrf.io.atomic as files
 from roadfrf.errors import InputError, RoadFRFError
-from roadfrf.files import (
+from roadfrf.io.atomic import (
     Interrupted,
     OutputSet,
     atomic_path,

@@ -1,4 +1,4 @@
-"""Analytic FRFs, the time-shift combination and FRF representations (roadfrf.frf)."""
+"""Analytic FRFs, the time-shift combination and FRF representations (roadfrf.model.frf)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from hypothesis.extra.numpy import arrays
 from numpy.testing import assert_allclose
 
 from roadfrf.errors import InputError
-from roadfrf.frf import (
+from roadfrf.model.frf import (
     FRF,
     HermiteResponse,
     ModalResponse,
@@ -22,8 +22,8 @@ from roadfrf.frf import (
     receptance,
     time_shift_frf,
 )
-from roadfrf.simulate import simulate_response
-from roadfrf.vehicle import HalfCar, QuarterCar, VehicleMatrices
+from roadfrf.model.vehicle import HalfCar, QuarterCar, VehicleMatrices
+from roadfrf.simulation.response import simulate_response
 
 # method.md section 2, table of |Hyr| (s^-2) for the paper's car, from an
 # independent implementation: rows body, rear axle, front axle; columns rear,

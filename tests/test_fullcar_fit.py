@@ -17,13 +17,13 @@ import pytest
 from numpy.testing import assert_allclose
 
 import roadfrf
-from roadfrf.assess import EVALUATION_BAND_M, relative_error
-from roadfrf.cli import main
+from roadfrf.assessment.accuracy import EVALUATION_BAND_M, relative_error
+from roadfrf.calibration.fullcar_fit import calibrate_full_car, hump_under
+from roadfrf.cli.main import main
 from roadfrf.errors import InputError
-from roadfrf.frf import model_frf
-from roadfrf.fullcar_fit import calibrate_full_car, hump_under
-from roadfrf.simulate_fullcar import simulate_fullcar_hump
-from roadfrf.vehicle import FullCar
+from roadfrf.model.frf import model_frf
+from roadfrf.model.vehicle import FullCar
+from roadfrf.simulation.fullcar import simulate_fullcar_hump
 
 GEOMETRY = ["--hump-height", "0.02", "--hump-length", "0.5"]
 CAR = FullCar(
@@ -157,7 +157,7 @@ def test_cli_calibrates_both_kinds_in_one_call(tmp_path, capsys):
 
 
 def test_python_calibrate_takes_a_full_cars_files(tmp_path, passes):
-    from roadfrf.io import read_recording, write_recording
+    from roadfrf.io.tables import read_recording, write_recording
 
     recs, under = passes
     paths = []

@@ -1,4 +1,4 @@
-"""GPS tracks: speed, distance and positions (roadfrf.gps).
+"""GPS tracks: speed, distance and positions (roadfrf.field.gps).
 
 References: the simulated truth of tests/phonelog.py (1 Hz fixes with 3 m
 of noise per coordinate along a curve of 600 m radius); geodesic distances
@@ -15,7 +15,7 @@ from numpy.testing import assert_allclose
 
 from phonelog import EPOCH_MS, MOVING_PLAN, STOPS_PLAN, simulate_phone_drive, write_gps_csv
 from roadfrf.errors import FileFormatError
-from roadfrf.gps import read_gps, segment_positions
+from roadfrf.field.gps import read_gps, segment_positions
 
 
 @pytest.fixture(scope="module", params=["moving", "stops"])

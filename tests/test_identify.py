@@ -1,4 +1,4 @@
-"""FRF identification from hump tests (roadfrf.identify, roadfrf.halfcar_fit)."""
+"""FRF identification from hump tests (roadfrf.calibration: dispatch, halfcar_fit)."""
 
 from __future__ import annotations
 
@@ -8,12 +8,19 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from roadfrf.calibration.dispatch import (
+    ModalFit,
+    calibrate,
+    direct_frf,
+    fit_modal,
+    hump_data,
+    shape_update,
+)
 from roadfrf.errors import InputError
-from roadfrf.frf import hermite_basis, output_frf
-from roadfrf.frffile import load_frf, save_frf
-from roadfrf.identify import ModalFit, calibrate, direct_frf, fit_modal, hump_data, shape_update
-from roadfrf.simulate import simulate_hump
-from roadfrf.vehicle import HalfCar
+from roadfrf.io.frffile import load_frf, save_frf
+from roadfrf.model.frf import hermite_basis, output_frf
+from roadfrf.model.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_hump
 
 GEOMETRY = dict(wheelbase_m=3.2, hump_height_m=0.02, hump_length_m=0.5)
 #: method.md section 2: damped poles |s| / 2 pi (Hz) and damping ratios of the paper's car.

@@ -32,9 +32,9 @@ from phonelog import (
     write_accel,
     write_gps_csv,
 )
-from roadfrf.cli import main
-from roadfrf.io import read_recording
-from roadfrf.roughness import iri
+from roadfrf.assessment.roughness import iri
+from roadfrf.cli.main import main
+from roadfrf.io.tables import read_recording
 
 GEOMETRY = ["--wheelbase", "3.2", "--hump-height", "0.02", "--hump-length", "0.5"]
 
@@ -151,7 +151,7 @@ def test_a_swinging_phone_with_a_gyroscope(tmp_path, frf, capsys, unit, in_heade
 def test_parquet_holds_the_same_profile_and_report_with_provenance(tmp_path, drive, frf):
     pd = pytest.importorskip("pandas")
     pytest.importorskip("pyarrow")
-    from roadfrf.formats import read_parquet_provenance
+    from roadfrf.io.formats import read_parquet_provenance
 
     profile, report = _run(tmp_path, drive, frf, gps_speed="m/s")
     _ok("estimate", tmp_path / "drive.csv", "--frf", frf, "--out", tmp_path / "profile.parquet",
@@ -236,12 +236,12 @@ def test_a_log_with_two_stops_is_one_profile_with_the_stops_marked(
     The stops have no elevation, the distance runs on across them, and no
     segment straddles a stop. IRI per 100 m is judged on every segment, the
     car pulling away and braking included (each stretch
-    is one inverse problem in distance, :mod:`roadfrf.spatial`).
+    is one inverse problem in distance, :mod:`roadfrf.estimation.spatial`).
     """
     drive = simulate_phone_drive(STOPS_PLAN, seed=seed, dropouts=dropouts)
     profile, report = _run(tmp_path, drive, frf, gps_speed="m/s")
     bridged = read_recording(tmp_path / "drive.csv").bridged_s
-    assert len(bridged) == dropouts  # left out of the fit (roadfrf.spatial)
+    assert len(bridged) == dropouts  # left out of the fit (roadfrf.estimation.spatial)
     stopped = np.isnan(profile["elevation"])
     assert stopped.any() and not stopped.all()
     assert np.all(np.diff(profile["distance"]) >= -1e-9)  # one continuous axis

@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import roadfrf.files as files
-from roadfrf.cli import main
+import roadfrf.io.atomic as files
+from roadfrf.cli.main import main
 
 OLD = "old output\n"
 GEOMETRY = ["--wheelbase", "3.2", "--hump-height", "0.02", "--hump-length", "0.5"]

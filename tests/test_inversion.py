@@ -1,4 +1,4 @@
-"""The per-frequency kernel (roadfrf.inversion), on synthetic spectra with known truth.
+"""The per-frequency kernel (roadfrf.estimation.kernel), on synthetic spectra with known truth.
 
 Each bin is ``Y = Hyr1 R + N`` with a random complex ``Hyr1`` (3 sensors),
 a road spectrum ``R`` of known power and white noise of known ``sigma``:
@@ -13,12 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
-from roadfrf.inversion import (
-    invert_track,
-    weighted_least_squares,
-    wiener_filter,
-)
-from roadfrf.noise import noise_from_data, road_psd_from_data
+from roadfrf.estimation.kernel import invert_track, weighted_least_squares, wiener_filter
+from roadfrf.estimation.noise import noise_from_data, road_psd_from_data
 
 N_SAMPLES = 4000  # samples behind each synthetic FFT: white noise power n sigma^2 per bin
 SIGMA = np.array([0.02, 0.3, 0.5])  # m/s^2, the body quieter than the axles, as on a car
@@ -108,7 +104,7 @@ def test_resolved_road_spectrum_keeps_the_longest_waves_a_cliff_would_dilute():
     # A road whose waves stop below a frequency: at the band's long end the
     # 16-bin windows of road_psd_from_data average across the cliff; the
     # resolved spectrum's windows are +-4 % of each bin's own frequency.
-    from roadfrf.noise import resolved_road_psd, road_psd_from_data
+    from roadfrf.estimation.noise import resolved_road_psd, road_psd_from_data
 
     rng = np.random.default_rng(3)
     df = 0.006
@@ -129,7 +125,7 @@ def test_resolved_road_spectrum_keeps_the_longest_waves_a_cliff_would_dilute():
 
 
 def test_resolved_road_spectrum_of_pure_noise_is_zero():
-    from roadfrf.noise import resolved_road_psd
+    from roadfrf.estimation.noise import resolved_road_psd
 
     rng = np.random.default_rng(4)
     f = np.arange(10, 300) * 0.01

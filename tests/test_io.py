@@ -12,11 +12,11 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
+from roadfrf.assessment.roughness import iri
 from roadfrf.errors import FileFormatError, InputError, RoadFRFError
-from roadfrf.files import atomic_write
-from roadfrf.frf import FRF, HermiteResponse, ModalResponse, ModelResponse, TabulatedResponse
-from roadfrf.frffile import FRF_VERSION, export_uff, frf_to_json, load_frf, save_frf
-from roadfrf.io import (
+from roadfrf.io.atomic import atomic_write
+from roadfrf.io.frffile import FRF_VERSION, export_uff, frf_to_json, load_frf, save_frf
+from roadfrf.io.tables import (
     TIME_TOLERANCE,
     read_profile,
     read_recording,
@@ -25,9 +25,9 @@ from roadfrf.io import (
     write_recording,
     write_table,
 )
+from roadfrf.model.frf import FRF, HermiteResponse, ModalResponse, ModelResponse, TabulatedResponse
+from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Profile, Recording
-from roadfrf.roughness import iri
-from roadfrf.vehicle import HalfCar
 
 # --------------------------------------------------------------------------
 # Small objects to write and read back
@@ -606,7 +606,7 @@ def test_interrupted_write_leaves_old_file_and_no_temporary(tmp_path, error, exi
 @pytest.mark.parametrize("step", ["fsync", "replace"])
 def test_failure_while_committing_leaves_old_file(tmp_path, monkeypatch, step):
     """A crash inside atomic_write itself (fsync, the rename) keeps the old file."""
-    import roadfrf.files as rio
+    import roadfrf.io.atomic as rio
 
     path = tmp_path / "profile.csv"
     path.write_text("old\n", encoding="utf-8")

@@ -16,9 +16,9 @@ import pytest
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
+from roadfrf.assessment.golden_car import rectified_slope, rectified_slope_irregular
+from roadfrf.assessment.roughness import iri, iri_overall
 from roadfrf.errors import InputError
-from roadfrf.golden_car import rectified_slope, rectified_slope_irregular
-from roadfrf.roughness import iri, iri_overall
 
 DATA = Path(__file__).parent / "data"
 K1, K2, C, MU = 653.0, 63.3, 6.0, 0.15
@@ -189,7 +189,7 @@ def test_unknown_last_segment_rule_refused():
 
 
 def test_cli_iri_last_segment_option(tmp_path, capsys):
-    from roadfrf.cli import main
+    from roadfrf.cli.main import main
 
     x = np.arange(0.0, 544.0 + 0.125, 0.25)
     profile = tmp_path / "profile.txt"

@@ -9,20 +9,20 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 
-from roadfrf.assess import relative_error
+from roadfrf.assessment.accuracy import relative_error
 from roadfrf.errors import InputError
-from roadfrf.frf import model_frf
-from roadfrf.online import (
+from roadfrf.estimation.online import (
     DELAY_S,
     StreamingEstimator,
     design_filter,
     road_statistics,
     stream_batch,
 )
-from roadfrf.pipeline import estimate, estimate_profile
-from roadfrf.roads import iso8608_road
-from roadfrf.simulate import simulate_drive
-from roadfrf.vehicle import HalfCar
+from roadfrf.estimation.pipeline import estimate, estimate_profile
+from roadfrf.model.frf import model_frf
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_drive
 
 SENSORS = ("body", "rear_axle", "front_axle")
 FS_HZ = 400.0

@@ -1,4 +1,4 @@
-"""The vertical of a tilted sensor, gravity removed (roadfrf.orientation).
+"""The vertical of a tilted sensor, gravity removed (roadfrf.field.orientation).
 
 Reference: a known rotation (scipy.spatial.transform) of a known specific
 force ``(a_long, a_lat, g + a_up)``; 1 g = 9.80665 m/s^2. Tolerances from
@@ -13,7 +13,7 @@ from numpy.testing import assert_allclose
 from scipy.spatial.transform import Rotation
 
 from roadfrf.errors import InputError
-from roadfrf.orientation import gravity, vertical_acceleration
+from roadfrf.field.orientation import gravity, vertical_acceleration
 
 G = 9.80665
 FS = 100.0

@@ -1,4 +1,4 @@
-"""The road estimate as users call it (roadfrf.pipeline): accuracy, options, errors."""
+"""The road estimate as users call it (roadfrf.estimation.pipeline): accuracy, options, errors."""
 
 from __future__ import annotations
 
@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from roadfrf.assess import EVALUATION_BAND_M, relative_error
-from roadfrf.ends import edge_taper
+from roadfrf.assessment.accuracy import EVALUATION_BAND_M, relative_error
 from roadfrf.errors import InputError
-from roadfrf.frf import model_frf
-from roadfrf.pipeline import estimate
+from roadfrf.estimation.ends import edge_taper
+from roadfrf.estimation.pipeline import estimate
+from roadfrf.model.frf import model_frf
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Recording
-from roadfrf.roads import iso8608_road
-from roadfrf.simulate import simulate_drive
-from roadfrf.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_drive
 
 FS = 400.0
 

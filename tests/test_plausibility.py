@@ -1,4 +1,4 @@
-"""Warnings for suspicious input (roadfrf.plausibility).
+"""Warnings for suspicious input (roadfrf.field.plausibility).
 
 References: 1 g = 9.80665 m/s^2; 1 km/h = 1/3.6 m/s; Nyquist: a road wave of
 0.7 m at v m/s needs a sampling rate of 2 v / 0.7 Hz (method.md section 6's
@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from roadfrf.plausibility import recording_warnings
+from roadfrf.field.plausibility import recording_warnings
 from roadfrf.records import Recording
 
 

@@ -1,4 +1,4 @@
-"""Tests of roadfrf.posterior: the Wiener estimate's error spectrum, draws and IRI intervals."""
+"""Tests of roadfrf.estimation.posterior: error spectrum, draws, IRI intervals."""
 
 from __future__ import annotations
 
@@ -7,13 +7,11 @@ import pytest
 import scipy.fft
 from numpy.testing import assert_allclose
 
-from roadfrf.cli import main
+from roadfrf.assessment.roughness import iri
+from roadfrf.cli.main import main
 from roadfrf.errors import InputError
-from roadfrf.frf import model_frf
-from roadfrf.frffile import save_frf
-from roadfrf.io import write_recording
-from roadfrf.pipeline import estimate
-from roadfrf.posterior import (
+from roadfrf.estimation.pipeline import estimate
+from roadfrf.estimation.posterior import (
     Posterior,
     central_interval,
     error_spectrum,
@@ -21,11 +19,13 @@ from roadfrf.posterior import (
     iri_interval,
     with_iri_interval,
 )
-from roadfrf.roads import iso8608_road
-from roadfrf.roughness import iri
-from roadfrf.simulate import simulate_drive
-from roadfrf.stretches import stretch_iri
-from roadfrf.vehicle import HalfCar
+from roadfrf.estimation.stretches import stretch_iri
+from roadfrf.io.frffile import save_frf
+from roadfrf.io.tables import write_recording
+from roadfrf.model.frf import model_frf
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_drive
 
 FS_HZ = 400.0  # simulate_drive's default rate
 SENSOR_CASES = {"A": ("body", "rear_axle", "front_axle"), "D": ("body",)}
@@ -202,7 +202,7 @@ def test_drive_with_a_stop_has_each_stretchs_posterior(car, exact):
     # The speed column says the car stood for 20 s in the middle: two
     # stretches estimated on their own, their posteriors joined; the draws
     # are NaN where the profile is, and the interval rows match the report.
-    from roadfrf.posterior import JoinedPosterior
+    from roadfrf.estimation.posterior import JoinedPosterior
     from roadfrf.records import Recording
 
     rec, _ = _drive(car, seed=7, length=800.0)

@@ -1,4 +1,4 @@
-"""Raw phone and logger logs into recordings (roadfrf.rawlog, roadfrf.logimport).
+"""Raw phone and logger logs into recordings (roadfrf.field.rawlog, roadfrf.field.logimport).
 
 The logs are made by roadfrf's own simulator (tests/phonelog.py): the
 paper's half car on an ISO 8608 class C road, a phone fixed in it tilted by
@@ -38,8 +38,8 @@ from phonelog import (
     write_gpx,
 )
 from roadfrf.errors import FileFormatError, InputError
-from roadfrf.logimport import import_log, output_paths
-from roadfrf.rawlog import (
+from roadfrf.field.logimport import import_log, output_paths
+from roadfrf.field.rawlog import (
     G_M_S2,
     accel_columns,
     normalise,

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 import scipy.signal
 
-from roadfrf.cli import main
+from roadfrf.calibration.paper_fit import direct_frf, shape_basis, shape_update
+from roadfrf.calibration.passes import hump_data
+from roadfrf.cli.main import main
 from roadfrf.errors import InputError
-from roadfrf.frf import hermite_basis
-from roadfrf.humps import hump_data
-from roadfrf.paper_fit import direct_frf, shape_basis, shape_update
-from roadfrf.simulate import simulate_hump
+from roadfrf.model.frf import hermite_basis
+from roadfrf.simulation.response import simulate_hump
 from roadfrf.study import PAPER_EPS, READINGS, Reading, Scenario, reproduce_readings, run_study
 from roadfrf.study import readings as R
 from roadfrf.study.scenario import hump_tests, offline_drive

@@ -1,4 +1,4 @@
-"""Uneven time stamps to a uniform grid (roadfrf.resampling).
+"""Uneven time stamps to a uniform grid (roadfrf.field.resampling).
 
 References: closed forms (sines sampled at known instants); the aliasing of
 a tone above half the new rate (Nyquist-Shannon: without a filter it would
@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from roadfrf.errors import InputError
-from roadfrf.resampling import nice_rate, sort_samples, split_at_gaps, uniform
+from roadfrf.field.resampling import nice_rate, sort_samples, split_at_gaps, uniform
 
 
 def _jittered(n=4000, fs=100.0, jitter_s=0.002, seed=0):

@@ -1,4 +1,4 @@
-"""The hump, ISO 8608 roads, profile PSD and class (roadfrf.roads)."""
+"""The hump, ISO 8608 roads, profile PSD and class (roadfrf.model.roads)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 from roadfrf.errors import InputError
-from roadfrf.roads import (
+from roadfrf.model.roads import (
     ISO8608_GD_N0_M3,
     REFERENCE_CYCLES_M,
     RoadSeries,

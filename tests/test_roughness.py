@@ -1,4 +1,4 @@
-"""Tests of roadfrf.roughness (IRI) against published matrices, closed forms and outside code."""
+"""Tests of roadfrf.assessment.roughness (IRI): published matrices, closed forms."""
 
 from __future__ import annotations
 
@@ -12,10 +12,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose, assert_array_equal
 
-from roadfrf import golden_car, roughness
+from roadfrf.assessment import golden_car, roughness
+from roadfrf.assessment.golden_car import rectified_slope, transition_matrices
+from roadfrf.assessment.roughness import IRIReport, iri, iri_overall, ride_category
 from roadfrf.errors import InputError
-from roadfrf.golden_car import rectified_slope, transition_matrices
-from roadfrf.roughness import IRIReport, iri, iri_overall, ride_category
 
 DATA = Path(__file__).parent / "data"
 
@@ -366,7 +366,7 @@ def test_to_pandas_has_the_iri_csv_columns(tmp_path):
     # pandas is in the test extra; the package itself imports it only here.
     import pandas as pd
 
-    from roadfrf.io import write_iri
+    from roadfrf.io.tables import write_iri
 
     x, y = load_profile_1()
     report = iri(x, y)
@@ -404,11 +404,11 @@ def test_plot_draws_segments_and_overall():
 
 
 def test_module_is_roughness_and_the_package_name_is_the_function():
-    # ``roadfrf.iri`` is the function; the module that holds it is roadfrf.roughness.
+    # ``roadfrf.iri`` is the function; the module that holds it is roadfrf.assessment.roughness.
     import roadfrf
 
     assert roadfrf.iri is iri and roadfrf.IRIReport is IRIReport
-    assert roughness.__name__ == "roadfrf.roughness" and roughness.iri is iri
+    assert roughness.__name__ == "roadfrf.assessment.roughness" and roughness.iri is iri
 
 
 def test_core_imports_and_computes_without_pandas_or_matplotlib():
@@ -437,7 +437,7 @@ def test_ride_category_fhwa_bands():
 
 
 def test_iso_class_column_uses_roads():
-    from roadfrf.roads import iso8608_class, profile_psd
+    from roadfrf.model.roads import iso8608_class, profile_psd
 
     x, y = load_profile_1()
     report = iri(x, y)

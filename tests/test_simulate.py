@@ -1,4 +1,4 @@
-"""Time responses, noise, hump tests and drives (roadfrf.simulate)."""
+"""Time responses, noise, hump tests and drives (roadfrf.simulation.response)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,9 @@ from hypothesis.extra.numpy import arrays
 from numpy.testing import assert_allclose, assert_array_equal
 
 from roadfrf.errors import InputError
-from roadfrf.roads import hump_contacts, hump_elevation, iso8608_road, level_ends
-from roadfrf.simulate import (
+from roadfrf.model.roads import hump_contacts, hump_elevation, iso8608_road, level_ends
+from roadfrf.model.vehicle import HalfCar, QuarterCar
+from roadfrf.simulation.response import (
     _newmark_system,
     add_noise,
     newmark_step_by_step,
@@ -19,7 +20,6 @@ from roadfrf.simulate import (
     simulate_hump,
     simulate_response,
 )
-from roadfrf.vehicle import HalfCar, QuarterCar
 
 WHEELBASE_M = 3.2  # the paper's car, e1 + e2
 HUMP_H_M, HUMP_L_M = 0.02, 0.5  # paper Eq. 18 and method.md section 4
@@ -316,7 +316,10 @@ def test_simulate_hump_noise_and_sensors():
     assert_allclose(ratio, 0.05, rtol=0.08)
     body = simulate_hump(HalfCar.paper(), 11.0, noise=0.0, decay_s=4.0, sensors=["body"])
     assert body.sensors == ("body",)
-    assert_allclose(body.channels["body"], clean.channels["body"], rtol=1e-12, atol=1e-15)
+    # Two code paths (one output row or three) whose matrix products BLAS sums in its own
+    # order: the same to rounding, which is relative to the channel's scale, not each sample's.
+    scale = np.max(np.abs(clean.channels["body"]))
+    assert_allclose(body.channels["body"], clean.channels["body"], rtol=0, atol=1e-12 * scale)
 
 
 def test_simulate_hump_rejects_zero_speed():

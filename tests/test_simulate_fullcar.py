@@ -1,4 +1,4 @@
-"""Full-car simulation on two wheel paths (roadfrf.simulate_fullcar) and its CLI.
+"""Full-car simulation on two wheel paths (roadfrf.simulation.fullcar) and its CLI.
 
 Physics checked: a hump across the full width (or one road under both paths)
 excites no roll, by the car's left-right symmetry; a hump under one path
@@ -13,17 +13,17 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from roadfrf.cli import main
+from roadfrf.cli.main import main
 from roadfrf.errors import InputError
-from roadfrf.io import read_recording
-from roadfrf.simulate_fullcar import (
+from roadfrf.io.tables import read_recording
+from roadfrf.model.vehicle import FullCar, HalfCar
+from roadfrf.simulation.fullcar import (
     FULL_CAR_CONTACTS,
     fullcar_hump_contacts,
     simulate_fullcar_drive,
     simulate_fullcar_hump,
     two_track_roads,
 )
-from roadfrf.vehicle import FullCar, HalfCar
 
 CAR = FullCar()
 SENSORS = (
@@ -169,8 +169,8 @@ def _axle_gains(rec, truth):
     """``sum Y conj(A R) / sum |A R|^2`` of each axle channel over 1-10 Hz: 1 for the exact car."""
     import scipy.fft
 
-    from roadfrf.frf import model_frf
-    from roadfrf.inversion_tracks import wheel_path_frf
+    from roadfrf.estimation.tracks import wheel_path_frf
+    from roadfrf.model.frf import model_frf
 
     fs = 1.0 / (rec.time_s[1] - rec.time_s[0])
     axles = SENSORS[3:]

@@ -1,8 +1,8 @@
-"""Varying speed as one inverse problem in distance (roadfrf.spatial).
+"""Varying speed as one inverse problem in distance (roadfrf.estimation.spatial).
 
 References: the simulated truth (roadfrf's simulator, the paper's half car on
 ISO 8608 roads), its IRI per segment (roadfrf.iri), and the constant-speed
-Wiener filter of roadfrf.inversion on the same record. Tolerances: the
+Wiener filter of roadfrf.estimation.kernel on the same record. Tolerances: the
 issues' 10 % IRI per segment; at constant speed the two inversions solve
 the same problem with different road spectra (a power law against the
 smoothed data), so their band errors agree within 25 %.
@@ -14,17 +14,17 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from roadfrf.assess import EVALUATION_BAND_M, relative_error
+from roadfrf.assessment.accuracy import EVALUATION_BAND_M, relative_error
+from roadfrf.assessment.roughness import iri
 from roadfrf.errors import InputError
-from roadfrf.frf import model_frf
-from roadfrf.io import read_recording, write_recording
-from roadfrf.pipeline import estimate
+from roadfrf.estimation.pipeline import estimate
+from roadfrf.estimation.spatial import RoadPrior, invert_spatial, road_prior
+from roadfrf.io.tables import read_recording, write_recording
+from roadfrf.model.frf import model_frf
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Recording
-from roadfrf.roads import iso8608_road
-from roadfrf.roughness import iri
-from roadfrf.simulate import simulate_drive
-from roadfrf.spatial import RoadPrior, invert_spatial, road_prior
-from roadfrf.vehicle import HalfCar
+from roadfrf.simulation.response import simulate_drive
 
 FS = 100.0
 SENSORS = ("body", "rear_axle", "front_axle")

@@ -1,4 +1,4 @@
-"""Moving stretches of a drive with stops, and one profile over them (roadfrf.stretches).
+"""Moving stretches of a drive with stops, and one profile over them (roadfrf.estimation.stretches).
 
 References: the estimate's own length rule (max(10 s, 20 x 0.7 m / v),
 roadfrf.estimate); the trapezoidal travel of roadfrf.records.travel_m; the
@@ -12,10 +12,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
+from roadfrf.assessment.roughness import iri
 from roadfrf.errors import InputError
-from roadfrf.records import Diagnostics, Profile, Recording, travel_m
-from roadfrf.roughness import iri
-from roadfrf.stretches import (
+from roadfrf.estimation.stretches import (
     MIN_SPEED_M_S,
     finite_runs,
     join_profiles,
@@ -24,6 +23,7 @@ from roadfrf.stretches import (
     stretch_iri,
     sub_recording,
 )
+from roadfrf.records import Diagnostics, Profile, Recording, travel_m
 
 FS = 100.0
 

@@ -20,9 +20,9 @@ pytest.importorskip("distributed")
 pytest.importorskip("folium")
 pytest.importorskip("pyproj")
 
-from roadfrf.cli import main  # noqa: E402
+from roadfrf.cli.main import main  # noqa: E402
 from roadfrf.errors import InputError  # noqa: E402
-from roadfrf.io import read_recording, write_recording  # noqa: E402
+from roadfrf.io.tables import read_recording, write_recording  # noqa: E402
 from roadfrf.records import Recording, travel_m  # noqa: E402
 from roadfrf.survey import run_survey, write_survey_files  # noqa: E402
 from roadfrf.survey.aggregate import (  # noqa: E402

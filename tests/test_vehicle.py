@@ -1,4 +1,4 @@
-"""Vehicle parameters, matrices and modes (roadfrf.vehicle)."""
+"""Vehicle parameters, matrices and modes (roadfrf.model.vehicle)."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 from roadfrf.errors import InputError
-from roadfrf.frf import contact_frf
-from roadfrf.vehicle import (
+from roadfrf.model.frf import contact_frf
+from roadfrf.model.vehicle import (
     DERIVATIVE_ORDER,
     FullCar,
     HalfCar,

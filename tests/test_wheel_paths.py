@@ -1,7 +1,7 @@
 """Two wheel paths with a full car: the q x p kernel, the estimate, its files and its IRI.
 
-The kernel (roadfrf.inversion_tracks) is checked against the one-track
-kernel it generalises (p = 1 gives roadfrf.inversion's Wiener filter to
+The kernel (roadfrf.estimation.tracks) is checked against the one-track
+kernel it generalises (p = 1 gives roadfrf.estimation.kernel's Wiener filter to
 rounding) and against a decoupled closed form; the estimate on a short
 simulated drive must recover two different roads, each path closer to its
 own truth than to the other's. Tolerances of the estimate are 1.5 times the
@@ -18,26 +18,26 @@ import pytest
 from numpy.testing import assert_allclose
 
 import roadfrf
-from roadfrf.assess import EVALUATION_BAND_M, relative_error
-from roadfrf.cli import main
+from roadfrf.assessment.accuracy import EVALUATION_BAND_M, relative_error
+from roadfrf.assessment.iri_paths import INTERVAL_COLUMNS, iri_wheel_paths
+from roadfrf.cli.main import main
 from roadfrf.errors import FileFormatError, InputError
-from roadfrf.frf import model_frf
-from roadfrf.frffile import load_frf, save_frf
-from roadfrf.inversion import invert_track
-from roadfrf.inversion_tracks import (
+from roadfrf.estimation.kernel import invert_track
+from roadfrf.estimation.stretches import join_profiles
+from roadfrf.estimation.tracks import (
     invert_tracks,
     multichannel_wiener,
     noise_from_tracks,
     wheel_path_frf,
 )
-from roadfrf.io import write_recording
-from roadfrf.iri_paths import INTERVAL_COLUMNS, iri_wheel_paths
+from roadfrf.io.frffile import load_frf, save_frf
+from roadfrf.io.tables import write_recording
+from roadfrf.model.frf import model_frf
+from roadfrf.model.roads import iso8608_road
+from roadfrf.model.vehicle import FullCar, HalfCar
 from roadfrf.records import Profile, Recording
-from roadfrf.roads import iso8608_road
-from roadfrf.simulate import simulate_drive
-from roadfrf.simulate_fullcar import simulate_fullcar_drive, two_track_roads
-from roadfrf.stretches import join_profiles
-from roadfrf.vehicle import FullCar, HalfCar
+from roadfrf.simulation.fullcar import simulate_fullcar_drive, two_track_roads
+from roadfrf.simulation.response import simulate_drive
 
 CAR = FullCar()
 FS_HZ = 200.0
@@ -215,7 +215,7 @@ def test_iri_of_two_paths_is_the_one_track_iri_of_each():
     assert_allclose(report.iri_left_m_km, one_l.iri_m_km, rtol=0, atol=0)
     assert_allclose(report.iri_right_m_km, one_r.iri_m_km, rtol=0, atol=0)
     assert_allclose(report.mri_m_km, 0.5 * (one_l.iri_m_km + one_r.iri_m_km), rtol=1e-15)
-    assert report.ride_category == roadfrf.roughness.ride_category(report.mri_m_km)
+    assert report.ride_category == roadfrf.assessment.roughness.ride_category(report.mri_m_km)
     assert list(report.columns()) == IRI_HEADER.split(",")
     with pytest.raises(InputError, match="different samples"):
         iri_wheel_paths(x, np.where(x < 50, np.nan, left), right)
@@ -348,8 +348,8 @@ def test_drive_with_a_stop_is_estimated_stretch_by_stretch(tmp_path):
 def test_joint_draws_have_the_posterior_covariance():
     # Draws of two paths from a flat error spectrum with a given cross-spectrum:
     # each path's variance integral G dn, and their correlation Re G_lr / sqrt(G_ll G_rr).
-    from roadfrf.posterior import Posterior
-    from roadfrf.posterior_paths import WheelPathsPosterior
+    from roadfrf.estimation.posterior import Posterior
+    from roadfrf.estimation.posterior_paths import WheelPathsPosterior
 
     n, dx = 4000, 0.05
     k = np.linspace(0.02, 1.4, 200)
@@ -382,8 +382,8 @@ def test_cli_report_has_ordered_two_path_intervals(cli_run):
 
 
 def test_two_path_interval_columns(drive):
-    from roadfrf.posterior_paths import with_wheel_paths_interval
-    from roadfrf.wheel_paths import estimate_wheel_paths
+    from roadfrf.estimation.posterior_paths import with_wheel_paths_interval
+    from roadfrf.estimation.wheel_paths import estimate_wheel_paths
 
     rec, truth = drive
     paths, _, posterior = estimate_wheel_paths(

@@ -12,15 +12,18 @@ what road engineers use (IRI, ISO 8608 class).
 >>> report = roadfrf.iri(profile.distance_m, profile.elevation_m)  # doctest: +SKIP
 """
 
+from ._compat import install as _install_old_paths
+from .assessment.roughness import IRIReport, iri
+from .calibration.dispatch import calibrate
 from .errors import FileFormatError, InputError, RoadFRFError
-from .frf import FRF, model_frf
-from .frffile import load_frf, save_frf
-from .identify import calibrate
-from .io import read_recording
-from .pipeline import estimate
+from .estimation.pipeline import estimate
+from .io.frffile import load_frf, save_frf
+from .io.tables import read_recording
+from .model.frf import FRF, model_frf
+from .model.vehicle import FullCar, HalfCar, QuarterCar, VehicleMatrices, modes
 from .records import Profile, Recording
-from .roughness import IRIReport, iri
-from .vehicle import FullCar, HalfCar, QuarterCar, VehicleMatrices, modes
+
+_install_old_paths()
 
 __version__ = "0.1.0"
 

@@ -16,8 +16,8 @@ import scipy.stats
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from .files import atomic_write
-from .roads import ISO8608_GD_N0_M3, REFERENCE_CYCLES_M
+from .io.atomic import atomic_write
+from .model.roads import ISO8608_GD_N0_M3, REFERENCE_CYCLES_M
 
 __all__ = [
     "spectra",
@@ -216,7 +216,7 @@ def iso_psd(path, psd: dict, *, title: str, band_cycles_m=(0.011, 2.83)) -> None
 
     ``psd``: label to ``(n_cycles_m, Gd_m3)``. The grey lines are the class
     boundaries ``Gd(n) = b (n / n0)^-2``, ``b`` a factor 2 either side of the
-    class means (:data:`roadfrf.roads.ISO8608_GD_N0_M3`).
+    class means (:data:`roadfrf.model.roads.ISO8608_GD_N0_M3`).
 
     Parameters
     ----------
@@ -322,7 +322,7 @@ def plot_iri(report, ax=None):
 
     Parameters
     ----------
-    report : roadfrf.roughness.IRIReport
+    report : roadfrf.assessment.roughness.IRIReport
         Segments' start and end (m) and IRI (m/km), and the overall IRI.
     ax : matplotlib.axes.Axes, optional
         Axes to draw in; a new figure's when omitted.

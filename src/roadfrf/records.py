@@ -325,11 +325,11 @@ class Profile:
         their mean, the road under the middle of the rear axle (what a half
         car's single track stands for); the profile file holds ``left`` and
         ``right`` instead (method.md section 9).
-    posterior : roadfrf.posterior.Posterior or None
+    posterior : roadfrf.estimation.posterior.Posterior or None
         The estimate's posterior (its error spectrum, and draws from it) when
         the estimator has one (the offline Wiener estimate of one track, or
         of two wheel paths at constant speed:
-        :class:`roadfrf.posterior_paths.WheelPathsPosterior`); ``None``
+        :class:`roadfrf.estimation.posterior_paths.WheelPathsPosterior`); ``None``
         otherwise: no interval rather than a wrong one.
     """
 

@@ -9,14 +9,14 @@ computes, each thing once:
 - the hump recordings, one per speed (a fixed seed per speed), shared by
   every hump case that uses that speed;
 - per hump case the paper's direct and shape-updated FRFs, roadfrf's own
-  (the modal fit, and every further method of :mod:`roadfrf.identify`, such
+  (the modal fit, and every further method of :mod:`roadfrf.calibration.dispatch`, such
   as the grey-box half car), and the exact FRF of the model;
 - one 1600 m drive, estimated with every FRF and every sensor case: the
   relative error of Eq. 33 over the whole record (Tables 4-6, the paper's
   form) and judged in the road's band of waves (method.md section 6);
 - the Wiener bound per sensor case: exact FRF, true noise, true road
   spectrum, the best any linear estimator can do on this drive;
-- the online study: a 4000 m drive estimated by :mod:`roadfrf.online`
+- the online study: a 4000 m drive estimated by :mod:`roadfrf.estimation.online`
   (streaming and the paper's windows) with the reference case's modal FRF.
 
 :func:`reproduce` writes the results: ``tables.md``, ``tables.json``
@@ -41,7 +41,7 @@ import json
 from pathlib import Path
 
 from ..errors import InputError, RoadFRFError
-from ..files import OutputSet, atomic_write, check_folder, check_target
+from ..io.atomic import OutputSet, atomic_write, check_folder, check_target
 from .figures import draw_figures
 from .paper import PAPER_EPS, PAPER_HUMP_CASES, PAPER_METHODS, PAPER_NATURAL_FREQ_HZ, SENSOR_CASES
 from .run import Progress, StudyResult, run_study, wiener_bound

@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import scipy.fft
 
-from ..roads import hump_contacts, profile_psd
+from ..model.roads import hump_contacts, profile_psd
 from .paper import PAPER_CASE_FIGURE, PAPER_METHODS
 from .run import StudyResult
 from .tables import percent

@@ -23,10 +23,7 @@ import numpy as np
 import scipy.fft
 import scipy.signal
 
-from ..errors import InputError
-from ..frf import FRF, TabulatedResponse, model_frf
-from ..humps import HumpData, _noise_std, hump_data
-from ..paper_fit import (
+from ..calibration.paper_fit import (
     DIRECT_WEIGHTINGS,
     SHAPE_BAND_HZ,
     SHAPE_BASES,
@@ -36,9 +33,12 @@ from ..paper_fit import (
     direct_frf,
     shape_update,
 )
+from ..calibration.passes import HumpData, _noise_std, hump_data
+from ..errors import InputError
+from ..model.frf import FRF, TabulatedResponse, model_frf
+from ..model.roads import hump_contacts, iso8608_road
 from ..records import Recording
-from ..roads import hump_contacts, iso8608_road
-from ..simulate import simulate_drive, simulate_hump
+from ..simulation.response import simulate_drive, simulate_hump
 from .paper import PAPER_EPS, PAPER_METHODS
 from .run import EVALUATION_BAND_M, Progress, estimate, relative_error
 from .scenario import _DRIVE, _ROAD, Scenario, _hump_rng, _rng
@@ -120,13 +120,13 @@ class Reading:
         decaying exponential down to :data:`EXPONENTIAL_END` at the end, a
         Hann window over the record.
     weighting : {"ls", "transpose", "normalised", "noise"}
-        Reading of Eq. 19-20 (:func:`roadfrf.paper_fit.direct_frf`).
+        Reading of Eq. 19-20 (:func:`roadfrf.calibration.paper_fit.direct_frf`).
     shape_band_hz : (float, float)
         Band the 80 elements of the shape update cover (Hz).
     shape_segments, shape_passes : int
         Number of elements and of halving passes.
     shape_threshold, shape_basis : str
-        Readings of Eq. 27 and Eq. 22 (:func:`roadfrf.paper_fit.shape_update`).
+        Readings of Eq. 27 and Eq. 22 (:func:`roadfrf.calibration.paper_fit.shape_update`).
     regularization : {"wiener", "tikhonov", "tsvd"}
         The regularised inverse of Eq. 16 (:func:`roadfrf.estimate`).
     error : {"record", "trimmed", "band", "band-untrimmed"}
@@ -352,7 +352,7 @@ def unit_noise(gen: np.random.Generator, shape: tuple, colour: str, fs_hz: float
     ----------
     gen : numpy.random.Generator
         The source; white noise is exactly ``gen.standard_normal(shape)``
-        (the draw of :func:`roadfrf.simulate.add_noise`).
+        (the draw of :func:`roadfrf.simulation.response.add_noise`).
     shape : tuple of int
         ``(q, n)``.
     colour : {"white", "band"}
@@ -431,10 +431,10 @@ def _window(n: int, kind: str) -> np.ndarray:
 def hump_spectra(recordings, scenario: Scenario, reading: Reading) -> HumpData:
     """Spectra of hump tests on one grid, with the reading's FFT length and window.
 
-    The study's FFT length without a window is :func:`roadfrf.humps.hump_data`
+    The study's FFT length without a window is :func:`roadfrf.calibration.passes.hump_data`
     itself. Any other is computed here the same way (unnormalised real
     FFTs), with the hump under each contact sampled at the records' times
-    (:func:`roadfrf.roads.hump_contacts`; "the shape of the hump surface
+    (:func:`roadfrf.model.roads.hump_contacts`; "the shape of the hump surface
     ... in the frequency domain is taken as the road roughness R") and the
     window multiplying the accelerations and the hump alike.
 
@@ -490,7 +490,7 @@ def hump_spectra(recordings, scenario: Scenario, reading: Reading) -> HumpData:
 def paper_frfs(data: HumpData, reading: Reading, noise_std: np.ndarray) -> dict[str, FRF]:
     """The paper's direct (Eq. 19-20) and shape-updated (Eq. 21-27) FRFs under a reading.
 
-    Built as :func:`roadfrf.identify.calibrate` builds its ``"direct"`` and
+    Built as :func:`roadfrf.calibration.dispatch.calibrate` builds its ``"direct"`` and
     ``"shape"`` FRFs, which the study's reading reproduces.
 
     Parameters

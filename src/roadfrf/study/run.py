@@ -14,19 +14,19 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.fft
 
+from ..calibration.dispatch import calibrate
 from ..errors import RoadFRFError
-from ..frf import FRF, model_frf
-from ..identify import calibrate
+from ..model.frf import FRF, model_frf
+from ..model.vehicle import modes
 from ..records import Profile
-from ..vehicle import modes
 from .scenario import Drive, Scenario, hump_tests, offline_drive, online_drive
 
 # isort: split
 # The estimation core, imported here and nowhere else in the study.
-from ..assess import EVALUATION_BAND_M, process_spectrum, relative_error
-from ..assess import wiener_bound as estimate_wiener_bound
-from ..inversion import pad_length
-from ..pipeline import estimate, estimate_profile
+from ..assessment.accuracy import EVALUATION_BAND_M, process_spectrum, relative_error
+from ..assessment.accuracy import wiener_bound as estimate_wiener_bound
+from ..estimation.kernel import pad_length
+from ..estimation.pipeline import estimate, estimate_profile
 
 __all__ = [
     "EVALUATION_BAND_M",
@@ -157,8 +157,8 @@ def wiener_bound(drive: Drive, exact: FRF, sensors, scenario: Scenario) -> np.nd
 
     Exact FRF, the true noise of each channel and the road's true spectrum:
     the PSD of the road process the drive's road was drawn from, seen
-    through the record (:func:`roadfrf.assess.process_spectrum`, leakage
-    of the finite record included), then :func:`roadfrf.assess.wiener_bound`.
+    through the record (:func:`roadfrf.assessment.accuracy.process_spectrum`, leakage
+    of the finite record included), then :func:`roadfrf.assessment.accuracy.wiener_bound`.
 
     Parameters
     ----------

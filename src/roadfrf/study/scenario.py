@@ -13,12 +13,12 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from ..calibration.dispatch import METHODS as IDENTIFY_METHODS
 from ..errors import InputError
-from ..identify import METHODS as IDENTIFY_METHODS
+from ..model.roads import RoadSeries, iso8608_road
+from ..model.vehicle import HalfCar
 from ..records import Profile, Recording
-from ..roads import RoadSeries, iso8608_road
-from ..simulate import simulate_drive, simulate_hump
-from ..vehicle import HalfCar
+from ..simulation.response import simulate_drive, simulate_hump
 from .paper import PAPER_HUMP_CASES, PAPER_METHODS, SENSOR_CASES
 
 __all__ = [
@@ -31,7 +31,7 @@ __all__ = [
 ]
 
 #: FRF identification methods of the study: the paper's two, roadfrf's modal
-#: fit, then any further method of :mod:`roadfrf.identify` (under its name).
+#: fit, then any further method of :mod:`roadfrf.calibration.dispatch` (under its name).
 STUDY_METHODS = (*PAPER_METHODS, "modal") + tuple(
     m for m in IDENTIFY_METHODS if m not in (*PAPER_METHODS, "modal")
 )

@@ -2,7 +2,7 @@
 
 Segments are ``[k s, (k + 1) s)`` of the reference line's chainage
 (:func:`segment_edges`). A pass's IRI in a segment (:func:`pass_segment_iri`)
-is the golden car's (ASTM E1926, :func:`roadfrf.golden_car.rectified_slope`)
+is the golden car's (ASTM E1926, :func:`roadfrf.assessment.golden_car.rectified_slope`)
 run once over each stretch of the pass's profile on the chainage grid, the
 mean rectified slope of the steps whose midpoints fall in the segment
 times 1000 (m/km); a pass counts in a segment only where its profile covers
@@ -11,7 +11,7 @@ passes ``n``, their mean ``m``, their standard deviation ``s`` (the spread
 between passes) and the 95 % interval of the mean,
 ``m -+ t_{0.975, n-1} s / sqrt(n)`` (Student's t; none with one pass). The
 ISO 8608 class is that of the geometric mean over passes of each pass's
-fitted ``Gd(n0)`` in the segment (:func:`roadfrf.roads.iso8608_class`).
+fitted ``Gd(n0)`` in the segment (:func:`roadfrf.model.roads.iso8608_class`).
 
 The repeatability of two passes (:func:`repeatability`) is ProVAL's
 cross-correlation of their IRI-filtered profiles (Karamihas, "Development
@@ -26,8 +26,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..assessment.golden_car import INIT_LENGTH_M, rectified_slope, transition_matrices
 from ..errors import InputError
-from ..golden_car import INIT_LENGTH_M, rectified_slope, transition_matrices
 from .align import GRID_STEP_M
 
 __all__ = [
@@ -103,7 +103,7 @@ def pass_segment_iri(first: int, elevation_m: np.ndarray, edges_m: np.ndarray):
     gd_n0_m3 : ndarray, shape (n_segment,)
         The fitted ``Gd(0.1 cycle/m)`` (m^3), NaN likewise.
     """
-    from ..roads import iso8608_class, profile_psd
+    from ..model.roads import iso8608_class, profile_psd
 
     dx = GRID_STEP_M
     n_seg = edges_m.size - 1
@@ -244,7 +244,7 @@ def segment_statistics(iri_m_km: np.ndarray, gd_n0_m3: np.ndarray) -> dict[str, 
     """
     from scipy.stats import t as student_t
 
-    from ..roads import ISO8608_GD_N0_M3
+    from ..model.roads import ISO8608_GD_N0_M3
 
     x = np.atleast_2d(np.asarray(iri_m_km, dtype=float))
     have = np.isfinite(x)

@@ -1,6 +1,6 @@
 """What ``roadfrf survey`` does once its arguments are parsed.
 
-The parser is :mod:`roadfrf.cli_parser`; running the command as one
+The parser is :mod:`roadfrf.cli.parser`; running the command as one
 transaction (all outputs or none, exit 2 on bad input) is
 :func:`roadfrf.cli.main`. Everything heavy is imported when the command runs.
 """
@@ -30,7 +30,7 @@ def cmd_survey(args) -> int:
     int
         The exit status, 0.
     """
-    from ..files import check_folder
+    from ..io.atomic import check_folder
     from .core import run_survey
     from .outputs import survey_inputs, write_survey_files
 

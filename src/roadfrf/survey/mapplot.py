@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..files import atomic_write
+from ..io.atomic import atomic_write
 from .webmap import IRI_CLASSES_M_KM, NO_DATA_COLOUR, iri_colour
 
 __all__ = ["write_map_png"]

@@ -1,7 +1,7 @@
 """A survey's files: GeoJSON, CSV and Parquet per segment, passes, pairs and provenance.
 
-Written atomically through :mod:`roadfrf.files` (inside a command's
-:class:`~roadfrf.files.OutputSet`, all of them or none), and reproducible
+Written atomically through :mod:`roadfrf.io.atomic` (inside a command's
+:class:`~roadfrf.io.atomic.OutputSet`, all of them or none), and reproducible
 to the byte: numbers are rounded to fixed decimals (IRI to 1e-4 m/km,
 chainage to 1 mm, positions to 1e-7 degree), nothing holds a time of
 writing or the scheduler, so the same drives give the same files on one
@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..files import atomic_path, atomic_write, make_folder
+from ..io.atomic import atomic_path, atomic_write, make_folder
 from .features import IRI_DECIMALS as _IRI_DECIMALS
 from .features import M_DECIMALS as _M_DECIMALS
 from .features import output_number as _num
@@ -61,7 +61,7 @@ def survey_id(result, inputs: dict) -> str:
     result : SurveyResult
         The survey.
     inputs : dict
-        Each input's facts as :func:`roadfrf.formats.provenance` records them.
+        Each input's facts as :func:`roadfrf.io.formats.provenance` records them.
 
     Returns
     -------
@@ -93,7 +93,7 @@ def survey_inputs(result, *, frf_map=None, centreline=None) -> dict:
         ``drive 1``, ``drive 2``, ..., ``frf NAME`` for each FRF file, and
         ``frf map`` and ``centreline`` when given.
     """
-    from ..formats import provenance
+    from ..io.formats import provenance
 
     roles = {f"drive {k + 1}": p.drive for k, p in enumerate(result.passes)}
     for frf in sorted({p.frf for p in result.passes}):

@@ -139,9 +139,9 @@ class PassResult:
 
 def _estimated(job: DriveJob):
     """The drive's recording and estimated profile, and the seconds the estimate took."""
-    from ..frffile import load_frf
-    from ..io import read_recording
-    from ..pipeline import estimate
+    from ..estimation.pipeline import estimate
+    from ..io.frffile import load_frf
+    from ..io.tables import read_recording
 
     rec = read_recording(job.drive)
     if rec.lat_deg is None or rec.lon_deg is None:
@@ -165,7 +165,7 @@ def _estimated(job: DriveJob):
 
 
 def trusted_elevation(time_s, elevation_m) -> np.ndarray:
-    """The profile without the first and last :data:`roadfrf.ends.EDGE_TAPER_S` of each stretch.
+    """The profile less :data:`~roadfrf.estimation.ends.EDGE_TAPER_S` at each stretch's ends.
 
     An estimate tapers a record's channels where it starts or ends in
     motion, and a drive with stops is estimated stretch by stretch, each
@@ -183,7 +183,7 @@ def trusted_elevation(time_s, elevation_m) -> np.ndarray:
     ndarray, shape (n,)
         The same, NaN within the taper of each stretch's ends.
     """
-    from ..ends import EDGE_TAPER_S
+    from ..estimation.ends import EDGE_TAPER_S
 
     t = np.asarray(time_s, dtype=float)
     y = np.array(elevation_m, dtype=float)

@@ -4,12 +4,12 @@ The road is a centreline of straights and circular bends, built from its
 curvature, ``x(s) = int sin(theta) ds``, ``y(s) = int cos(theta) ds`` (east,
 north; ``theta(s) = theta0 + int kappa ds``), placed on the WGS 84 ellipsoid
 by a transverse Mercator projection about ``origin_deg``; its profile is one
-ISO 8608 random road (:func:`roadfrf.roads.iso8608_road`) along the
+ISO 8608 random road (:func:`roadfrf.model.roads.iso8608_road`) along the
 chainage ``s``, the same for every pass (one wheel track).
 
-A pass is a car (a :class:`roadfrf.vehicle.HalfCar`) driving a speed plan
+A pass is a car (a :class:`roadfrf.model.vehicle.HalfCar`) driving a speed plan
 from rest, simulated by roadfrf's own simulator
-(:func:`roadfrf.simulate.simulate_response`, first-order hold) with the
+(:func:`roadfrf.simulation.response.simulate_response`, first-order hold) with the
 road levelled only where the car starts, 60 m before its recording begins;
 the recording is cut to begin there in motion and to end before the car
 stops at the end (stops on the way are kept). Its GPS is a 1 Hz fix of the
@@ -27,10 +27,10 @@ from pathlib import Path
 
 import numpy as np
 
+from ..model.roads import RoadSeries, iso8608_road
+from ..model.vehicle import HalfCar
 from ..records import Recording
-from ..roads import RoadSeries, iso8608_road
-from ..simulate import add_noise, simulate_response
-from ..vehicle import HalfCar
+from ..simulation.response import add_noise, simulate_response
 
 __all__ = [
     "SyntheticPass",
@@ -484,9 +484,9 @@ class SyntheticSurvey:
         """
         import json
 
-        from ..frf import model_frf
-        from ..frffile import save_frf
-        from ..io import write_recording
+        from ..io.frffile import save_frf
+        from ..io.tables import write_recording
+        from ..model.frf import model_frf
 
         folder = Path(folder)
         frfs = {}

@@ -20,7 +20,7 @@ from importlib import resources
 
 import numpy as np
 
-from ..files import atomic_write
+from ..io.atomic import atomic_write
 from .features import segment_features
 from .passes import drive_name
 

@@ -1,0 +1,575 @@
+"""International Roughness Index (IRI) of a longitudinal road profile, in segments.
+
+The IRI (ASTM E1926; Sayers 1995) is the average rectified slope of the
+suspension of the *golden quarter car* driven over the profile at 80 km/h,
+times 1000 (m/km): the car, its exact steps at any spacing and the
+references are in :mod:`roadfrf.assessment.golden_car`; the profile's checks, its
+gaps and its uniform spacing in :mod:`roadfrf.assessment.profile_checks`.
+
+:func:`iri` reports per segment the IRI, the ISO 8608 class of the profile
+(from :mod:`roadfrf.model.roads`) and the FHWA ride category; :func:`iri_overall`
+and :func:`rectified_slope` are the plain numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from ..errors import InputError
+from ..limits import real
+from .golden_car import (
+    GOLDEN_CAR_C_PER_S,
+    GOLDEN_CAR_K1_PER_S2,
+    GOLDEN_CAR_K2_PER_S2,
+    GOLDEN_CAR_MU,
+    INIT_LENGTH_M,
+    IRI_SPEED_M_S,
+    MIN_LENGTH_M,
+    TYRE_BASE_M,
+    _rectified_slope,
+    _rectified_slope_irregular,
+    _rectified_slopes,
+    _smoothing_count,
+    golden_car_state_space,
+    rectified_slope,
+    transition_matrices,
+)
+from .profile_checks import MAX_GAP_M, MAX_RMS_SLOPE, MAX_SPACING_M, _checked, _usable_stretches
+
+__all__ = [
+    "GOLDEN_CAR_K1_PER_S2",
+    "GOLDEN_CAR_K2_PER_S2",
+    "GOLDEN_CAR_C_PER_S",
+    "GOLDEN_CAR_MU",
+    "IRI_SPEED_M_S",
+    "TYRE_BASE_M",
+    "INIT_LENGTH_M",
+    "MIN_LENGTH_M",
+    "LAST_SEGMENT_RULES",
+    "MAX_GAP_M",
+    "MAX_SPACING_M",
+    "MAX_RMS_SLOPE",
+    "NO_DATA",
+    "golden_car_state_space",
+    "transition_matrices",
+    "rectified_slope",
+    "iri_overall",
+    "iri",
+    "IRIReport",
+    "ride_category",
+]
+
+# FHWA ride-quality bands, 23 CFR 490.313 (and HPMS): IRI < 95 in/mi good,
+# 95 to 170 in/mi fair, > 170 in/mi poor. 1 in/mi = 0.0254 m / 1.609344 km.
+_M_KM_PER_IN_MI = 0.0254 / 1.609344
+_FHWA_GOOD_BELOW_M_KM = 95.0 * _M_KM_PER_IN_MI  # 1.4994 m/km
+_FHWA_POOR_ABOVE_M_KM = 170.0 * _M_KM_PER_IN_MI  # 2.6831 m/km
+#: Ride category of a segment without profile (a gap).
+NO_DATA = "no data"
+#: What :func:`iri` does with a stretch's last partial segment, the default first.
+LAST_SEGMENT_RULES = ("merge", "keep", "drop")
+
+
+def iri_overall(distance_m, elevation_m) -> float:
+    """IRI of a whole profile (m/km).
+
+    Parameters
+    ----------
+    distance_m, elevation_m : array_like, shape (n,)
+        Distance along the road and elevation (m); see :func:`iri` for
+        ordering, irregular spacing and gaps.
+
+    Returns
+    -------
+    iri_m_km : float
+        ``1000 * sum(|Z1 - Z3|_i dx_i) / sum(dx_i)`` over the profile's steps,
+        m/km (= mm/m); over several stretches when the profile has gaps.
+    """
+    x, y = _checked(distance_m, elevation_m)
+    pieces, _, _ = _usable_stretches(x, y)
+    steps = [_steps(xs, ys, step_m) for xs, ys, step_m, _, _ in pieces]
+    total = sum(float(np.sum(rs * width)) for rs, _, width in steps)
+    return float(1000.0 * total / sum(float(np.sum(width)) for _, _, width in steps))
+
+
+def ride_category(iri_m_km) -> tuple[str, ...]:
+    """FHWA ride quality of IRI values: ``"good"``, ``"fair"`` or ``"poor"``.
+
+    Bands of 23 CFR 490.313 (FHWA pavement condition measures, also the HPMS
+    ride-quality criteria): good below 95 in/mi (1.499 m/km), fair from 95 to
+    170 in/mi (2.683 m/km) inclusive, poor above 170 in/mi.
+
+    Parameters
+    ----------
+    iri_m_km : array_like
+        IRI (m/km).
+
+    Returns
+    -------
+    categories : tuple of str
+        One per value (flattened); ``"no data"`` for a NaN (a segment
+        without profile).
+    """
+    if isinstance(iri_m_km, (str, bytes)) or iri_m_km is None:
+        raise InputError(
+            f"iri_m_km is {iri_m_km!r:.40}; IRI values (m/km) are required.", parameter="iri_m_km"
+        )
+    try:
+        v = np.atleast_1d(np.asarray(iri_m_km, dtype=float)).ravel()
+    except (TypeError, ValueError):
+        raise InputError(
+            "iri_m_km holds values that are not numbers; IRI values (m/km) are required.",
+            parameter="iri_m_km",
+        ) from None
+    bad = np.isinf(v) | (v < 0)
+    if bad.any():
+        raise InputError(
+            f"iri_m_km holds {v[bad][0]}; IRI values >= 0 m/km (NaN where there is no data) "
+            "are required.",
+            parameter="iri_m_km",
+        )
+    labels = np.where(
+        v < _FHWA_GOOD_BELOW_M_KM, "good", np.where(v <= _FHWA_POOR_ABOVE_M_KM, "fair", "poor")
+    )
+    labels = np.where(np.isnan(v), NO_DATA, labels)
+    return tuple(str(s) for s in labels)
+
+
+def _readonly(a) -> np.ndarray:
+    a = np.array(a, dtype=float)
+    a.setflags(write=False)
+    return a
+
+
+@dataclass(frozen=True, eq=False)
+class IRIReport:
+    """IRI per segment of a profile, with its ISO 8608 class and ride quality.
+
+    What :func:`iri` returns; read-only. ``plot()`` draws it (matplotlib),
+    ``to_pandas()`` gives it as a table with the columns of the IRI CSV.
+
+    Attributes
+    ----------
+    start_m, end_m : ndarray, shape (n_segment,)
+        Nominal segment boundaries (m): ``x0 + i * segment_m`` from the first
+        sample ``x0``, the last segment ending at the profile's end (or a
+        whole segment after its start, when the remainder is dropped). The
+        profile steps averaged in a segment are those whose midpoints fall
+        inside it; with the tyre-footprint moving average of ``k`` samples
+        (spacing below 1/6 m) the first and last segment thus average
+        ``(k - 1) dx / 2`` less profile than their nominal extent.
+    iri_m_km : ndarray, shape (n_segment,)
+        IRI of each segment (m/km).
+    iso_class : tuple of str
+        ISO 8608 class letter ``"A"`` .. ``"H"`` of each segment, from
+        ``roadfrf.model.roads``; ``""`` where the segment is too short for its PSD.
+    gd_n0_m3 : ndarray, shape (n_segment,)
+        Fitted displacement PSD at ``n0 = 0.1 cycle/m``, Gd(n0) (m^3); NaN
+        where no class was given.
+    ride_category : tuple of str
+        FHWA ride quality of each segment (see :func:`ride_category`).
+    overall_iri_m_km : float
+        IRI of the whole profile (m/km), the mean rectified slope over every
+        step weighted by the step's length: the mean of the segment values
+        weighted by the profile length each averages (``length_m`` but for
+        the smoothing's half-base at the two ends), a dropped remainder
+        included.
+    segment_m : float
+        Nominal segment length asked for (m).
+    spacing_m : float
+        Median step of the profile (m); the quarter car ran over every
+        actual step.
+    resampled : bool
+        Always False: an irregular profile is integrated exactly through its
+        own steps, never resampled (kept for readers of earlier reports).
+    warnings : tuple of str
+        One sentence for everything the user should know of the report
+        (gaps in the profile, segments without data).
+    iri_low_m_km, iri_high_m_km : ndarray, shape (n_segment,), or None
+        A central interval of each segment's IRI (m/km) from profiles drawn
+        from the estimate's posterior (:mod:`roadfrf.estimation.posterior`), or None.
+    interval_level : float or None
+        The probability that interval holds (0.9 for 90 %).
+
+    Segments over a gap of the profile (a step longer than
+    :data:`MAX_GAP_M`) have ``iri_m_km`` and ``gd_n0_m3`` NaN, no class and
+    the ride category :data:`NO_DATA`.
+    """
+
+    start_m: np.ndarray
+    end_m: np.ndarray
+    iri_m_km: np.ndarray
+    iso_class: tuple[str, ...]
+    gd_n0_m3: np.ndarray
+    ride_category: tuple[str, ...]
+    overall_iri_m_km: float
+    segment_m: float
+    spacing_m: float
+    resampled: bool
+    warnings: tuple[str, ...] = ()
+    iri_low_m_km: np.ndarray | None = None
+    iri_high_m_km: np.ndarray | None = None
+    interval_level: float | None = None
+
+    @property
+    def length_m(self) -> np.ndarray:
+        """Length of each segment, ``end_m - start_m`` (m)."""
+        return self.end_m - self.start_m
+
+    def __len__(self) -> int:
+        """Number of segments."""
+        return self.iri_m_km.size
+
+    def rows(self) -> list[dict]:
+        """One dict per segment, keyed like the attributes.
+
+        Returns
+        -------
+        list of dict
+            ``start_m``, ``end_m``, ``iri_m_km``, ``iso_class``, ``gd_n0_m3``
+            and ``ride_category`` of each segment.
+        """
+        return [
+            {
+                "start_m": float(self.start_m[i]),
+                "end_m": float(self.end_m[i]),
+                "iri_m_km": float(self.iri_m_km[i]),
+                "iso_class": self.iso_class[i],
+                "gd_n0_m3": float(self.gd_n0_m3[i]),
+                "ride_category": self.ride_category[i],
+            }
+            for i in range(len(self))
+        ]
+
+    def plot(self, ax=None):
+        """Draw each segment's IRI (m/km) over its extent, and the overall IRI.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes, optional
+            Axes to draw in; a new figure's when omitted.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axes drawn in.
+        """
+        from ..plot import plot_iri  # matplotlib only when a plot is asked for
+
+        return plot_iri(self, ax=ax)
+
+    def to_pandas(self):
+        """The report as a :class:`pandas.DataFrame`, one row per segment.
+
+        pandas is optional (the ``field`` extra); it is imported here, when
+        asked for.
+
+        Returns
+        -------
+        pandas.DataFrame
+            The columns of the IRI CSV (method.md section 9): ``start``,
+            ``end`` (m), ``iri`` (m/km), ``iri_low`` and ``iri_high`` when
+            there is an interval, ``iso8608_class``, ``gd_n0`` (m^3) and
+            ``ride``; ``DataFrame.attrs`` holds ``overall_iri_m_km``,
+            ``segment_m``, ``spacing_m``, ``resampled`` and ``warnings``.
+        """
+        import pandas as pd  # an optional dependency, imported when asked for
+
+        frame = pd.DataFrame(
+            {
+                "start": np.array(self.start_m),
+                "end": np.array(self.end_m),
+                "iri": np.array(self.iri_m_km),
+                **(
+                    {}
+                    if self.iri_low_m_km is None
+                    else {
+                        "iri_low": np.array(self.iri_low_m_km),
+                        "iri_high": np.array(self.iri_high_m_km),
+                    }
+                ),
+                "iso8608_class": list(self.iso_class),
+                "gd_n0": np.array(self.gd_n0_m3),
+                "ride": list(self.ride_category),
+            }
+        )
+        frame.attrs.update(
+            overall_iri_m_km=self.overall_iri_m_km,
+            segment_m=self.segment_m,
+            spacing_m=self.spacing_m,
+            resampled=self.resampled,
+            warnings=list(self.warnings),
+        )
+        return frame
+
+
+def _iso_classes(x, y, start_m, end_m) -> tuple[tuple[str, ...], np.ndarray]:
+    """ISO 8608 class and Gd(n0) of the raw profile within each segment."""
+    from ..model.roads import iso8608_class, profile_psd  # imported here: roads is optional to IRI
+
+    first = np.searchsorted(x, np.asarray(start_m) - 1e-9, side="left")  # x is ascending
+    last = np.searchsorted(x, np.asarray(end_m) + 1e-9, side="right")
+    letters, gd = [], []
+    for i0, i1 in zip(first, last, strict=True):
+        try:
+            n_cycles_m, psd_m3 = profile_psd(x[i0:i1], y[i0:i1])
+            letter, gd_n0 = iso8608_class(n_cycles_m, psd_m3)
+        except InputError:  # segment too short for a PSD estimate
+            letter, gd_n0 = "", np.nan
+        letters.append(str(letter))
+        gd.append(float(gd_n0))
+    return tuple(letters), np.array(gd)
+
+
+def _steps(xs: np.ndarray, ys: np.ndarray, step_m: float | None):
+    """Rectified slope, midpoint (m) and length (m) of each step of one stretch."""
+    if step_m is not None:  # uniform: Sayers' recursion, k-sample moving average
+        rs, k = _rectified_slope(ys, step_m)
+        # Step i runs between smoothed samples i and i + 1, centred at x0 + (i + k/2) dx.
+        mid = xs[0] + (np.arange(rs.size) + 0.5 * k) * step_m
+        return rs, mid, np.full(rs.size, step_m)
+    rs = _rectified_slope_irregular(xs, ys)  # each actual step, exactly
+    return rs, 0.5 * (xs[1:] + xs[:-1]), np.diff(xs)
+
+
+def _segment_count(span_m: float, seg: float, last_segment: str) -> int:
+    """Number of segments a stretch of ``span_m`` is reported in (see :func:`iri`)."""
+    n_whole = int(np.floor(span_m / seg + 1e-9))
+    remainder_m = span_m - n_whole * seg
+    if n_whole == 0:
+        return 1
+    if last_segment == "keep":
+        return n_whole + 1 if remainder_m > 1e-9 * seg else n_whole
+    if last_segment == "merge":
+        return n_whole + 1 if remainder_m >= 0.5 * seg else n_whole
+    return n_whole  # "drop"
+
+
+def _assign(mid: np.ndarray, x0: float, span: float, seg: float, last_segment: str):
+    """Which steps count (``inside``), the segment of each, and the segments' count."""
+    n_segment = _segment_count(span, seg, last_segment)
+    raw = np.floor((mid - x0) / seg + 1e-9).astype(int)
+    dropped = last_segment == "drop" and span >= seg * (1 - 1e-9)
+    inside = raw < n_segment if dropped else np.ones(raw.size, dtype=bool)
+    index = np.minimum(raw[inside], n_segment - 1)
+    count = np.bincount(index, minlength=n_segment)
+    if last_segment == "keep" and n_segment > 1 and count[-1] == 0:
+        # a remainder shorter than the smoothing's half-base holds no step: it joins the last
+        n_segment -= 1
+        index = np.minimum(index, n_segment - 1)
+        count = np.bincount(index, minlength=n_segment)
+    if np.any(count == 0):
+        raise InputError(
+            f"segment_m = {seg:g} m leaves segment {int(np.argmin(count))} without a profile step; "
+            f"segments of at least the {TYRE_BASE_M:g} m tyre base are required.",
+            parameter="segment_m",
+        )
+    return inside, index, n_segment, count, dropped
+
+
+def _batch_segment_iri(
+    xs: np.ndarray, Y: np.ndarray, step_m: float, seg: float, last_segment: str
+) -> np.ndarray:
+    """IRI per segment (m/km) of several profiles on one uniform stretch, rows of ``Y``.
+
+    The steps and their segments as :func:`_segments` takes them, the
+    rectified slopes of all rows at once (:func:`roadfrf.assessment.golden_car._rectified_slopes`).
+    """
+    k = _smoothing_count(step_m)
+    rs = _rectified_slopes(Y, step_m)
+    mid = xs[0] + (np.arange(rs.shape[1]) + 0.5 * k) * step_m
+    inside, index, n_segment, count, _ = _assign(
+        mid, xs[0], float(xs[-1] - xs[0]), seg, last_segment
+    )
+    onehot = np.zeros((index.size, n_segment))
+    onehot[np.arange(index.size), index] = 1.0 / count[index]
+    return 1000.0 * rs[:, inside] @ onehot
+
+
+def _segments(
+    xs: np.ndarray,
+    ys: np.ndarray,
+    step_m: float | None,
+    seg: float,
+    last_segment: str,
+    iso_classes: bool = True,
+) -> dict:
+    """IRI per nominal segment of one stretch (see :func:`iri`)."""
+    rs, mid, width = _steps(xs, ys, step_m)
+    span = float(xs[-1] - xs[0])
+    inside, index, n_segment, count, dropped = _assign(mid, xs[0], span, seg, last_segment)
+    weighted = rs[inside] * width[inside]
+    total = np.bincount(index, weights=weighted, minlength=n_segment)
+    length = np.bincount(index, weights=width[inside], minlength=n_segment)
+    first = np.searchsorted(index, np.arange(n_segment))  # index is non-decreasing
+    last = first + count - 1
+    m, w = mid[inside], width[inside]
+    xp, yp = xs, ys
+    if step_m is None and iso_classes:  # the PSD needs uniform samples: for the class only
+        step = float(np.median(np.diff(xs)))
+        xp = xs[0] + step * np.arange(int(np.floor(span / step + 1e-9)) + 1)
+        yp = np.interp(xp, xs, ys)
+    if iso_classes:
+        iso, gd = _iso_classes(xp, yp, m[first] - 0.5 * w[first], m[last] + 0.5 * w[last])
+    else:
+        iso, gd = ("",) * n_segment, np.full(n_segment, np.nan)
+    # Reported extents are the nominal segments (x0 + i segment_m, the last
+    # one ending with the profile unless its remainder was dropped), as road
+    # agencies tabulate them; the steps averaged in each are those whose
+    # midpoints fall inside it.
+    start = xs[0] + np.arange(n_segment) * seg
+    end_last = start[-1] + seg if dropped else xs[-1]
+    return {
+        "start": start,
+        "end": np.append(start[1:], end_last),
+        "iri": 1000.0 * total / length,
+        "iso": list(iso),
+        "gd": gd,
+        "sum": float(np.sum(rs * width)),
+        "length": float(np.sum(width)),
+    }
+
+
+def _no_data(start: float, end: float) -> dict:
+    """The report row of a stretch without profile."""
+    return {
+        "start": np.array([start]),
+        "end": np.array([end]),
+        "iri": np.array([np.nan]),
+        "iso": [""],
+        "gd": np.array([np.nan]),
+        "sum": 0.0,
+        "length": 0.0,
+    }
+
+
+def iri(
+    distance_m,
+    elevation_m,
+    *,
+    segment_m: float = 100.0,
+    last_segment: Literal["merge", "keep", "drop"] = "merge",
+    iso_classes: bool = True,
+) -> IRIReport:
+    """IRI of a profile in segments, with ISO 8608 class and ride quality.
+
+    The quarter car runs once over each stretch of the profile (continuous
+    across segment boundaries), through every actual step between samples
+    exactly (:mod:`roadfrf.assessment.golden_car`); the IRI of a segment is
+    ``1000 * sum(|Z1 - Z3|_i dx_i) / sum(dx_i)`` over the steps whose
+    midpoints fall in it, so the length-weighted mean of the segments equals
+    the IRI of the whole profile. The car starts on the slope of the first
+    11 m, or of the whole stretch when it is shorter (TP46, ASTM E1926).
+
+    A step between samples longer than :data:`MAX_GAP_M` is a gap, never
+    interpolated across: the profile is split there into stretches, each
+    with its own quarter car and its own segments from its first sample, and
+    the gap is one row of the report with no IRI (NaN), no class and the
+    ride category ``"no data"``; a stretch shorter than :data:`MIN_LENGTH_M`
+    (5 m) between gaps joins the gap. The report's
+    ``warnings`` say so.
+
+    Parameters
+    ----------
+    distance_m : array_like, shape (n,)
+        Distance along the road (m). Strictly increasing, or strictly
+        decreasing (a record made in reverse, which is then reversed so the
+        car drives in ascending distance); the median step at most
+        :data:`MAX_SPACING_M`. Steps equal within 0.01 % are taken as
+        uniform (Sayers' recursion with a ``round(0.25 / dx)``-sample moving
+        average); otherwise the golden car is stepped exactly through each
+        actual step, after averaging the samples within 0.125 m of each
+        sample when the median step is below 1/6 m.
+    elevation_m : array_like, shape (n,)
+        Elevation (m), finite; its RMS slope below :data:`MAX_RMS_SLOPE`
+        (elevations in millimetres are refused). The profile must span at
+        least :data:`MIN_LENGTH_M` (5 m) without a gap somewhere.
+    segment_m : float, keyword-only
+        Nominal segment length (m), > 0. Segments start at the first sample
+        of each stretch.
+    last_segment : {"merge", "keep", "drop"}, keyword-only
+        What becomes of a stretch's last partial segment (the remainder
+        after its whole segments): ``"merge"`` (default) joins a remainder
+        shorter than half of ``segment_m`` to the segment before it and
+        keeps a longer one as a short segment of its own, so no segment is
+        shorter than half the length asked for nor longer than one and a
+        half; ``"keep"`` reports any remainder as a short segment (one too
+        short to hold a profile step joins the segment before); ``"drop"``
+        reports whole segments only, the remainder's steps in no segment
+        (they still count in ``overall_iri_m_km``). A stretch shorter than
+        one segment is one segment under every rule.
+    iso_classes : bool, keyword-only
+        Fit each segment's ISO 8608 class (most of the cost); ``False``
+        leaves ``iso_class`` empty and ``gd_n0_m3`` NaN.
+
+    Returns
+    -------
+    IRIReport
+        Nominal segment extents, IRI (m/km), ISO 8608 class and Gd(n0) from
+        ``roadfrf.model.roads.profile_psd`` / ``iso8608_class`` of the profile
+        within each segment (interpolated to its median step for the PSD
+        when irregular), FHWA ride category, overall IRI, and warnings.
+
+    Raises
+    ------
+    InputError
+        For values that are not finite numbers, mismatched lengths,
+        non-monotonic distance, samples further apart than
+        :data:`MAX_SPACING_M`, elevations that look like millimetres, no
+        stretch of 5 m, ``segment_m`` not a finite number > 0 (or so short
+        that a segment holds no profile step), or ``last_segment`` not one of
+        :data:`LAST_SEGMENT_RULES`; ``parameter`` names the argument.
+    """
+    seg = real(segment_m, "segment_m", what="a finite segment length > 0 m")
+    if not seg > 0:
+        raise InputError(
+            f"segment_m = {segment_m!r}; a finite segment length > 0 m is required.",
+            parameter="segment_m",
+        )
+    if last_segment not in LAST_SEGMENT_RULES:
+        raise InputError(
+            f"last_segment = {last_segment!r:.40}; one of "
+            f"{', '.join(repr(r) for r in LAST_SEGMENT_RULES)} is required.",
+            parameter="last_segment",
+        )
+    x, y = _checked(distance_m, elevation_m)
+    pieces, dx, note = _usable_stretches(x, y)
+    rows: list[dict] = []
+    position = x[0]
+    for xs, ys, step_m, first, last in pieces:
+        if first > position:  # a gap (and any stretch too short) before this stretch
+            rows.append(_no_data(position, first))
+        rows.append(_segments(xs, ys, step_m, seg, last_segment, bool(iso_classes)))
+        position = last
+    if x[-1] > position:
+        rows.append(_no_data(position, x[-1]))
+
+    def _cat(key):
+        return np.concatenate([r[key] for r in rows])
+
+    iri_m_km = _cat("iri")
+    warnings = ()
+    if note:
+        empty = int(np.sum(np.isnan(iri_m_km)))
+        warnings = (
+            f"{note[0].upper()}{note[1:]}: {empty} row{'s' if empty != 1 else ''} of "
+            f"{iri_m_km.size} marked {NO_DATA!r}.",
+        )
+    return IRIReport(
+        start_m=_readonly(_cat("start")),
+        end_m=_readonly(_cat("end")),
+        iri_m_km=_readonly(iri_m_km),
+        iso_class=tuple(c for r in rows for c in r["iso"]),
+        gd_n0_m3=_readonly(_cat("gd")),
+        ride_category=ride_category(iri_m_km),
+        overall_iri_m_km=float(
+            1000.0 * sum(r["sum"] for r in rows) / sum(r["length"] for r in rows)
+        ),
+        segment_m=seg,
+        spacing_m=float(dx),
+        resampled=False,
+        warnings=warnings,
+    )

@@ -1,0 +1,18 @@
+"""Calibration: the car's FRF from hump passes, humps found in a drive, or a profiled road.
+
+:func:`~roadfrf.calibration.dispatch.calibrate` is the one entry for hump
+tests; the sources: :mod:`~roadfrf.calibration.passes` (hump tests brought
+to one grid), :mod:`~roadfrf.calibration.find_humps` (passes found in an
+ordinary drive), :mod:`~roadfrf.calibration.reference` (a drive over a
+profiled road), :mod:`~roadfrf.calibration.drive_ratios` (a drive's
+road-free channel ratios). One module per fit:
+:mod:`~roadfrf.calibration.paper_fit` (the paper's Eq. 19-27),
+:mod:`~roadfrf.calibration.modal_fit`, :mod:`~roadfrf.calibration.halfcar_fit`,
+:mod:`~roadfrf.calibration.fullcar_fit`. Then the verdict on every FRF
+(:mod:`~roadfrf.calibration.verdict`) and the fit's covariance
+(:mod:`~roadfrf.calibration.uncertainty`).
+"""
+
+from .dispatch import METHODS, calibrate
+
+__all__ = ["METHODS", "calibrate"]

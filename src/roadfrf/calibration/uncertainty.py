@@ -1,0 +1,329 @@
+"""How sure a calibration is, and what its error does to a road estimate.
+
+**The parameters' covariance.** The half car's fit (:mod:`roadfrf.calibration.halfcar_fit`)
+minimises ``1/2 sum_i r_i(theta)^2``, ``r`` the real and imaginary parts of
+the whitened residuals ``(Y - H(theta) R) sqrt(w)`` of every hump pass,
+sensor and bin of its band. At the solution, with the Jacobian ``J =
+dr / dtheta`` of the free parameters, the first-order covariance of the
+estimate is the sandwich
+
+.. math::
+
+    \\Sigma = A^{+} B A^{+}, \\qquad A = J^T J, \\qquad
+    B = \\sum_i v_i J_i^T J_i,
+
+``v_i`` the mean of ``r^2`` over the bins of row ``i``'s pass and sensor:
+the noise each pass and channel actually left, against the noise the
+weights assumed. When that is the same for all (``v_i = s^2``) it is
+``s^2 (J^T W J)^{-1}``, the textbook covariance scaled by the fit's residual
+against the noise; it stays right when the passes' noise differs (a sensor's
+noise relative to its signal at each speed). ``A^+`` is the pseudo-inverse:
+parameters the passes do not determine (the tyres' damping of a car that has
+none) leave the FRF unchanged to first order, and carry no variance into it.
+Held parameters (:data:`roadfrf.calibration.halfcar_fit.BODY_ONLY_FIXED`) have none.
+
+**What a calibration error does to the estimate.** A drawn parameter error
+``dtheta ~ N(0, Sigma)`` changes the FRF by ``dH_c(f) = sum_k dH_c /
+dtheta_k dtheta_k``, and the Wiener estimate ``R_hat = sum_c K_c Y_c`` of
+the road, made with the calibrated FRF, by the first-order
+
+.. math::
+
+    \\Delta R(f) = -\\sum_c K_c(f)\\, dH_{1,c}(f)\\, \\hat R(f), \\qquad
+    K_c = \\frac{S g}{S g + n} \\frac{\\bar h_c}{g \\sigma_c}, \\quad
+    h_c = \\frac{H_{1,c}}{\\sigma_c}, \\quad g = h^H h,
+
+``H_1`` the time-shift combination of one track (:func:`roadfrf.model.frf.time_shift_frf`),
+``S`` and ``n`` the road spectrum and whitened noise power the inversion
+used (:mod:`roadfrf.estimation.kernel`). With ``Sigma = sum_k d_k d_k^T`` (its
+principal directions ``d_k = sqrt(lambda_k) u_k``) the error is ``sum_k z_k
+Delta r_k`` with ``z ~ N(0, I)`` and ``Delta r_k`` the inverse FFT of
+``Delta R`` for ``dtheta = d_k``: :func:`calibration_modes` gives these
+profiles, and :class:`roadfrf.estimation.posterior.Posterior` adds them to each draw
+with one ``z`` per draw, shared by every segment and frequency (and every
+stretch of a drive), as one calibration's error is. ``dH / dtheta`` along
+``d_k`` is a central difference of the model's FRF.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.fft
+
+from ..errors import InputError
+from ..model.frf import FRF, ModelResponse, output_frf, time_shift_frf
+from .halfcar_fit import THETA_INDEX, halfcar_theta
+
+__all__ = [
+    "PARAMETRISATIONS",
+    "ParameterCovariance",
+    "halfcar_theta",
+    "halfcar_covariance",
+    "calibration_modes",
+]
+
+#: Parametrisations a covariance may be given in: ``"halfcar"``, the 12
+#: parameters of :func:`roadfrf.calibration.halfcar_fit.halfcar_from_theta`.
+PARAMETRISATIONS = ("halfcar",)
+#: Number of parameters of each parametrisation.
+_SIZES = {"halfcar": 12}
+#: Relative step of the central differences of the FRF along a principal
+#: direction (a fraction of one standard deviation).
+DIRECTION_STEP = 1e-3
+#: Step of the central differences of the residual per parameter (theta units).
+JACOBIAN_STEP = 1e-6
+#: Eigenvalues of the covariance below this fraction of the largest are
+#: no direction (rounding of a zero).
+EIGEN_FLOOR = 1e-12
+
+
+@dataclass(frozen=True, eq=False)
+class ParameterCovariance:
+    """A calibrated model's parameters and their covariance.
+
+    Attributes
+    ----------
+    parametrisation : str
+        One of :data:`PARAMETRISATIONS`: how ``theta`` makes a car.
+    theta : ndarray, shape (p,)
+        The calibrated parameters (for ``"halfcar"``, those of
+        :func:`roadfrf.calibration.halfcar_fit.halfcar_from_theta`: logarithms of SI
+        values per kg of body mass and the logit of ``e1 / L``).
+    covariance : ndarray, shape (p, p)
+        Their covariance, symmetric positive semi-definite (theta units squared).
+    """
+
+    parametrisation: str
+    theta: np.ndarray
+    covariance: np.ndarray
+
+    def __post_init__(self) -> None:
+        if self.parametrisation not in PARAMETRISATIONS:
+            raise InputError(
+                f"parametrisation {self.parametrisation!r} is unknown; allowed: "
+                f"{', '.join(PARAMETRISATIONS)}.",
+                parameter="parametrisation",
+            )
+        p = _SIZES[self.parametrisation]
+        theta = np.array(self.theta, dtype=float)
+        cov = np.array(self.covariance, dtype=float)
+        if theta.shape != (p,) or cov.shape != (p, p):
+            raise InputError(
+                f"a {self.parametrisation} covariance needs {p} parameters and a {p} x {p} "
+                f"matrix; got {theta.shape} and {cov.shape}.",
+                parameter="covariance",
+            )
+        if not (np.all(np.isfinite(theta)) and np.all(np.isfinite(cov))):
+            raise InputError("the parameters and their covariance must be finite.")
+        scale = max(float(np.max(np.abs(cov))), np.finfo(float).tiny)
+        if np.max(np.abs(cov - cov.T)) > 1e-9 * scale:
+            raise InputError("the covariance must be symmetric.", parameter="covariance")
+        if np.min(np.linalg.eigvalsh(0.5 * (cov + cov.T))) < -1e-9 * scale:
+            raise InputError(
+                "the covariance must be positive semi-definite (a negative variance).",
+                parameter="covariance",
+            )
+        for name, a in (("theta", theta), ("covariance", 0.5 * (cov + cov.T))):
+            a.setflags(write=False)
+            object.__setattr__(self, name, a)
+
+    def directions(self) -> np.ndarray:
+        """Principal directions ``d_k = sqrt(lambda_k) u_k`` with ``Sigma = sum_k d_k d_k^T``.
+
+        Returns
+        -------
+        ndarray, shape (m, p)
+            One direction per eigenvalue above :data:`EIGEN_FLOOR` of the
+            largest, largest first (theta units); ``m = 0`` for a zero matrix.
+        """
+        lam, u = np.linalg.eigh(self.covariance)
+        keep = lam > EIGEN_FLOOR * max(float(lam[-1]), 0.0)
+        keep &= lam > 0
+        order = np.argsort(lam[keep])[::-1]
+        return (np.sqrt(lam[keep]) * u[:, keep]).T[order]
+
+    def response(self, theta, freq_hz, sensors, wheelbase_m: float) -> np.ndarray:
+        """The model's acceleration FRF for a parameter vector.
+
+        Parameters
+        ----------
+        theta : array_like, shape (p,)
+            Parameters in this parametrisation.
+        freq_hz : array_like, shape (nf,)
+            Frequencies (Hz).
+        sensors : sequence of str
+            Sensors, rows of the result.
+        wheelbase_m : float
+            Distance between the contacts (m).
+
+        Returns
+        -------
+        ndarray, shape (q, 2, nf), complex
+            ``Hyr`` (s^-2).
+        """
+        from .halfcar_fit import halfcar_from_theta
+
+        car = halfcar_from_theta(np.asarray(theta, dtype=float), wheelbase_m)
+        return ModelResponse(car.matrices(), tuple(sensors)).response(freq_hz)
+
+    def sensitivity(self, freq_hz, sensors, wheelbase_m: float) -> np.ndarray:
+        """The FRF's change along each principal direction, ``dH = (dH / dtheta) d_k``.
+
+        Central differences, ``(H(theta + e d_k) - H(theta - e d_k)) / (2 e)``
+        with ``e`` = :data:`DIRECTION_STEP`.
+
+        Parameters
+        ----------
+        freq_hz : array_like, shape (nf,)
+            Frequencies (Hz).
+        sensors : sequence of str
+            Sensors.
+        wheelbase_m : float
+            Distance between the contacts (m).
+
+        Returns
+        -------
+        ndarray, shape (m, q, 2, nf), complex
+            One change per direction of :meth:`directions` (s^-2).
+        """
+        f = np.atleast_1d(np.asarray(freq_hz, dtype=float))
+        d = self.directions()
+        out = np.empty((d.shape[0], len(sensors), 2, f.size), dtype=complex)
+        e = DIRECTION_STEP
+        for k, dk in enumerate(d):  # a dozen directions at most, each vectorised over f
+            up = self.response(self.theta + e * dk, f, sensors, wheelbase_m)
+            down = self.response(self.theta - e * dk, f, sensors, wheelbase_m)
+            out[k] = (up - down) / (2 * e)
+        return out
+
+
+def halfcar_covariance(
+    data, band: np.ndarray, noise_std: np.ndarray, halfcar_info: dict, noise_power=None
+) -> ParameterCovariance:
+    """The covariance of a half-car fit's parameters (the module docstring's sandwich).
+
+    The residual and weights are those of :func:`roadfrf.calibration.halfcar_fit.fit_halfcar`
+    (the hump passes only), its Jacobian by central differences of
+    :data:`JACOBIAN_STEP` in each free parameter. What else a fit may have
+    used is left out: a drive's channel ratios fitted with the passes (the
+    covariance is then of the passes alone, larger than the fit's) and time
+    shifts fitted per pass (taken as known). Each pass's noise is the mean
+    of its residual over its bins; a pass shorter than the common FFT length
+    holds that noise on fewer samples, so its share is underestimated by
+    its length over the FFT's (0.89 for the shortest of the paper's Case 1,
+    a few percent in the standard deviations).
+
+    Parameters
+    ----------
+    data : roadfrf.calibration.passes.HumpData
+        The passes the half car was fitted to.
+    band : ndarray of bool, shape (nf,)
+        Bins of ``data.freq_hz`` fitted.
+    noise_std : ndarray, shape (q,)
+        Noise of each sensor the weights assumed (m/s^2).
+    halfcar_info : dict
+        The fit's info: ``half_car_per_unit_body_mass`` and, when some were
+        held, ``fixed``.
+    noise_power : ndarray, broadcastable to (k, q, nf), optional
+        The bin-by-bin noise of a coloured fit, as given to it.
+
+    Returns
+    -------
+    ParameterCovariance
+        ``"halfcar"`` parameters at the fit and their covariance; zero for
+        held parameters.
+    """
+    wheelbase = float(data.wheelbase_m)
+    theta = halfcar_theta(halfcar_info["half_car_per_unit_body_mass"], wheelbase)
+    f, Y, R = data.freq_hz[band], data.Y[..., band], data.R[..., band]
+    sqrt_w = 1.0 / (np.sqrt(data.n_fft) * np.asarray(noise_std, dtype=float))[None, :, None]
+    if noise_power is not None:
+        sqrt_w = 1.0 / np.sqrt(np.broadcast_to(noise_power, data.Y.shape)[..., band])
+    sqrt_w = np.broadcast_to(sqrt_w, Y.shape)
+    from .halfcar_fit import halfcar_from_theta
+
+    def _residual(th):
+        H = output_frf(halfcar_from_theta(th, wheelbase).matrices(), f, data.sensors)
+        return (Y - np.einsum("qcf,tcf->tqf", H, R)) * sqrt_w  # (k, q, nf), complex
+
+    held = {THETA_INDEX[k] for k in (halfcar_info.get("fixed") or {})}
+    free = [i for i in range(theta.size) if i not in held]
+    r0 = _residual(theta)
+    J = np.empty(r0.shape + (len(free),), dtype=complex)
+    for j, i in enumerate(free):  # central differences, one free parameter at a time
+        step = np.zeros(theta.size)
+        step[i] = JACOBIAN_STEP
+        J[..., j] = (_residual(theta + step) - _residual(theta - step)) / (2 * JACOBIAN_STEP)
+    # Real and imaginary parts are the residual's rows: J^T J = Re(J^H J).
+    A = np.real(np.einsum("tqfi,tqfj->ij", J.conj(), J))
+    v = 0.5 * np.mean(np.abs(r0) ** 2, axis=-1)  # per pass and sensor: mean r^2 of a row
+    B = np.real(np.einsum("tq,tqfi,tqfj->ij", v, J.conj(), J))
+    A_inv = np.linalg.pinv(A, rcond=1e-12, hermitian=True)
+    sigma_free = A_inv @ B @ A_inv
+    cov = np.zeros((theta.size, theta.size))
+    cov[np.ix_(free, free)] = 0.5 * (sigma_free + sigma_free.T)
+    return ParameterCovariance("halfcar", theta, cov)
+
+
+def calibration_modes(
+    inversion,
+    frf: FRF,
+    sensors: tuple[str, ...],
+    speed_m_s: float,
+    fs_hz: float,
+    n_samples: int,
+) -> np.ndarray | None:
+    """The estimate's change along each principal direction of the calibration's error.
+
+    ``Delta R_k(f) = -S g / (S g + n) (h^H dh_k) / g R_hat(f)`` on the
+    inverted bins (the module docstring), ``dh_k = dH_{1,k} / sigma``, and
+    ``Delta r_k`` its inverse FFT on the block's grid, as the estimate was
+    made.
+
+    Parameters
+    ----------
+    inversion : roadfrf.estimation.kernel.Inversion
+        The Wiener inversion of the block (with its ``road_psd``).
+    frf : FRF
+        The FRF it inverted, with its ``covariance``.
+    sensors : tuple of str
+        Its channels.
+    speed_m_s : float
+        Signed speed of the block (m/s).
+    fs_hz : float
+        Sampling rate (Hz).
+    n_samples : int
+        Samples of the block.
+
+    Returns
+    -------
+    ndarray, shape (m, n_samples), or None
+        ``Delta r_k`` (m), one per principal direction; ``None`` when the
+        FRF carries no covariance or the inversion is not a Wiener estimate.
+    """
+    cov = getattr(frf, "covariance", None)
+    if cov is None or inversion.road_psd is None:
+        return None
+    from ..estimation.kernel import pad_length
+
+    f = np.asarray(inversion.freq_hz, dtype=float)
+    n = int(n_samples)
+    n_fft = pad_length(n, fs_hz)
+    bins = np.rint(f * n_fft / fs_hz).astype(int)
+    sigma = np.asarray(inversion.noise_std_m_s2, dtype=float)[:, None]
+    h = frf.track_response(f, speed_m_s, sensors) / sigma
+    g = np.sum(np.abs(h) ** 2, axis=0)
+    S = np.asarray(inversion.road_psd, dtype=float)
+    dH = cov.sensitivity(f, sensors, frf.wheelbase_m)  # (m, q, 2, nf)
+    if dH.shape[0] == 0:
+        return None
+    dh = time_shift_frf(dH.reshape(-1, 2, f.size), f, frf.wheelbase_m, speed_m_s)
+    dh = dh.reshape(dH.shape[0], len(sensors), f.size) / sigma
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gain = np.where(g > 0, S / (S * g + float(n)), 0.0)  # S g / (S g + n) / g
+    dR = -gain * np.einsum("qf,mqf->mf", h.conj(), dh) * np.asarray(inversion.R1)
+    full = np.zeros((dR.shape[0], n_fft // 2 + 1), dtype=complex)
+    full[:, bins] = dR
+    return scipy.fft.irfft(full, n=n_fft, axis=-1)[:, :n]

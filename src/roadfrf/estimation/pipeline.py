@@ -1,0 +1,641 @@
+"""The road estimate as users call it: check once at the boundary, then dispatch.
+
+:func:`estimate` takes a :class:`~roadfrf.records.Recording`,
+:func:`estimate_profile` the same data as arrays. Both check every option
+here, once, and hand valid ones to the estimator that fits the drive:
+
+- constant speed, offline: one inversion of the whole record by the kernel
+  (:func:`roadfrf.estimation.kernel.invert_block`);
+- varying speed, offline, Wiener and one track: the road solved in
+  distance as one inverse problem (:func:`roadfrf.estimation.spatial.invert_spatial`);
+  with Tikhonov, TSVD or the two-track form: windows, each at its own
+  speed (:func:`roadfrf.estimation.windows.varying_speed`);
+- online, ``online_method="stream"``: the streaming finite-lag Wiener
+  filter (:func:`roadfrf.estimation.online.stream_batch`);
+- online, ``online_method="paper"``: the paper's Eq. 28
+  (:func:`roadfrf.estimation.windows.paper_windows`).
+
+Every path returns a :class:`~roadfrf.records.Profile` whose
+:class:`~roadfrf.records.Diagnostics` say how it was obtained. Messages
+name the Python parameter (``speed_m_s``, ``sensors``); the command line
+translates them into its flags.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Literal
+
+import numpy as np
+
+from ..errors import InputError
+from ..model.frf import FRF
+from ..records import Diagnostics, Profile, Recording, travel_m
+from .ends import EDGE_TAPER_S, detrend, edge_taper
+from .kernel import (
+    EVALUATION_BAND_M,
+    FORMS,
+    PARAMETER_CHOICES,
+    REGULARIZATIONS,
+    USABLE_NYQUIST_FRACTION,
+    Form,
+    ParameterChoice,
+    Regularization,
+    invert_block,
+    narrowed_band_m,
+)
+from .online import stream_batch
+from .posterior import joined_posterior, posterior_from_inversion
+from .spatial import invert_spatial
+from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
+from .tracks import is_full_car
+from .wheel_paths import estimate_wheel_paths
+from .windows import PAPER_STEP_S, paper_windows, varying_speed
+
+__all__ = ["ONLINE_METHODS", "SPEED_VARIATION", "estimate", "estimate_profile"]
+
+OnlineMethod = Literal["stream", "paper"]
+ONLINE_METHODS: tuple[OnlineMethod, ...] = ("stream", "paper")
+#: Samples this close to a bridged interval are not taken as measured (s): the
+#: resampling filter spreads the interpolated stretch over its length.
+BRIDGE_MARGIN_S = 0.1
+#: Relative speed change above which a drive is inverted window by window.
+SPEED_VARIATION = 0.01
+#: A live accelerometer's samples mostly differ from their median (a dead or
+#: disconnected one repeats one value) and show at least its noise: no real
+#: sensor on a moving car has a standard deviation below 1e-6 m/s^2.
+LIVE_FRACTION = 0.01
+LIVE_STD_M_S2 = 1e-6
+#: Said when a path that tapers (the kernel, windows, two wheel paths) tapered a moving end.
+TAPERED_WARNING = (
+    f"the record starts or ends in motion; its channels were tapered over {EDGE_TAPER_S:g} s "
+    "there."
+)
+#: Settings the streaming estimator takes (:class:`roadfrf.estimation.online.StreamingEstimator`).
+STREAM_SETTINGS = (
+    "delay_s",
+    "block_s",
+    "history_s",
+    "window_s",
+    "update_s",
+    "memory_s",
+    "design",
+    "speed_tolerance",
+)
+
+
+def _choose(name: str, value, allowed: tuple) -> None:
+    if value not in allowed:
+        raise InputError(
+            f"{name}={value!r} is unknown; allowed: {', '.join(map(str, allowed))}.",
+            parameter=name,
+        )
+
+
+def _check_options(
+    regularization, parameter_choice, form, online, online_method, settings: dict
+) -> tuple[Regularization, ParameterChoice | None]:
+    """Every option and every combination of them, checked once; returns the defaults resolved."""
+    if not isinstance(online, bool | np.bool_):
+        raise InputError(f"online={online!r}: True or False is required.", parameter="online")
+    _choose("form", form, FORMS)
+    if regularization is not None:
+        _choose("regularization", regularization, REGULARIZATIONS)
+    if parameter_choice is not None:
+        _choose("parameter_choice", parameter_choice, PARAMETER_CHOICES)
+    if form == "two-track":
+        if regularization not in (None, "tikhonov"):
+            raise InputError(
+                f"regularization={regularization!r} does not apply to form='two-track', "
+                "which is Tikhonov-regularised (Eq. 11); leave it out or pass 'tikhonov'.",
+                parameter="regularization",
+            )
+        regularization = "tikhonov"
+    regularization = regularization or "wiener"
+    if regularization == "wiener" and parameter_choice is not None:
+        raise InputError(
+            f"parameter_choice={parameter_choice!r} does not apply to the Wiener filter, whose "
+            "gain comes from the road spectrum; use it with 'tikhonov' or 'tsvd'.",
+            parameter="parameter_choice",
+        )
+    if regularization != "wiener" and parameter_choice is None:
+        parameter_choice = "gcv"
+    if online:
+        _choose("online_method", online_method, ONLINE_METHODS)
+        if form != "track":
+            raise InputError(
+                "form='two-track' is offline only; online estimates use form='track'.",
+                parameter="form",
+            )
+        if online_method == "stream" and regularization != "wiener":
+            raise InputError(
+                f"regularization={regularization!r}: the streaming estimator is a Wiener "
+                "filter; use online_method='paper' for other regularisations, or none.",
+                parameter="regularization",
+            )
+        allowed = STREAM_SETTINGS if online_method == "stream" else ("step_s",)
+    else:
+        allowed = ()
+    unknown = sorted(set(settings) - set(allowed))
+    if unknown:
+        where = f"online_method={online_method!r}" if online else "an offline estimate"
+        raise InputError(
+            f"{unknown[0]!r} is not a setting of {where}; "
+            f"allowed: {', '.join(allowed) if allowed else 'none'}.",
+            parameter=unknown[0],
+        )
+    return regularization, parameter_choice
+
+
+def estimate_profile(
+    accel: np.ndarray,
+    time_s: np.ndarray,
+    speed_m_s,
+    frf: FRF,
+    sensors,
+    *,
+    online: bool = False,
+    online_method: OnlineMethod = "stream",
+    regularization: Regularization | None = None,
+    parameter_choice: ParameterChoice | None = None,
+    form: Form = "track",
+    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+    measured: np.ndarray | None = None,
+    **settings,
+) -> Profile:
+    """Road profile under the rear wheel from accelerations given as arrays.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2), one row per sensor.
+    time_s : ndarray, shape (n,)
+        Uniform sample times (s).
+    speed_m_s : float or ndarray, shape (n,)
+        Signed speed per sample (m/s), finite, non-zero, of one sign.
+    frf : FRF
+        Calibrated FRF.
+    sensors : sequence of str
+        Names of the rows of ``accel``, all in ``frf``.
+    online : bool
+        Compute causally (the stream or Eq. 28), delay compensated.
+    online_method : {"stream", "paper"}
+        The online estimator.
+    regularization : {"wiener", "tikhonov", "tsvd"}, optional
+        Default ``"wiener"`` (``"tikhonov"`` for the two-track form).
+    parameter_choice : {"gcv", "discrepancy"}, optional
+        For ``"tikhonov"`` and ``"tsvd"``; default ``"gcv"``.
+    form : {"track", "two-track"}
+        Eq. 16 with the time-shift constraint, or Eq. 11.
+    band_m : (float, float) or None
+        Road's band of waves the estimate covers (m); by default
+        :data:`roadfrf.estimation.kernel.EVALUATION_BAND_M`, narrowed at its short
+        end to what the sampling rate resolves (the diagnostics say so).
+    measured : ndarray of bool, shape (n,), optional
+        Which samples are measurements (``Recording.measured``); the
+        varying-speed inversion leaves the others out, the other forms use
+        them as they are and say so.
+    **settings
+        Settings of the online estimator: those of
+        :class:`roadfrf.estimation.online.StreamingEstimator` for the stream,
+        ``step_s`` for Eq. 28.
+
+    Returns
+    -------
+    Profile
+        ``elevation_m[k]`` is the road at ``time_s[k]``; ``distance_m`` the
+        integral of the speed.
+    """
+    regularization, parameter_choice = _check_options(
+        regularization, parameter_choice, form, online, online_method, settings
+    )
+    y = np.atleast_2d(np.asarray(accel, dtype=float))
+    t = np.asarray(time_s, dtype=float)
+    names = tuple(sensors)
+    frf.sensor_index(names)
+    q, n = y.shape
+    if q != len(names) or t.shape != (n,):
+        raise InputError(
+            f"accel has shape {y.shape} and time_s {t.shape}; ({len(names)}, n) and (n,) are "
+            "required.",
+            parameter="accel",
+        )
+    v = np.broadcast_to(np.asarray(speed_m_s, dtype=float), (n,))
+    v_min, v_max = float(np.min(v)), float(np.max(v))  # every figure of the speed below
+    if not (np.isfinite(v_min) and np.isfinite(v_max) and (v_min > 0 or v_max < 0)):
+        raise InputError(
+            "speed_m_s must be finite, non-zero and of one sign (m/s).", parameter="speed_m_s"
+        )
+    if measured is not None and np.shape(measured) != (n,):
+        raise InputError(
+            f"measured has shape {np.shape(measured)}; one flag per sample, ({n},), is required.",
+            parameter="measured",
+        )
+    fs = float((n - 1) / (t[-1] - t[0]))
+    if band_m is not None:
+        _check_rate(fs, max(-v_min, v_max), band_m)
+    common = dict(
+        sensors=names,
+        frf_method=frf.method,
+        frf_band_hz=frf.band_hz,
+        regularization=regularization,
+        parameter_choice=parameter_choice,
+        form=form,
+        band_m=band_m,
+    )
+    warnings = []
+    mean_v = float(np.mean(v))
+    varying = v_max - v_min > SPEED_VARIATION * abs(mean_v)
+    spatial_path = (
+        not online
+        and not is_full_car(frf)
+        and varying
+        and regularization == "wiener"
+        and form == "track"
+    )  # it models the ends (roadfrf.estimation.spatial) and tapers nothing
+    block_path = not online and not is_full_car(frf) and not varying  # says if it tapered
+    if not (online or spatial_path or block_path) and np.any(edge_taper(detrend(y), fs) < 1):
+        warnings.append(TAPERED_WARNING)
+    posterior = None  # only the offline Wiener estimates have one
+    if is_full_car(frf):  # two wheel paths, jointly (roadfrf.estimation.wheel_paths)
+        # Their joint posterior at constant speed (posterior_paths); None in windows.
+        paths, diag, posterior = estimate_wheel_paths(
+            y,
+            fs,
+            v,
+            frf,
+            names,
+            online=online,
+            regularization=regularization,
+            form=form,
+            band_m=band_m,
+            warnings=warnings,
+        )
+        if band_m is not None:
+            diag = _narrowing(diag, band_m, diag.band_m, fs, max(-v_min, v_max))
+        return Profile.two_track(
+            t, travel_m(t, v), paths[0], paths[1], diagnostics=diag, posterior=posterior
+        )
+    if online and online_method == "stream":
+        elevation, info = stream_batch(y, fs, v, frf, names, band_m=band_m, **settings)
+        noise = info.pop("noise_std_m_s2")
+        diag = Diagnostics(
+            method="stream",
+            noise_std_m_s2=noise,
+            speeds_m_s=[d["speed_m_s"] for d in info["designs"]],
+            delay_s=info["delay_s"],
+            max_delay_s=info["delay_s"],
+            flushed_s=info["delay_s"],
+            windows=info["filters_designed"],
+            settings=info,
+            warnings=warnings,
+            **common,
+        )
+    elif online:
+        step_s = settings.get("step_s", PAPER_STEP_S)
+        win = paper_windows(
+            y,
+            fs,
+            v,
+            frf,
+            names,
+            step_s=step_s,
+            regularization=regularization,
+            parameter_choice=parameter_choice or "gcv",
+            band_m=band_m,
+        )
+        T = int(round(step_s * fs))
+        extra = n - ((n - 4 * T) // T * T + 4 * T)
+        diag = Diagnostics(
+            method="paper",
+            noise_std_m_s2=dict(zip(names, win.noise_std_m_s2, strict=True)),
+            speeds_m_s=win.speeds_m_s,
+            delay_s=2 * T / fs,
+            max_delay_s=3 * T / fs,
+            flushed_s=(2 * T + extra) / fs,  # the last window's provisional part, kept
+            windows=len(win.speeds_m_s),
+            settings={"step_s": T / fs, "window_s": win.window_s},
+            warnings=warnings,
+            **common,
+        )
+        elevation = win.elevation_m
+        resolved = win.band_m
+    elif spatial_path:
+        spatial = invert_spatial(y, fs, v, frf, names, band_m=band_m, measured=measured)
+        measured = None  # used
+        elevation = spatial.elevation_m
+        resolved = spatial.band_m
+        diag = Diagnostics(
+            method="spatial",
+            noise_std_m_s2=dict(zip(names, spatial.noise_std_m_s2, strict=True)),
+            speeds_m_s=[v_min, v_max],
+            settings={
+                "grid_step_m": spatial.grid_step_m,
+                "iterations": spatial.iterations,
+                "road_psd_m3": spatial.prior.psd_m3,
+                "road_psd_exponent": spatial.prior.exponent,
+            },
+            warnings=warnings,
+            **common,
+        )
+    elif varying:
+        win = varying_speed(
+            y,
+            fs,
+            v,
+            frf,
+            names,
+            regularization=regularization,
+            parameter_choice=parameter_choice or "gcv",
+            form=form,
+            band_m=band_m,
+        )
+        elevation = win.elevation_m
+        resolved = win.band_m
+        diag = Diagnostics(
+            method="windows",
+            noise_std_m_s2=dict(zip(names, win.noise_std_m_s2, strict=True)),
+            speeds_m_s=win.speeds_m_s,
+            windows=len(win.speeds_m_s),
+            settings={"window_s": win.window_s, "context_s": win.context_s},
+            warnings=warnings,
+            **common,
+        )
+    else:
+        elevation, inv = invert_block(
+            y,
+            fs,
+            mean_v,
+            frf,
+            names,
+            regularization=regularization,
+            parameter_choice=parameter_choice or "gcv",
+            form=form,
+            band_m=band_m,
+            long_waves=True,  # a whole record: cut from a drive, its longest waves estimated
+        )
+        if any(inv.tapered_ends):
+            warnings.append(TAPERED_WARNING)
+        diag = Diagnostics(
+            method="offline",
+            noise_std_m_s2=dict(zip(names, inv.noise_std_m_s2, strict=True)),
+            parameter=inv.parameter,
+            speeds_m_s=[mean_v],
+            warnings=warnings,
+            **common,
+        )
+        resolved = inv.band_m
+        if form == "track":  # the Wiener estimate's posterior (roadfrf.estimation.posterior)
+            posterior = posterior_from_inversion(elevation, inv, frf, names, mean_v, fs, n)
+    if not (online and online_method == "stream") and band_m is not None:
+        diag = _narrowing(diag, band_m, resolved, fs, max(-v_min, v_max))
+    if measured is not None and not np.all(measured):
+        bridged_s = float(np.sum(~np.asarray(measured, dtype=bool))) / fs
+        diag = dataclasses.replace(
+            diag,
+            warnings=(
+                *diag.warnings,
+                f"{bridged_s:.3g} s of samples bridged across dropped ones were used as "
+                f"measured: the {diag.method} inversion needs every sample.",
+            ),
+        )
+    return Profile(t, travel_m(t, v), elevation, diagnostics=diag, posterior=posterior)
+
+
+#: Shortest wave a record must resolve for an estimate to be made (m): the
+#: golden car of IRI responds most to waves of about 2.4 m and 15 m, so a
+#: profile without waves shorter than this misses much of its IRI.
+LONGEST_SHORTEST_WAVE_M = 2.5
+
+
+def _check_rate(fs_hz: float, top_speed_m_s: float, band_m: tuple[float, float]) -> None:
+    """Refuse a record whose rate resolves no road waves shorter than 2.5 m at its speed."""
+    shortest = narrowed_band_m(band_m, top_speed_m_s, USABLE_NYQUIST_FRACTION * fs_hz)[0]
+    if shortest > LONGEST_SHORTEST_WAVE_M:
+        lowest = top_speed_m_s / (USABLE_NYQUIST_FRACTION * LONGEST_SHORTEST_WAVE_M)
+        full = top_speed_m_s / (USABLE_NYQUIST_FRACTION * band_m[0])
+        raise InputError(
+            f"a sampling rate of {fs_hz:.3g} Hz resolves road waves down to {shortest:.3g} m "
+            f"at {top_speed_m_s:g} m/s; at least {lowest:.3g} Hz is required "
+            f"({full:.3g} Hz for waves down to {band_m[0]:g} m).",
+            parameter="accel",
+        )
+
+
+def _narrowing(
+    diag: Diagnostics,
+    band_m: tuple[float, float],
+    resolved_m: tuple[float, float] | None,
+    fs_hz: float,
+    top_speed_m_s: float,
+) -> Diagnostics:
+    """The diagnostics with the band actually estimated, and a warning when it was narrowed."""
+    if resolved_m is None:
+        return diag
+    warnings = list(diag.warnings)
+    if resolved_m[0] > band_m[0] * (1 + 1e-9):
+        warnings.append(
+            f"at {top_speed_m_s:g} m/s and {fs_hz:.3g} Hz the record resolves road waves down "
+            f"to {resolved_m[0]:.3g} m, not {band_m[0]:g} m; the profile (and its IRI) lacks "
+            "the shorter waves."
+        )
+    return dataclasses.replace(diag, band_m=resolved_m, warnings=tuple(warnings))
+
+
+def _by_stretches(recording: Recording, frf: FRF, names, **options) -> Profile:
+    """A drive with stops: each moving stretch estimated, all on one distance axis.
+
+    The stretches are where the speed stays above
+    :data:`roadfrf.estimation.stretches.MIN_SPEED_M_S` in one direction for long enough
+    for the band (:func:`roadfrf.estimation.stretches.moving_stretches`); the profile
+    has no elevation (NaN) where the car stood or crawled.
+    """
+    v = recording.speed_m_s
+    stretches = moving_stretches(recording.time_s, v)
+    if not stretches:
+        raise InputError(
+            f"{recording.source}: column 'speed' is zero or under {MIN_SPEED_M_S:g} m/s, or "
+            "moves too briefly, all along; a moving stretch long enough for the band is required."
+        )
+    profiles = [
+        estimate(sub_recording(recording, piece), frf, sensors=names, **options)
+        for piece in stretches  # loop over stretches of the drive
+    ]
+    joined = join_profiles(recording, stretches, profiles, speed_m_s=v)
+    posterior = joined_posterior(v.size, stretches, profiles)  # None unless every stretch has one
+    return dataclasses.replace(joined, posterior=posterior)
+
+
+def estimate(
+    recording: Recording,
+    frf: FRF,
+    *,
+    speed_m_s: float | None = None,
+    sensors=None,
+    online: bool = False,
+    online_method: OnlineMethod = "stream",
+    regularization: Regularization | None = None,
+    parameter_choice: ParameterChoice | None = None,
+    form: Form = "track",
+) -> Profile:
+    """Road profile under the rear wheel from a drive's accelerations.
+
+    Parameters
+    ----------
+    recording : Recording
+        The drive: accelerations and, unless ``speed_m_s`` is given, speed.
+    frf : FRF
+        From :func:`roadfrf.calibrate`.
+    speed_m_s : float, optional
+        Signed speed (m/s); overrides the recording's ``speed`` column. A
+        drive with neither is an error.
+    sensors : sequence of str, optional
+        Which channels to use; by default every FRF sensor the recording has.
+    online : bool
+        Use an online estimator, output computed causally (its delay
+        compensated in the profile returned).
+    online_method : {"stream", "paper"}
+        The streaming finite-lag Wiener filter, or the paper's Eq. 28.
+    regularization : {"wiener", "tikhonov", "tsvd"}, optional
+        Default ``"wiener"`` (``"tikhonov"`` for the two-track form).
+    parameter_choice : {"gcv", "discrepancy"}, optional
+        For ``"tikhonov"`` and ``"tsvd"``: generalised cross validation
+        (default) or the discrepancy principle.
+    form : {"track", "two-track"}
+        Eq. 16 with the time-shift constraint, or Eq. 11.
+
+    Returns
+    -------
+    Profile
+        ``time``, ``distance`` (integral of the speed) and ``elevation`` of
+        the rear track, with ``diagnostics``. A drive with stops (a speed
+        under :data:`roadfrf.estimation.stretches.MIN_SPEED_M_S`, or a change of
+        direction) is estimated stretch by moving stretch, on one distance
+        axis, with no elevation (NaN) where the car did not move.
+    """
+    _check_options(regularization, parameter_choice, form, online, online_method, {})
+    if not isinstance(recording, Recording):
+        raise InputError(
+            f"recording is a {type(recording).__name__}; a roadfrf.Recording is required "
+            "(roadfrf.read_recording reads one; estimate one recording per call).",
+            parameter="recording",
+        )
+    if not isinstance(frf, FRF):
+        raise InputError(
+            f"frf is a {type(frf).__name__}; a roadfrf.FRF is required "
+            "(roadfrf.load_frf reads a .frf file).",
+            parameter="frf",
+        )
+    if isinstance(sensors, str):
+        raise InputError(
+            f"sensors={sensors!r} is one string; a sequence of sensor names such as "
+            f"({sensors!r},) is required.",
+            parameter="sensors",
+        )
+    if speed_m_s is not None and not isinstance(speed_m_s, int | float | np.number):
+        raise InputError(
+            f"speed_m_s={speed_m_s!r} is a {type(speed_m_s).__name__}; a number (m/s) is "
+            "required.",
+            parameter="speed_m_s",
+        )
+    src = recording.source
+    if sensors is None:
+        names = tuple(s for s in frf.sensors if s in recording.channels)
+        if not names:
+            raise InputError(
+                f"{src}: none of the FRF's sensors ({', '.join(frf.sensors)}) is in the recording "
+                f"(it has {', '.join(recording.sensors)})."
+            )
+    else:
+        names = tuple(sensors)
+        if not names:
+            raise InputError(
+                "sensors: the list is empty; name at least one sensor.", parameter="sensors"
+            )
+        frf.sensor_index(names)
+        recording.matrix(names)
+    if speed_m_s is not None:
+        if not np.isfinite(speed_m_s) or speed_m_s == 0:
+            raise InputError(
+                f"speed_m_s={speed_m_s!r}: a finite non-zero speed (m/s) is required.",
+                parameter="speed_m_s",
+            )
+        v = np.full(recording.time_s.size, float(speed_m_s))
+        slowest_m_s = abs(float(speed_m_s))
+    elif recording.speed_m_s is not None:
+        v = recording.speed_m_s
+        v_min, v_max = float(np.min(v)), float(np.max(v))
+        if not (np.isfinite(v_min) and np.isfinite(v_max)):
+            raise InputError(f"{src}: column 'speed' has values that are not finite.")
+        slowest_m_s = min(abs(v_min), abs(v_max))  # of one sign, as it is past the checks
+        if not (v_min >= MIN_SPEED_M_S or v_max <= -MIN_SPEED_M_S):  # a stop, or both ways
+            slow = np.abs(v) < MIN_SPEED_M_S
+            flips = np.nonzero((np.sign(v[1:]) != np.sign(v[:-1])) & ~slow[1:] & ~slow[:-1])[0]
+        else:
+            slow = flips = np.zeros(0, dtype=int)
+        if flips.size:
+            t_flip = recording.time_s[flips[0]]
+            raise InputError(
+                f"{src}: column 'speed' changes sign at t = {t_flip:g} s without slowing "
+                f"below {MIN_SPEED_M_S:g} m/s; a car reverses through a stop, so the speed "
+                "column is wrong there."
+            )
+        if np.any(slow):
+            return _by_stretches(
+                recording,
+                frf,
+                names,
+                online=online,
+                online_method=online_method,
+                regularization=regularization,
+                parameter_choice=parameter_choice,
+                form=form,
+            )
+    else:
+        raise InputError(
+            f"{src}: no 'speed' column and no speed_m_s given; the speed is required.",
+            parameter="speed_m_s",
+        )
+    t = recording.time_s
+    longest_s = EVALUATION_BAND_M[0] / slowest_m_s
+    if t[-1] - t[0] < max(10.0, 20 * longest_s):
+        raise InputError(
+            f"{src}: {t[-1] - t[0]:g} s of record is too short to estimate a road; at least "
+            f"{max(10.0, 20 * longest_s):g} s are required."
+        )
+    accel = recording.matrix(names)
+    for name, row in zip(names, accel, strict=True):
+        finite = np.isfinite(row)
+        if not finite.all():
+            bad = np.flatnonzero(~finite)
+            raise InputError(
+                f"{src}: channel {name!r} has {bad.size} value(s) that are not finite, the "
+                f"first at t = {t[bad[0]]:g} s; finite accelerations are required."
+            )
+    for name, row in zip(names, accel, strict=True):
+        deviation = row - np.mean(row)
+        std = np.sqrt(np.einsum("i,i->", deviation, deviation) / row.size)  # np.std, one pass less
+        # A sample that differs from the one before differs from the median, or follows
+        # one that does: so many steps mean enough changing samples without the median.
+        steps = np.count_nonzero(row[1:] != row[:-1])
+        if steps < 2 * LIVE_FRACTION * row.size or std < LIVE_STD_M_S2:
+            changing = np.count_nonzero(row != np.median(row))
+            if changing < LIVE_FRACTION * row.size or std < LIVE_STD_M_S2:
+                raise InputError(
+                    f"{src}: channel {name!r} shows no signal ({changing} of {row.size} samples "
+                    f"differ from its median, std {std:.3g} m/s^2); a working "
+                    "accelerometer is required."
+                )
+    return estimate_profile(
+        accel,
+        t,
+        v,
+        frf,
+        names,
+        online=online,
+        online_method=online_method,
+        regularization=regularization,
+        parameter_choice=parameter_choice,
+        form=form,
+        measured=recording.measured(BRIDGE_MARGIN_S) if recording.bridged_s else None,
+    )

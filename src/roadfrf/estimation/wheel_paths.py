@@ -1,0 +1,197 @@
+"""A full car's estimate: the left and right wheel paths from one drive.
+
+:func:`roadfrf.estimate` hands a drive to :func:`estimate_wheel_paths` when
+its FRF is a full car's (:func:`roadfrf.estimation.tracks.is_full_car`).
+The two paths are inverted jointly, bin by bin, by the multichannel Wiener
+filter of :mod:`roadfrf.estimation.tracks`; each path carries its own
+front-rear time shift. At constant speed the whole record is one inversion
+(its moving ends tapered, :mod:`roadfrf.estimation.ends`); at varying speed the drive
+is inverted in windows with context, each at its own mean speed, and
+blended, as the one-track estimate does (:func:`roadfrf.estimation.windows.varying_speed`).
+
+A profile of two paths has ``left_m`` and ``right_m``; its ``elevation_m``
+is their mean (:meth:`roadfrf.records.Profile.two_track`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+from ..model.frf import FRF
+from ..records import Diagnostics
+from .kernel import EVALUATION_BAND_M
+from .posterior_paths import wheel_paths_posterior
+from .tracks import COHERENCES, WHEEL_PATHS, invert_tracks_block
+from .windows import SPEED_CONTEXT_S, SPEED_WINDOW_S
+
+__all__ = ["MIN_SENSORS", "SPEED_VARIATION", "estimate_wheel_paths"]
+
+#: Channels a two-path estimate needs: two unknown paths, and at least one
+#: channel more to show the noise.
+MIN_SENSORS = 3
+#: Relative speed change above which a drive is inverted window by window.
+SPEED_VARIATION = 0.01
+
+
+def _narrowest(bands) -> tuple[float, float] | None:
+    """The narrowest of the windows' bands of waves."""
+    known = [b for b in bands if b is not None]
+    return (max(b[0] for b in known), min(b[1] for b in known)) if known else None
+
+
+def _check(frf: FRF, sensors, online, regularization, form, coherence) -> None:
+    if online:
+        raise InputError(
+            "online=True: a full car's two wheel paths are estimated offline only.",
+            parameter="online",
+        )
+    if form != "track":
+        raise InputError(
+            f"form={form!r} does not apply to a full car, whose two wheel paths are "
+            "estimated jointly with their time shifts; leave it out.",
+            parameter="form",
+        )
+    if regularization not in (None, "wiener"):
+        raise InputError(
+            f"regularization={regularization!r}: a full car's wheel paths are estimated by the "
+            "multichannel Wiener filter; leave it out or pass 'wiener'.",
+            parameter="regularization",
+        )
+    if coherence not in COHERENCES:
+        raise InputError(
+            f"coherence={coherence!r} is unknown; allowed: {', '.join(COHERENCES)}.",
+            parameter="coherence",
+        )
+    if len(sensors) < MIN_SENSORS:
+        raise InputError(
+            f"channels {', '.join(sensors)}: a full car's FRF needs at least {MIN_SENSORS} of "
+            f"its channels ({', '.join(frf.sensors)}) to estimate two wheel paths and their "
+            f"noise, and a drive recorded with a half car's channels has fewer; "
+            f"{len(sensors)} {'is' if len(sensors) == 1 else 'are'} given.",
+            parameter="sensors",
+        )
+
+
+def estimate_wheel_paths(
+    accel: np.ndarray,
+    fs_hz: float,
+    speed_m_s: np.ndarray,
+    frf: FRF,
+    sensors: tuple[str, ...],
+    *,
+    online: bool = False,
+    regularization: str | None = None,
+    form: str = "track",
+    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+    coherence: str = "independent",
+    warnings=(),
+) -> tuple[np.ndarray, Diagnostics, object | None]:
+    """The left and right rear wheel paths of a full car's drive.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2), ``q >= 3`` of the FRF's sensors.
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : ndarray, shape (n,)
+        Signed speed per sample (m/s), one sign, non-zero.
+    frf : FRF
+        A full car's FRF.
+    sensors : tuple of str
+        Names of the rows of ``accel``.
+    online : bool
+        Must be ``False``: the two-path estimate is offline.
+    regularization : {"wiener"} or None
+        The multichannel Wiener filter is the only one.
+    form : {"track"}
+        Each path with its front-rear time shift.
+    band_m : (float, float) or None
+        Road's band of waves (m).
+    coherence : {"independent", "estimated"}
+        Prior on the left-right cross-spectrum
+        (:func:`roadfrf.estimation.tracks.road_spectra_from_data`).
+    warnings : sequence of str
+        Warnings found before, carried into the diagnostics.
+
+    Returns
+    -------
+    paths_m : ndarray, shape (2, n)
+        Left and right rear wheel paths (m).
+    diagnostics : Diagnostics
+        ``form="wheel-paths"``; ``settings`` name the paths and the prior.
+    posterior : roadfrf.estimation.posterior_paths.WheelPathsPosterior or None
+        The two paths' joint posterior at constant speed; ``None`` for the
+        windows of a varying speed (no interval rather than a wrong one).
+    """
+    _check(frf, sensors, online, regularization, form, coherence)
+    v = np.asarray(speed_m_s, dtype=float)
+    n = accel.shape[1]
+    common = dict(
+        sensors=sensors,
+        frf_method=frf.method,
+        frf_band_hz=frf.band_hz,
+        regularization="wiener",
+        form="wheel-paths",
+        warnings=list(warnings),
+    )
+    settings = {"paths": list(WHEEL_PATHS), "coherence": coherence}
+    if np.ptp(v) <= SPEED_VARIATION * abs(float(np.mean(v))):
+        mean_v = float(np.mean(v))
+        paths, inv = invert_tracks_block(
+            accel, fs_hz, mean_v, frf, sensors, band_m=band_m, coherence=coherence
+        )
+        diag = Diagnostics(
+            method="offline",
+            noise_std_m_s2=dict(zip(sensors, inv.noise_std_m_s2, strict=True)),
+            band_m=inv.band_m,
+            speeds_m_s=[mean_v],
+            settings=settings,
+            **common,
+        )
+        return paths, diag, wheel_paths_posterior(paths, inv, mean_v, fs_hz)
+    # Varying speed: windows with context, the noise once from the whole drive.
+    _, whole = invert_tracks_block(
+        accel, fs_hz, float(np.mean(v)), frf, sensors, band_m=band_m, coherence=coherence
+    )
+    noise = whole.noise_std_m_s2
+    win = int(round(SPEED_WINDOW_S * fs_hz))
+    hop = win // 2
+    ctx = int(round(SPEED_CONTEXT_S * fs_hz))
+    paths = np.zeros((2, n))
+    weight_sum = np.zeros(n)
+    speeds, bands = [], []
+    taper = np.sin(np.pi * (np.arange(win) + 0.5) / win) ** 2
+    for start in range(-hop, n, hop):  # loop over windows
+        a, b = max(0, start), min(n, start + win)
+        if b <= a:
+            continue
+        lo, hi = max(0, a - ctx), min(n, b + ctx)
+        v_window = float(np.mean(v[a:b]))
+        speeds.append(v_window)
+        block, inv = invert_tracks_block(
+            accel[:, lo:hi],
+            fs_hz,
+            v_window,
+            frf,
+            sensors,
+            noise_std_m_s2=noise,
+            band_m=band_m,
+            coherence=coherence,
+        )
+        bands.append(inv.band_m)
+        w = taper[a - start : b - start]
+        paths[:, a:b] += w * block[:, a - lo : b - lo]
+        weight_sum[a:b] += w
+    paths /= np.where(weight_sum > 0, weight_sum, 1.0)
+    diag = Diagnostics(
+        method="windows",
+        noise_std_m_s2=dict(zip(sensors, noise, strict=True)),
+        band_m=_narrowest(bands),
+        speeds_m_s=speeds,
+        windows=len(speeds),
+        settings={**settings, "window_s": win / fs_hz, "context_s": ctx / fs_hz},
+        **common,
+    )
+    return paths, diag, None

@@ -1,0 +1,267 @@
+"""``roadfrf import``: a raw phone or logger log (and a GPS track) into recordings.
+
+:func:`import_log` reads the accelerometer log (:mod:`roadfrf.field.rawlog`),
+sorts and resamples it to a uniform rate (:mod:`roadfrf.field.resampling`), takes
+the vertical acceleration along gravity and removes gravity
+(:mod:`roadfrf.field.orientation`), and adds speed, distance along the track and
+positions from a GPS track on the same clock (:mod:`roadfrf.field.gps`). Times in
+the output are seconds since the log's first sample. Gaps longer than
+:data:`MAX_GAP_S` split the log into several recordings, written as
+``drive_1.csv``, ``drive_2.csv``, ... (:func:`output_paths`).
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import InputError
+from ..records import Recording
+from .rawlog import AccelUnits, TimeUnit, read_accel_log
+
+__all__ = ["MAX_GAP_S", "MIN_STRETCH_S", "ImportedLog", "import_log", "output_paths"]
+
+
+@dataclass(frozen=True)
+class ImportedLog:
+    """What :func:`import_log` made of a raw log.
+
+    Attributes
+    ----------
+    recordings : tuple of Recording
+        One per stretch of the log without a gap longer than the limit, in
+        time order; times in s since the log's first sample.
+    notes : tuple of str
+        What was found and done: units, sorting, resampling, the vertical.
+    warnings : tuple of str
+        What looks wrong in the input (see :mod:`roadfrf.field.plausibility`).
+    origin : str
+        The log's first sample: an ISO 8601 date-time when its times are
+        absolute, else its time in the log's own unit.
+    """
+
+    recordings: tuple[Recording, ...]
+    notes: tuple[str, ...]
+    warnings: tuple[str, ...]
+    origin: str
+
+
+#: Longest gap between samples that is bridged (by a straight line, s); longer ones split.
+MAX_GAP_S = 0.5
+#: Shortest stretch between gaps that is kept (s): the estimate needs at least 10 s.
+MIN_STRETCH_S = 10.0
+
+
+def import_log(
+    accel_path,
+    *,
+    gps_path=None,
+    sensor: str = "body",
+    accel_units: AccelUnits = "auto",
+    time_unit: TimeUnit = "auto",
+    rate_hz: float | None = None,
+    max_gap_s: float = MAX_GAP_S,
+    min_stretch_s: float = MIN_STRETCH_S,
+) -> ImportedLog:
+    """Turn a raw accelerometer log (and a GPS track) into roadfrf recordings.
+
+    Steps: read and convert units (:func:`read_accel_log`); sort the
+    samples by time (out-of-order samples are counted and said), merge
+    equal times; split at gaps longer than ``max_gap_s`` (never bridged);
+    resample each stretch to ``rate_hz`` with an anti-aliasing filter
+    (:func:`roadfrf.field.resampling.uniform`); take the vertical acceleration
+    along low-passed gravity and remove gravity
+    (:func:`roadfrf.field.orientation.vertical_acceleration`); with a GPS track,
+    add speed, distance along the track and positions
+    (:func:`roadfrf.field.gps.track_on`). Stretches shorter than
+    ``min_stretch_s`` are left out, and said.
+
+    Parameters
+    ----------
+    accel_path : str or os.PathLike
+        The accelerometer log.
+    gps_path : str or os.PathLike, optional
+        A GPS CSV or GPX file on the same clock.
+    sensor : str
+        Name of the output channel (the sensor's place in the car, as in
+        the FRF: ``body``, ``rear_axle``, ``front_axle``).
+    accel_units : {"auto", "m/s2", "g"}
+        Unit of the accelerations.
+    time_unit : {"auto", "s", "ms", "us", "ns"}
+        Unit of numeric times.
+    rate_hz : float, optional
+        Output sampling rate (Hz); the log's own median rate, rounded, when
+        omitted.
+    max_gap_s : float
+        Longest gap bridged by interpolation (s).
+    min_stretch_s : float
+        Shortest stretch kept (s).
+
+    Returns
+    -------
+    ImportedLog
+        The recordings, with notes and warnings.
+
+    Raises
+    ------
+    InputError
+        For a file that cannot be read or understood, options out of range,
+        a GPS track on another clock, or no stretch long enough.
+    """
+    from .orientation import vertical_acceleration
+    from .plausibility import recording_warnings
+    from .resampling import (
+        bridged_gaps,
+        bridged_intervals,
+        nice_rate,
+        sort_samples,
+        split_at_gaps,
+        uniform,
+    )
+
+    if not sensor or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", sensor) or sensor in (
+        "time", "speed", "distance", "lat", "lon"
+    ):  # fmt: skip
+        raise InputError(
+            f"sensor={sensor!r}: a column name of letters, digits and '_' other than time, "
+            "speed, distance, lat, lon is required (such as body).",
+            parameter="sensor",
+        )
+    for key, value in (("rate_hz", rate_hz), ("max_gap_s", max_gap_s)):
+        if value is not None and not (np.isfinite(value) and value > 0):
+            raise InputError(f"{key}={value!r}: a finite value > 0 is required.", parameter=key)
+    raw = read_accel_log(accel_path, time_unit=time_unit, accel_units=accel_units)
+    notes = list(raw.notes)
+    k = raw.accel_m_s2.shape[0]  # the gyroscope's rows, if any, follow the accelerometer's
+    values = raw.accel_m_s2
+    if raw.gyro_rad_s is not None:
+        values = np.vstack([values, raw.gyro_rad_s])
+    t, accel, sort_note = sort_samples(raw.time_s, values)
+    if sort_note:
+        notes.append(sort_note)
+    origin_s = float(t[0])
+    origin = (
+        datetime.fromtimestamp(origin_s, tz=timezone.utc).isoformat().replace("+00:00", "Z")
+        if raw.absolute
+        else f"{origin_s:g} s"
+    )
+    t = t - origin_s  # seconds since the first sample: exact steps, whatever the epoch
+    track = None
+    if gps_path is not None:
+        from .gps import read_gps
+
+        track = read_gps(gps_path, time_unit=time_unit, origin_s=origin_s)
+        notes.extend(track.notes)
+        if track.absolute != raw.absolute:
+            kinds = {True: "absolute (dates or epoch)", False: "relative"}
+            raise InputError(
+                f"{track.source}: its times are {kinds[track.absolute]}, those of {raw.source} "
+                f"{kinds[raw.absolute]}; the GPS track must be on the accelerometer's clock."
+            )
+        lo, hi = max(t[0], track.time_s[0]), min(t[-1], track.time_s[-1])
+        if not hi > lo:
+            raise InputError(
+                f"{track.source}: the GPS track ({_span(track.time_s + origin_s, raw.absolute)}) "
+                f"does not overlap {raw.source} ({_span(t + origin_s, raw.absolute)}); they must "
+                "be on one clock."
+            )
+        inside = (t >= track.time_s[0]) & (t <= track.time_s[-1])
+        if not inside.all():
+            notes.append(
+                f"{int((~inside).sum())} accelerometer samples outside the GPS track's time "
+                "left out"
+            )
+            t, accel = t[inside], accel[:, inside]
+    pieces, gap_note = split_at_gaps(t, max_gap_s)
+    if gap_note:
+        notes.append(gap_note)
+    bridged = [bridged_gaps(t[sl]) for sl in pieces if sl.stop - sl.start > 3]
+    count = sum(c for c, _ in bridged)
+    if count:
+        longest = max(g for c, g in bridged if c)
+        notes.append(
+            f"{count} gap{'s' if count > 1 else ''} of dropped samples (up to {longest:.3g} s) "
+            "bridged by straight lines"
+        )
+    fs_in = 1.0 / float(np.median(np.diff(t)))
+    rate = nice_rate(fs_in) if rate_hz is None else float(rate_hz)
+    notes.append(
+        f"resampled from a median {fs_in:.4g} Hz to a uniform {rate:g} Hz"
+        + (" (anti-aliased)" if rate < fs_in * 0.999 else "")
+    )
+    recordings, short, vertical_notes = [], [], []
+    distance_of = None if track is None else track.distance_function()
+    for sl in pieces:
+        span = t[sl][-1] - t[sl][0]
+        if span < min_stretch_s:
+            short.append(span)
+            continue
+        tu, au = uniform(t[sl], accel[:, sl], rate)
+        gyro = au[k:] if au.shape[0] > k else None
+        vertical, note = vertical_acceleration(au[:k], rate, gyro_rad_s=gyro)
+        vertical_notes.append(note)
+        kwargs = {}
+        if track is not None:
+            on = track.on(tu)
+            kwargs = dict(
+                speed_m_s=on.speed_m_s,
+                distance_m=distance_of(tu),
+                lat_deg=on.lat_deg,
+                lon_deg=on.lon_deg,
+            )
+        kwargs["bridged_s"] = bridged_intervals(t[sl])  # no measurement there
+        recordings.append(Recording(tu, {sensor: vertical}, source=raw.source, **kwargs))
+    if short:
+        notes.append(
+            f"{len(short)} stretch{'es' if len(short) > 1 else ''} between gaps shorter than "
+            f"{min_stretch_s:g} s left out ({', '.join(f'{s:.3g} s' for s in short)})"
+        )
+    if not recordings:
+        raise InputError(
+            f"{raw.source}: no stretch of at least {min_stretch_s:g} s without a gap longer than "
+            f"{max_gap_s:g} s; nothing to import."
+        )
+    notes.extend(sorted(set(vertical_notes)))
+    warnings = []
+    for rec in recordings:
+        warnings.extend(w for w in recording_warnings(rec) if w not in warnings)
+    return ImportedLog(tuple(recordings), tuple(notes), tuple(warnings), origin)
+
+
+def _span(t: np.ndarray, absolute: bool) -> str:
+    if absolute:
+        a, b = (
+            datetime.fromtimestamp(float(x), tz=timezone.utc).strftime("%Y-%m-%d %H:%M:%S")
+            for x in (t[0], t[-1])
+        )
+        return f"{a} to {b} UTC"
+    return f"{t[0]:g} to {t[-1]:g} s"
+
+
+def output_paths(out, count: int) -> list[Path]:
+    """Where the recordings of an import go: ``out`` itself, or ``out_1``, ``out_2``, ... .
+
+    A log split at gaps gives several recordings; they are written beside
+    ``out`` with ``_1``, ``_2``, ... before its suffix (``drive.csv`` ->
+    ``drive_1.csv``), and ``out`` itself is not written.
+
+    Parameters
+    ----------
+    out : str or os.PathLike
+        The output file asked for.
+    count : int
+        Number of recordings.
+
+    Returns
+    -------
+    list of pathlib.Path
+        One path per recording.
+    """
+    p = Path(out)
+    if count == 1:
+        return [p]
+    return [p.with_name(f"{p.stem}_{k + 1}{p.suffix}") for k in range(count)]

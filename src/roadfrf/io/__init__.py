@@ -1,0 +1,42 @@
+"""Files: recording, profile and IRI tables, FRF and hump files, Parquet, atomic writes.
+
+Modules: :mod:`~roadfrf.io.tables` (the CSVs of method.md section 9),
+:mod:`~roadfrf.io.frffile` (the ``.frf`` file and its UFF export),
+:mod:`~roadfrf.io.humpfile` (a measured hump's shape),
+:mod:`~roadfrf.io.formats` (Parquet and provenance),
+:mod:`~roadfrf.io.text` (text files read with their checks) and
+:mod:`~roadfrf.io.atomic` (writes that leave nothing half-written).
+"""
+
+from .frffile import load_frf, save_frf
+from .tables import (
+    IRI_POSITION_COLUMNS,
+    RECORDING_COLUMNS,
+    TIME_TOLERANCE,
+    iri_columns,
+    profile_columns,
+    read_profile,
+    read_recording,
+    read_wheel_paths,
+    write_iri,
+    write_profile,
+    write_recording,
+    write_table,
+)
+
+__all__ = [
+    "IRI_POSITION_COLUMNS",
+    "RECORDING_COLUMNS",
+    "TIME_TOLERANCE",
+    "iri_columns",
+    "load_frf",
+    "profile_columns",
+    "read_profile",
+    "read_recording",
+    "read_wheel_paths",
+    "save_frf",
+    "write_iri",
+    "write_profile",
+    "write_recording",
+    "write_table",
+]

@@ -1,0 +1,14 @@
+"""The model: the car (its matrices, modes and contacts), its FRF, roads and hump shapes.
+
+Modules: :mod:`~roadfrf.model.vehicle` (quarter, half and full car; their
+matrices and modes), :mod:`~roadfrf.model.frf` (analytic FRFs and the FRF
+object every stage passes on), :mod:`~roadfrf.model.roads` (the hump of
+method.md Eq. 18, ISO 8608 roads, profile PSD and class) and
+:mod:`~roadfrf.model.hump_shapes` (cosine, trapezoid and measured humps).
+Nothing here depends on a later stage.
+"""
+
+from .frf import FRF, model_frf
+from .vehicle import FullCar, HalfCar, QuarterCar, VehicleMatrices, modes
+
+__all__ = ["FRF", "FullCar", "HalfCar", "QuarterCar", "VehicleMatrices", "model_frf", "modes"]
