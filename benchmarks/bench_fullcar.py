@@ -45,10 +45,10 @@ from roadfrf.assessment.accuracy import (
     relative_error,
     wheel_paths_wiener_bound,
 )
+from roadfrf.assessment.intervals import with_wheel_paths_interval
 from roadfrf.assessment.iri_paths import iri_wheel_paths
 from roadfrf.calibration.fullcar_fit import calibrate_full_car
 from roadfrf.estimation.kernel import pad_length
-from roadfrf.estimation.posterior_paths import with_wheel_paths_interval
 from roadfrf.estimation.wheel_paths import estimate_wheel_paths
 from roadfrf.model.frf import model_frf
 from roadfrf.model.vehicle import FullCar

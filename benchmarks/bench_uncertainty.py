@@ -42,10 +42,10 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from roadfrf.assessment.golden_car import IRI_SPEED_M_S, golden_car_state_space
+from roadfrf.assessment.intervals import central_interval, iri_draws
 from roadfrf.assessment.roughness import iri
+from roadfrf.assessment.stretches import stretch_iri
 from roadfrf.estimation.pipeline import estimate
-from roadfrf.estimation.posterior import central_interval, iri_draws
-from roadfrf.estimation.stretches import stretch_iri
 from roadfrf.model.frf import model_frf
 from roadfrf.model.roads import iso8608_road
 

@@ -9,18 +9,14 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+from roadfrf.assessment.intervals import iri_interval
 from roadfrf.calibration.halfcar_fit import fit_halfcar, halfcar_from_theta
 from roadfrf.calibration.passes import hump_data, quiet_noise_power
-from roadfrf.calibration.uncertainty import (
-    ParameterCovariance,
-    calibration_modes,
-    halfcar_covariance,
-    halfcar_theta,
-)
+from roadfrf.calibration.uncertainty import ParameterCovariance, halfcar_covariance, halfcar_theta
 from roadfrf.errors import FileFormatError, InputError
+from roadfrf.estimation.calibration_modes import calibration_modes
 from roadfrf.estimation.kernel import invert_block
 from roadfrf.estimation.pipeline import estimate
-from roadfrf.estimation.posterior import iri_interval
 from roadfrf.io.frffile import frf_to_json, load_frf, save_frf
 from roadfrf.model.frf import FRF, ModelResponse
 from roadfrf.model.roads import iso8608_road

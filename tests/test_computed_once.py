@@ -17,8 +17,9 @@ from numpy.testing import assert_allclose, assert_array_equal
 from scipy.integrate import cumulative_trapezoid
 
 import roadfrf.estimation.posterior
-from roadfrf.calibration.uncertainty import ParameterCovariance, calibration_modes, halfcar_theta
+from roadfrf.calibration.uncertainty import ParameterCovariance, halfcar_theta
 from roadfrf.errors import InputError
+from roadfrf.estimation.calibration_modes import calibration_modes
 from roadfrf.estimation.ends import (
     _legendre_rows,
     detrend,

@@ -7,19 +7,18 @@ import pytest
 import scipy.fft
 from numpy.testing import assert_allclose
 
-from roadfrf.assessment.roughness import iri
-from roadfrf.cli.main import main
-from roadfrf.errors import InputError
-from roadfrf.estimation.pipeline import estimate
-from roadfrf.estimation.posterior import (
-    Posterior,
+from roadfrf.assessment.intervals import (
     central_interval,
-    error_spectrum,
     iri_draws,
     iri_interval,
     with_iri_interval,
 )
-from roadfrf.estimation.stretches import stretch_iri
+from roadfrf.assessment.roughness import iri
+from roadfrf.assessment.stretches import stretch_iri
+from roadfrf.cli.main import main
+from roadfrf.errors import InputError
+from roadfrf.estimation.pipeline import estimate
+from roadfrf.estimation.posterior import Posterior, error_spectrum
 from roadfrf.io.frffile import save_frf
 from roadfrf.io.tables import write_recording
 from roadfrf.model.frf import model_frf

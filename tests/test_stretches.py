@@ -13,6 +13,7 @@ import pytest
 from numpy.testing import assert_allclose, assert_array_equal
 
 from roadfrf.assessment.roughness import iri
+from roadfrf.assessment.stretches import stretch_iri
 from roadfrf.errors import InputError
 from roadfrf.estimation.stretches import (
     MIN_SPEED_M_S,
@@ -20,7 +21,6 @@ from roadfrf.estimation.stretches import (
     join_profiles,
     min_stretch_s,
     moving_stretches,
-    stretch_iri,
     sub_recording,
 )
 from roadfrf.records import Diagnostics, Profile, Recording, travel_m

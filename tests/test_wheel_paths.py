@@ -382,7 +382,7 @@ def test_cli_report_has_ordered_two_path_intervals(cli_run):
 
 
 def test_two_path_interval_columns(drive):
-    from roadfrf.estimation.posterior_paths import with_wheel_paths_interval
+    from roadfrf.assessment.intervals import with_wheel_paths_interval
     from roadfrf.estimation.wheel_paths import estimate_wheel_paths
 
     rec, truth = drive

@@ -19,7 +19,10 @@ the file lines that make it. Exit status 1 when a cycle is found, else 0.
 
 from __future__ import annotations
 
+import importlib.util
 import sys
+from functools import cache
+from pathlib import Path
 
 import grimp
 
@@ -53,6 +56,19 @@ def layer_of(module: str, package: str) -> int | None:
     raise SystemExit(f"{module}: its stage {parts[1]!r} is not in LAYERS of {__file__}")
 
 
+@cache
+def _source_lines(module: str) -> list[str]:
+    """The source lines of a module of the package."""
+    spec = importlib.util.find_spec(module)
+    return Path(spec.origin).read_text(encoding="utf-8").splitlines()
+
+
+def _indented(module: str, line_number: int) -> bool:
+    """Whether a module's import at ``line_number`` is inside a function or class."""
+    line = _source_lines(module)[line_number - 1]
+    return line != line.lstrip()
+
+
 def back_imports(graph, package: str) -> list[str]:
     """Every import of a later stage by an earlier one, as one line each."""
     found = []
@@ -65,13 +81,13 @@ def back_imports(graph, package: str) -> list[str]:
             if there is None or there <= here:
                 continue
             for detail in graph.get_import_details(importer=importer, imported=imported):
-                line = detail["line_contents"]
-                lazy = line != line.lstrip()
+                number = detail["line_number"]
+                lazy = _indented(importer, number)
                 if lazy and imported.split(".")[1] in LAZY_FROM_ANYWHERE:
                     continue
                 found.append(
-                    f"{importer} line {detail['line_number']} imports {imported}, a later stage:"
-                    f" {line.strip()}"
+                    f"{importer} line {number} imports {imported}, a later stage:"
+                    f" {detail['line_contents'].strip()}"
                 )
     return found
 

@@ -185,8 +185,8 @@ class WheelPathsIRIReport:
 
 def _one_path(distance_m, elevation_m, segment_m, options):
     """One path's report: :func:`roadfrf.iri`, by stretches where it has no estimate."""
-    from ..estimation.stretches import stretch_iri
     from .roughness import iri
+    from .stretches import stretch_iri
 
     if np.all(np.isfinite(elevation_m)):
         return iri(distance_m, elevation_m, segment_m=segment_m, **options)

@@ -474,7 +474,7 @@ def _cmd_estimate(args) -> int:
         profile = dataclasses.replace(profile, lat_deg=rec.lat_deg, lon_deg=rec.lon_deg)
     table = positions = None
     if report is not None:  # computed before anything is written, so a failure leaves nothing
-        from ..estimation.stretches import stretch_iri
+        from ..assessment.stretches import stretch_iri
 
         try:
             if profile.is_two_track:  # two wheel paths: their IRI and MRI (assessment.iri_paths)
@@ -497,7 +497,7 @@ def _cmd_estimate(args) -> int:
         except InputError as exc:
             raise InputError(f"--report {args.report}: {_lower_first(str(exc))}") from None
         if profile.is_two_track and hasattr(profile.posterior, "draw_paths"):
-            from ..estimation.posterior_paths import (
+            from ..assessment.intervals import (
                 with_wheel_paths_interval,
             )  # iri_left_low ... mri_high
 
@@ -510,7 +510,7 @@ def _cmd_estimate(args) -> int:
                 level=args.interval,
             )
         elif profile.posterior is not None and not profile.is_two_track:  # iri_low, iri_high
-            from ..estimation.posterior import with_iri_interval
+            from ..assessment.intervals import with_iri_interval
 
             table = with_iri_interval(
                 table,

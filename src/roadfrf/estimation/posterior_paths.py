@@ -50,7 +50,6 @@ truth in 87.5, 85.4 and 83.3 % of the same segments (MRI short of 85 %).
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,17 +57,13 @@ import scipy.fft
 
 from .posterior import (
     DEFAULT_DRAWS,
-    DEFAULT_LEVEL,
     Posterior,
     _count,
     _draw_grid,
     _on_draw_grid,
-    _report_mismatch,
-    central_interval,
-    iri_draws,
 )
 
-__all__ = ["WheelPathsPosterior", "wheel_paths_posterior", "with_wheel_paths_interval"]
+__all__ = ["WheelPathsPosterior", "wheel_paths_posterior"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -212,59 +207,3 @@ def wheel_paths_posterior(paths_m: np.ndarray, inversion, speed_m_s: float, fs_h
         right=Posterior(mean_m=paths_m[1], error_psd_m2_cyc_m=np.real(G[1, 1]), **common),
         cross_psd_m2_cyc_m=G[0, 1],
     )
-
-
-def with_wheel_paths_interval(
-    report,
-    distance_m,
-    posterior: WheelPathsPosterior,
-    *,
-    last_segment: str = "merge",
-    n_draws: int = DEFAULT_DRAWS,
-    seed=0,
-    level: float = DEFAULT_LEVEL,
-):
-    """A two-path IRI report with the central intervals of each path's IRI and of MRI.
-
-    ``n_draws`` joint draws of both paths (:meth:`WheelPathsPosterior.draw_paths`),
-    the IRI of each path of each draw in the report's segments
-    (:func:`roadfrf.estimation.posterior.iri_draws`), MRI per draw their mean, and the
-    quantiles ``(1 -+ level) / 2`` of each.
-
-    Parameters
-    ----------
-    report : roadfrf.assessment.iri_paths.WheelPathsIRIReport
-        The estimate's report, made with the same ``last_segment``.
-    distance_m : array_like, shape (n,)
-        Distance of the estimate's samples (m).
-    posterior : WheelPathsPosterior
-        The estimate's joint posterior.
-    last_segment : {"merge", "keep", "drop"}
-        The rule the report was made with.
-    n_draws : int
-        Joint draws.
-    seed : int or numpy.random.Generator
-        Source of the draws.
-    level : float
-        Probability of the intervals, in (0, 1).
-
-    Returns
-    -------
-    roadfrf.assessment.iri_paths.WheelPathsIRIReport
-        The report with ``iri_left_low_m_km`` ... ``mri_high_m_km`` and
-        ``interval_level`` set.
-    """
-    draws = posterior.draw_paths(n_draws, seed)
-    values = [
-        iri_draws(distance_m, d, segment_m=report.segment_m, last_segment=last_segment)
-        for d in draws
-    ]
-    if values[0].shape[1] != len(report):
-        raise _report_mismatch(len(report), values[0].shape[1])
-    fields = {}
-    for name, v in (("iri_left", values[0]), ("iri_right", values[1])):
-        fields[f"{name}_low_m_km"], fields[f"{name}_high_m_km"] = central_interval(v, level)
-    fields["mri_low_m_km"], fields["mri_high_m_km"] = central_interval(
-        0.5 * (values[0] + values[1]), level
-    )
-    return dataclasses.replace(report, interval_level=float(level), **fields)
