@@ -22,7 +22,7 @@ from roadfrf.estimation.kernel import pad_length
 from roadfrf.model.frf import model_frf
 from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import HalfCar
-from roadfrf.simulation.response import simulate_drive, simulate_hump
+from roadfrf.simulation.recordings import simulate_drive, simulate_hump
 
 PAPER_CAR = HalfCar.paper()
 FS_HZ = 400.0

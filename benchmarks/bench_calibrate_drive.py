@@ -31,7 +31,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from roadfrf.calibration.dispatch import calibrate
-from roadfrf.calibration.find_humps import calibrate_drive
+from roadfrf.calibration.drive_fit import calibrate_drive
 from roadfrf.calibration.reference import calibrate_reference
 from roadfrf.errors import InputError
 from roadfrf.estimation.pipeline import estimate
@@ -40,7 +40,7 @@ from roadfrf.model.hump_shapes import CosineHump, TrapezoidHump
 from roadfrf.model.roads import iso8608_road, level_ends
 from roadfrf.model.vehicle import HalfCar
 from roadfrf.simulation.drives import simulate_road_drive
-from roadfrf.simulation.response import simulate_drive
+from roadfrf.simulation.recordings import simulate_drive
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import CASES, HUMP_H_M, HUMP_L_M, bound, drive, errors, humps, table  # noqa: E402

@@ -18,7 +18,7 @@ import warnings
 
 import numpy as np
 
-from roadfrf.calibration.find_humps import calibrate_drive
+from roadfrf.calibration.drive_fit import calibrate_drive
 from roadfrf.errors import InputError
 from roadfrf.model.frf import output_frf
 from roadfrf.model.hump_shapes import CosineHump, TrapezoidHump

@@ -30,7 +30,7 @@ from roadfrf.estimation.pipeline import estimate_profile
 from roadfrf.model.frf import model_frf
 from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import HalfCar
-from roadfrf.simulation.response import simulate_drive
+from roadfrf.simulation.recordings import simulate_drive
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import SENSOR_CASES, table  # noqa: E402

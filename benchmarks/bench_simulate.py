@@ -32,7 +32,8 @@ import scipy.signal
 from roadfrf.model.frf import output_frf
 from roadfrf.model.roads import hump_contacts
 from roadfrf.model.vehicle import HalfCar
-from roadfrf.simulation.response import newmark_step_by_step, simulate_hump, simulate_response
+from roadfrf.simulation.recordings import simulate_hump
+from roadfrf.simulation.response import newmark_step_by_step, simulate_response
 
 sys.path.insert(0, __file__.rsplit("/", 1)[0])
 from _scenario import best_time  # noqa: E402

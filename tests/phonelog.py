@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from datetime import datetime, timezone
 
 import numpy as np
-import pyproj
+import pytest
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
@@ -165,6 +165,7 @@ def simulate_phone_drive(
     north = np.cumsum(ds * np.cos(heading))
     east += rng.normal(0, gps_noise_m, east.shape)
     north += rng.normal(0, gps_noise_m, north.shape)
+    pyproj = pytest.importorskip("pyproj", reason="a GPS track needs pyproj (the field extra)")
     geod = pyproj.Geod(ellps="WGS84")
     lon, lat, _ = geod.fwd(
         np.full(t_gps.size, START[1]),

@@ -636,12 +636,13 @@ def test_report_into_a_read_only_folder_writes_no_profile(good, tmp_path, capsys
 def test_out_dir_that_cannot_be_created(tmp_path, capsys, monkeypatch, command):
     """Whoever runs it (root too): a folder that cannot be made is one sentence, exit 2."""
     import roadfrf.io.atomic
+    import roadfrf.io.targets
 
     def refuse(self, *args, **kwargs):
         raise PermissionError(13, "Permission denied", str(self))
 
     monkeypatch.setattr(roadfrf.io.atomic.Path, "mkdir", refuse)
-    monkeypatch.setattr(roadfrf.io.atomic.os, "access", lambda *a, **k: command == "simulate")
+    monkeypatch.setattr(roadfrf.io.targets.os, "access", lambda *a, **k: command == "simulate")
     if command == "simulate":
         argv = ["simulate", "hump", "--speeds", "20,11", "--out-dir", tmp_path / "ro" / "sub"]
     else:

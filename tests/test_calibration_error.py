@@ -14,14 +14,14 @@ from roadfrf.calibration.halfcar_fit import fit_halfcar, halfcar_from_theta
 from roadfrf.calibration.passes import hump_data, quiet_noise_power
 from roadfrf.calibration.uncertainty import ParameterCovariance, halfcar_covariance, halfcar_theta
 from roadfrf.errors import FileFormatError, InputError
+from roadfrf.estimation.blocks import invert_block
 from roadfrf.estimation.calibration_modes import calibration_modes
-from roadfrf.estimation.kernel import invert_block
 from roadfrf.estimation.pipeline import estimate
 from roadfrf.io.frffile import frf_to_json, load_frf, save_frf
 from roadfrf.model.frf import FRF, ModelResponse
 from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import HalfCar
-from roadfrf.simulation.response import simulate_drive, simulate_hump
+from roadfrf.simulation.recordings import simulate_drive, simulate_hump
 
 SENSORS = ("body", "rear_axle", "front_axle")
 #: The paper's car per kg of body mass, as theta (the tyres' damping, zero, left out).

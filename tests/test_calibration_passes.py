@@ -13,7 +13,8 @@ import pytest
 from numpy.testing import assert_allclose
 
 import roadfrf
-from roadfrf.calibration.find_humps import calibrate_drive, find_humps
+from roadfrf.calibration.drive_fit import calibrate_drive
+from roadfrf.calibration.find_humps import find_humps
 from roadfrf.calibration.halfcar_fit import halfcar_from_theta
 from roadfrf.calibration.reference import calibrate_reference
 from roadfrf.calibration.verdict import judge_fit
@@ -27,7 +28,7 @@ from roadfrf.model.roads import hump_elevation, iso8608_road, level_ends
 from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Recording
 from roadfrf.simulation.drives import simulate_road_drive
-from roadfrf.simulation.response import simulate_drive, simulate_hump
+from roadfrf.simulation.recordings import simulate_drive, simulate_hump
 
 CAR = HalfCar.paper()
 L = CAR.wheelbase_m
@@ -361,7 +362,7 @@ def test_the_channel_ratios_see_the_road_without_the_humps(hump_drive):
     """The drive less the passes' predicted response is the same drive over the
     road without its humps (noise-free drives: the noise is a fraction of each
     channel's spread, humps or not)."""
-    from roadfrf.calibration.find_humps import _without_humps
+    from roadfrf.calibration.drive_fit import _without_humps
 
     _, search = calibrate_drive(hump_drive, wheelbase_m=L, hump_shape=HUMP)  # passes timed
     names = list(search.sensors)

@@ -28,7 +28,7 @@ from roadfrf.cli.main import main
 from roadfrf.io.frffile import load_frf
 from roadfrf.io.tables import read_recording
 from roadfrf.model.frf import ModalResponse, ModelResponse
-from roadfrf.model.vehicle import modes
+from roadfrf.model.state_space import modes
 
 GEOMETRY = ["--wheelbase", "3.2", "--hump-height", "0.02", "--hump-length", "0.5"]
 SPEED_M_S = 10.0

@@ -19,6 +19,7 @@ from scipy.integrate import cumulative_trapezoid
 import roadfrf.estimation.posterior
 from roadfrf.calibration.uncertainty import ParameterCovariance, halfcar_theta
 from roadfrf.errors import InputError
+from roadfrf.estimation.blocks import invert_block
 from roadfrf.estimation.calibration_modes import calibration_modes
 from roadfrf.estimation.ends import (
     _legendre_rows,
@@ -27,14 +28,14 @@ from roadfrf.estimation.ends import (
     moving_ends,
     statistics_window,
 )
-from roadfrf.estimation.kernel import invert_block, pad_length
+from roadfrf.estimation.kernel import pad_length
 from roadfrf.estimation.pipeline import TAPERED_WARNING, estimate
 from roadfrf.estimation.posterior import posterior_from_inversion
 from roadfrf.model.frf import FRF, ModelResponse, model_frf
 from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Recording, travel_m
-from roadfrf.simulation.response import simulate_drive
+from roadfrf.simulation.recordings import simulate_drive
 
 FS = 400.0
 SENSORS = ("body", "rear_axle", "front_axle")

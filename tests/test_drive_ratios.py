@@ -15,7 +15,7 @@ from roadfrf.model.frf import output_frf
 from roadfrf.model.hump_shapes import CosineHump
 from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import HalfCar
-from roadfrf.simulation.response import simulate_drive, simulate_hump
+from roadfrf.simulation.recordings import simulate_drive, simulate_hump
 
 CAR = HalfCar.paper()
 

@@ -10,16 +10,11 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import roadfrf.io.atomic as files
+import roadfrf.io.signals as signals
 from roadfrf.errors import InputError, RoadFRFError
-from roadfrf.io.atomic import (
-    Interrupted,
-    OutputSet,
-    atomic_path,
-    atomic_write,
-    check_folder,
-    check_target,
-    make_folder,
-)
+from roadfrf.io.atomic import OutputSet, atomic_path, atomic_write, make_folder
+from roadfrf.io.signals import Interrupted
+from roadfrf.io.targets import check_folder, check_target
 
 OLD = "old\n"
 
@@ -193,7 +188,7 @@ def test_interruption_while_committing_is_held_back_until_done(tmp_path, monkeyp
 
     def replace_and_signal(src, dst):
         real(src, dst)
-        files._on_signal(15, None)  # the handler, as if SIGTERM arrived here
+        signals._on_signal(15, None)  # the handler, as if SIGTERM arrived here
 
     monkeypatch.setattr(files.os, "replace", replace_and_signal)
     with pytest.raises(Interrupted) as info:

@@ -19,6 +19,7 @@ from numpy.testing import assert_allclose
 import roadfrf
 from roadfrf.assessment.accuracy import EVALUATION_BAND_M, relative_error
 from roadfrf.calibration.fullcar_fit import calibrate_full_car, hump_under
+from roadfrf.calibration.verdict import UnexplainedData
 from roadfrf.cli.main import main
 from roadfrf.errors import InputError
 from roadfrf.model.frf import model_frf
@@ -178,3 +179,47 @@ def test_python_calibrate_takes_a_full_cars_files(tmp_path, passes):
             hump_length_m=0.5,
             method="direct",
         )
+
+
+def test_a_full_car_that_does_not_explain_its_passes_is_refused(passes):
+    # The same verdict as the half car's: the residual against the noise of the passes' still
+    # parts. The true hump (2 cm) leaves about the noise; a 7 cm hump given for it, hundreds.
+    recs, under = passes
+    geometry = dict(wheelbase_m=CAR.wheelbase_m, hump_length_m=0.5)
+    good = calibrate_full_car(recs, under, hump_height_m=0.02, **geometry)
+    assert good.info["verdict"]["accepted"]
+    assert 0.8 < good.info["verdict"]["residual_ratio"] < 1.3
+    with pytest.raises(UnexplainedData, match="does not explain") as refused:
+        calibrate_full_car(recs, under, hump_height_m=0.07, **geometry)
+    assert refused.value.verdict.residual_ratio > 20
+    forced = calibrate_full_car(recs, under, hump_height_m=0.07, force=True, **geometry)
+    assert not forced.info["verdict"]["accepted"]
+    # roadfrf.calibrate hands force to the full car's fit as to every other
+    with pytest.raises(UnexplainedData):
+        roadfrf.calibrate(recs, hump_height_m=0.07, **geometry)
+    assert not roadfrf.calibrate(recs, hump_height_m=0.07, force=True, **geometry).info[
+        "verdict"
+    ]["accepted"]
+
+
+def test_cli_refuses_a_full_car_its_verdict_refuses_unless_forced(tmp_path, capsys):
+    humps = tmp_path / "humps"
+    sim = ["simulate", "hump", "--car", "full", "--fs", "200", "--seed", "2"]
+    assert main([*sim, "--speeds", "20,11,5", "--out-dir", str(humps / "full")]) == 0
+    assert (
+        main([*sim, "--speeds", "12", "--under", "left,right", "--out-dir", str(humps / "one")])
+        == 0
+    )
+    files = sorted(str(p) for p in humps.rglob("*.csv"))
+    out = tmp_path / "car.frf"
+    argv = ["calibrate", *files, "--wheelbase", str(FullCar().wheelbase_m)]
+    argv += ["--hump-height", "0.07", "--hump-length", "0.5", "--out", str(out)]
+    capsys.readouterr()
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "does not explain" in err[0] and "--force" in err[0]
+    assert not out.exists()
+    assert main([*argv, "--force"]) == 0
+    err = capsys.readouterr().err
+    assert "warning: written with --force" in err
+    assert json.loads(out.read_text())["info"]["verdict"]["accepted"] is False

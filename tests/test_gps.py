@@ -14,8 +14,9 @@ import pytest
 from numpy.testing import assert_allclose
 
 from phonelog import EPOCH_MS, MOVING_PLAN, STOPS_PLAN, simulate_phone_drive, write_gps_csv
+from roadfrf.assessment.report import segment_positions
 from roadfrf.errors import FileFormatError
-from roadfrf.field.gps import read_gps, segment_positions
+from roadfrf.field.gps import read_gps
 
 
 @pytest.fixture(scope="module", params=["moving", "stops"])

@@ -20,7 +20,7 @@ from roadfrf.errors import InputError
 from roadfrf.io.frffile import load_frf, save_frf
 from roadfrf.model.frf import hermite_basis, output_frf
 from roadfrf.model.vehicle import HalfCar
-from roadfrf.simulation.response import simulate_hump
+from roadfrf.simulation.recordings import simulate_hump
 
 GEOMETRY = dict(wheelbase_m=3.2, hump_height_m=0.02, hump_length_m=0.5)
 #: method.md section 2: damped poles |s| / 2 pi (Hz) and damping ratios of the paper's car.

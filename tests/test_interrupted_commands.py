@@ -23,6 +23,7 @@ import pytest
 
 import roadfrf.io.atomic as files
 from roadfrf.cli.main import main
+from roadfrf.io.signals import Interrupted
 
 OLD = "old output\n"
 GEOMETRY = ["--wheelbase", "3.2", "--hump-height", "0.02", "--hump-length", "0.5"]
@@ -85,7 +86,7 @@ STEPS = {
 ERRORS = {
     "OSError": lambda: OSError(28, "No space left on device"),
     "KeyboardInterrupt": KeyboardInterrupt,
-    "SIGTERM": lambda: files.Interrupted(signal.SIGTERM),
+    "SIGTERM": lambda: Interrupted(signal.SIGTERM),
 }
 
 

@@ -22,7 +22,7 @@ from roadfrf.estimation.pipeline import estimate, estimate_profile
 from roadfrf.model.frf import model_frf
 from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import HalfCar
-from roadfrf.simulation.response import simulate_drive
+from roadfrf.simulation.recordings import simulate_drive
 
 SENSORS = ("body", "rear_axle", "front_axle")
 FS_HZ = 400.0

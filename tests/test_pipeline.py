@@ -14,7 +14,7 @@ from roadfrf.model.frf import model_frf
 from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Recording
-from roadfrf.simulation.response import simulate_drive
+from roadfrf.simulation.recordings import simulate_drive
 
 FS = 400.0
 

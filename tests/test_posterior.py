@@ -24,7 +24,7 @@ from roadfrf.io.tables import write_recording
 from roadfrf.model.frf import model_frf
 from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import HalfCar
-from roadfrf.simulation.response import simulate_drive
+from roadfrf.simulation.recordings import simulate_drive
 
 FS_HZ = 400.0  # simulate_drive's default rate
 SENSOR_CASES = {"A": ("body", "rear_axle", "front_axle"), "D": ("body",)}

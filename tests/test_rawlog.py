@@ -38,15 +38,9 @@ from phonelog import (
     write_gpx,
 )
 from roadfrf.errors import FileFormatError, InputError
+from roadfrf.field.accel import G_M_S2, accel_columns, read_accel_log
 from roadfrf.field.logimport import import_log, output_paths
-from roadfrf.field.rawlog import (
-    G_M_S2,
-    accel_columns,
-    normalise,
-    read_accel_log,
-    read_table,
-    time_in_seconds,
-)
+from roadfrf.field.rawlog import normalise, read_table, time_in_seconds
 
 
 @pytest.fixture(scope="module")

@@ -13,9 +13,18 @@ from roadfrf.calibration.passes import hump_data
 from roadfrf.cli.main import main
 from roadfrf.errors import InputError
 from roadfrf.model.frf import hermite_basis
-from roadfrf.simulation.response import simulate_hump
+from roadfrf.simulation.recordings import simulate_hump
 from roadfrf.study import PAPER_EPS, READINGS, Reading, Scenario, reproduce_readings, run_study
 from roadfrf.study import readings as R
+from roadfrf.study.readings_records import (
+    _window,
+    hump_spectra,
+    noise_levels,
+    noisy_drive,
+    noisy_humps,
+    unit_noise,
+)
+from roadfrf.study.readings_run import error_forms, run_readings
 from roadfrf.study.scenario import hump_tests, offline_drive
 
 # The paper's scenario with its smallest hump case (two speeds) and no online drive.
@@ -32,7 +41,7 @@ GEOMETRY = dict(wheelbase_m=3.2, hump_height_m=0.02, hump_length_m=0.5)
 @pytest.fixture(scope="module")
 def humps():
     """The small scenario's hump tests under the study's reading."""
-    return R.noisy_humps(SMALL, BASE)
+    return noisy_humps(SMALL, BASE)
 
 
 # --------------------------------------------------------------------------
@@ -44,7 +53,7 @@ def test_study_reading_reproduces_the_study_records(humps):
     for v, (rec, _) in humps.items():
         for s in rec.sensors:
             np.testing.assert_array_equal(rec.channels[s], study[v].channels[s])
-    rec, truth, _ = R.noisy_drive(SMALL, BASE)
+    rec, truth, _ = noisy_drive(SMALL, BASE)
     drive = offline_drive(SMALL)
     for s in rec.sensors:
         np.testing.assert_array_equal(rec.channels[s], drive.recording.channels[s])
@@ -53,12 +62,12 @@ def test_study_reading_reproduces_the_study_records(humps):
 
 def test_study_reading_takes_the_study_spectra(humps):
     recs = [humps[v][0] for v in (15.0, 11.0)]
-    data = R.hump_spectra(recs, SMALL, BASE)
+    data = hump_spectra(recs, SMALL, BASE)
     ref = hump_data(recs, **GEOMETRY)
     np.testing.assert_array_equal(data.Y, ref.Y)
     np.testing.assert_array_equal(data.R, ref.R)
     # any other FFT length: the same accelerations' spectra, zero-padded
-    padded = R.hump_spectra(recs, SMALL, Reading("x", n_fft="padded"))
+    padded = hump_spectra(recs, SMALL, Reading("x", n_fft="padded"))
     step = padded.n_fft // ref.n_fft
     if padded.n_fft == step * ref.n_fft:
         np.testing.assert_allclose(padded.Y[..., ::step], ref.Y, rtol=1e-9, atol=1e-9)
@@ -66,7 +75,7 @@ def test_study_reading_takes_the_study_spectra(humps):
 
 def test_study_reading_gives_the_study_tables():
     # Same records, FRFs, estimator and Eq. 33: the study's own numbers, to the last bit.
-    readings = R.run_readings(SMALL, [BASE], progress=False)["roadfrf"]
+    readings = run_readings(SMALL, [BASE], progress=False)["roadfrf"]
     study = run_study(SMALL, progress=False)
     for method in ("direct", "shape"):
         for s, eps in study.eps[method]["Case 5"].items():
@@ -81,7 +90,7 @@ def test_study_reading_gives_the_study_tables():
 
 
 def test_noise_definitions_change_the_noise_std():
-    levels = {ref: R.noisy_humps(SMALL, Reading("x", hump_noise=ref)) for ref in R.NOISE_REFERENCES}
+    levels = {ref: noisy_humps(SMALL, Reading("x", hump_noise=ref)) for ref in R.NOISE_REFERENCES}
     for v in (15.0, 11.0):
         record, passed, peak = (levels[ref][v][1] for ref in R.NOISE_REFERENCES)
         # pass RMS > whole-record std (the record is mostly settling); peak above both
@@ -96,16 +105,16 @@ def test_noise_definitions_change_the_noise_std():
             np.testing.assert_allclose(added.std(axis=1), sigma, rtol=0.05)
     t = np.arange(4000) / 400.0
     sig = np.where(t < 1.0, np.sin(2 * np.pi * 5 * t), 0.0)[None]
-    np.testing.assert_allclose(R.noise_levels(sig, t, "record", 0.05, 0.0), 0.05 * sig.std())
-    np.testing.assert_allclose(R.noise_levels(sig, t, "peak", 0.05, 0.0), 0.05, rtol=1e-3)
+    np.testing.assert_allclose(noise_levels(sig, t, "record", 0.05, 0.0), 0.05 * sig.std())
+    np.testing.assert_allclose(noise_levels(sig, t, "peak", 0.05, 0.0), 0.05, rtol=1e-3)
     np.testing.assert_allclose(
-        R.noise_levels(sig, t, "pass", 0.05, 0.0), 0.05 * np.sqrt(0.5), rtol=1e-2
+        noise_levels(sig, t, "pass", 0.05, 0.0), 0.05 * np.sqrt(0.5), rtol=1e-2
     )
 
 
 def test_drive_noise_definition_changes_the_drive_noise():
-    base = R.noisy_drive(SMALL, BASE)
-    peak = R.noisy_drive(SMALL, Reading("x", drive_noise="peak"), base[2])
+    base = noisy_drive(SMALL, BASE)
+    peak = noisy_drive(SMALL, Reading("x", drive_noise="peak"), base[2])
     clean = base[2][0]
     for s in clean.sensors:
         y = clean.channels[s]
@@ -117,7 +126,7 @@ def test_drive_noise_definition_changes_the_drive_noise():
 
 def test_band_limited_noise_has_no_power_above_its_band():
     gen = np.random.default_rng(3)
-    z = R.unit_noise(gen, (2, 40000), "band", 400.0)
+    z = unit_noise(gen, (2, 40000), "band", 400.0)
     np.testing.assert_allclose(z.std(axis=1), 1.0, rtol=1e-12)
     # Welch PSD (Hann segments: no leakage from the record's circular discontinuity);
     # 4th-order Butterworth run forward and back: |H|^4 = 1 / (1 + 2^16)^2 at twice the edge
@@ -125,28 +134,28 @@ def test_band_limited_noise_has_no_power_above_its_band():
     above = np.median(p[:, f > 2 * R.BAND_NOISE_HZ], axis=1)
     below = np.median(p[:, f < R.BAND_NOISE_HZ / 2], axis=1)
     assert np.all(above < 1e-8 * below)
-    white = R.unit_noise(np.random.default_rng(3), (2, 40000), "white", 400.0)
+    white = unit_noise(np.random.default_rng(3), (2, 40000), "white", 400.0)
     np.testing.assert_array_equal(white, np.random.default_rng(3).standard_normal((2, 40000)))
 
 
 def test_settling_time_sets_the_record_length():
-    short = R.noisy_humps(SMALL, Reading("x", hump_decay_s=2.5))[15.0][0]
-    long = R.noisy_humps(SMALL, Reading("x", hump_decay_s=16.0))[15.0][0]
+    short = noisy_humps(SMALL, Reading("x", hump_decay_s=2.5))[15.0][0]
+    long = noisy_humps(SMALL, Reading("x", hump_decay_s=16.0))[15.0][0]
     np.testing.assert_allclose(long.time_s[-1] - short.time_s[-1], 13.5, atol=1.5 / 400)
 
 
 def test_fft_length_and_window(humps):
     recs = [humps[v][0] for v in (15.0, 11.0)]
     n = max(r.time_s.size for r in recs)
-    sizes = {k: R.hump_spectra(recs, SMALL, Reading("x", n_fft=k)).n_fft for k in R.FFT_LENGTHS}
+    sizes = {k: hump_spectra(recs, SMALL, Reading("x", n_fft=k)).n_fft for k in R.FFT_LENGTHS}
     assert sizes["fast"] >= n and sizes["pow2"] >= n and sizes["padded"] >= R.PADDING * n
     assert sizes["pow2"] & (sizes["pow2"] - 1) == 0
-    base = R.hump_spectra(recs, SMALL, BASE)
+    base = hump_spectra(recs, SMALL, BASE)
     for kind in ("exponential", "hann"):
-        windowed = R.hump_spectra(recs, SMALL, Reading("x", window=kind))
+        windowed = hump_spectra(recs, SMALL, Reading("x", window=kind))
         assert windowed.n_fft == base.n_fft
         assert not np.allclose(windowed.Y, base.Y)
-    w = R._window(101, "exponential")
+    w = _window(101, "exponential")
     np.testing.assert_allclose([w[0], w[-1]], [1.0, R.EXPONENTIAL_END])
 
 
@@ -208,9 +217,9 @@ def test_shape_thresholds_change_the_fit():
 
 
 def test_error_forms_are_four_different_judgements():
-    rec, truth, _ = R.noisy_drive(SMALL, BASE)
+    rec, truth, _ = noisy_drive(SMALL, BASE)
     est = truth.elevation_m + 0.001 * np.sin(np.arange(truth.elevation_m.size) / 50.0)
-    forms = R.error_forms(est, truth.elevation_m, SMALL)
+    forms = error_forms(est, truth.elevation_m, SMALL)
     assert list(forms) == list(R.ERROR_FORMS)
     assert len({round(v, 12) for v in forms.values()}) == 4
 

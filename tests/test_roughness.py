@@ -403,12 +403,21 @@ def test_plot_draws_segments_and_overall():
     assert report.plot(ax=given) is given
 
 
-def test_module_is_roughness_and_the_package_name_is_the_function():
-    # ``roadfrf.iri`` is the function; the module that holds it is roadfrf.assessment.roughness.
+def test_the_package_iri_rates_arrays_as_the_module_does_and_any_profile():
+    # ``roadfrf.iri`` (roadfrf.assessment.report.iri) gives for arrays exactly what
+    # roadfrf.assessment.roughness.iri gives, and takes a whole Profile as well.
     import roadfrf
+    from roadfrf.assessment import report as report_module
 
-    assert roadfrf.iri is iri and roadfrf.IRIReport is IRIReport
+    assert roadfrf.iri is report_module.iri and roadfrf.IRIReport is IRIReport
     assert roughness.__name__ == "roadfrf.assessment.roughness" and roughness.iri is iri
+    x = np.arange(0.0, 230.0, 0.25)
+    z = 0.003 * np.sin(2 * np.pi * x / 13.0) + 0.001 * np.sin(2 * np.pi * x / 2.1)
+    a, b = roadfrf.iri(x, z, segment_m=50.0), iri(x, z, segment_m=50.0)
+    assert_array_equal(a.iri_m_km, b.iri_m_km)
+    assert a.iso_class == b.iso_class and a.overall_iri_m_km == b.overall_iri_m_km
+    profile = roadfrf.Profile(x / 10.0, x, z)
+    assert_array_equal(roadfrf.iri(profile, segment_m=50.0).iri_m_km, b.iri_m_km)
 
 
 def test_core_imports_and_computes_without_pandas_or_matplotlib():

@@ -12,12 +12,11 @@ from numpy.testing import assert_allclose, assert_array_equal
 from roadfrf.errors import InputError
 from roadfrf.model.roads import hump_contacts, hump_elevation, iso8608_road, level_ends
 from roadfrf.model.vehicle import HalfCar, QuarterCar
+from roadfrf.simulation.recordings import simulate_drive, simulate_hump
 from roadfrf.simulation.response import (
     _newmark_system,
     add_noise,
     newmark_step_by_step,
-    simulate_drive,
-    simulate_hump,
     simulate_response,
 )
 

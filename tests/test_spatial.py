@@ -24,7 +24,7 @@ from roadfrf.model.frf import model_frf
 from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import HalfCar
 from roadfrf.records import Recording
-from roadfrf.simulation.response import simulate_drive
+from roadfrf.simulation.recordings import simulate_drive
 
 FS = 100.0
 SENSORS = ("body", "rear_axle", "front_axle")

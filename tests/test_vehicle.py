@@ -10,6 +10,7 @@ from numpy.testing import assert_allclose, assert_array_equal
 
 from roadfrf.errors import InputError
 from roadfrf.model.frf import contact_frf
+from roadfrf.model.state_space import modes, state_space
 from roadfrf.model.vehicle import (
     DERIVATIVE_ORDER,
     FullCar,
@@ -17,8 +18,6 @@ from roadfrf.model.vehicle import (
     QuarterCar,
     VehicleMatrices,
     derivative_order,
-    modes,
-    state_space,
 )
 
 # Paper (Actuators 2021, 10(5), 89), Table 2: the half car's four undamped

@@ -37,7 +37,7 @@ from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import FullCar, HalfCar
 from roadfrf.records import Profile, Recording
 from roadfrf.simulation.fullcar import simulate_fullcar_drive, two_track_roads
-from roadfrf.simulation.response import simulate_drive
+from roadfrf.simulation.recordings import simulate_drive
 
 CAR = FullCar()
 FS_HZ = 200.0

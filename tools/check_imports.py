@@ -59,8 +59,11 @@ def layer_of(module: str, package: str) -> int | None:
 @cache
 def _source_lines(module: str) -> list[str]:
     """The source lines of a module of the package."""
-    spec = importlib.util.find_spec(module)
-    return Path(spec.origin).read_text(encoding="utf-8").splitlines()
+    top, *rest = module.split(".")
+    root = Path(importlib.util.find_spec(top).submodule_search_locations[0])  # not imported
+    path = root.joinpath(*rest)
+    path = path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+    return path.read_text(encoding="utf-8").splitlines()
 
 
 def _indented(module: str, line_number: int) -> bool:

@@ -4,28 +4,70 @@ Calibrate the car's frequency response function (FRF) on a hump of known
 shape, invert it on any later drive to recover the road profile, and report
 what road engineers use (IRI, ISO 8608 class).
 
+The package's folders are the pipeline's stages: :mod:`roadfrf.model`
+(the car, its FRF, roads), :mod:`roadfrf.simulation`,
+:mod:`roadfrf.calibration`, :mod:`roadfrf.estimation`,
+:mod:`roadfrf.assessment`, then at the edges :mod:`roadfrf.field` (phone
+and logger logs), :mod:`roadfrf.io` (files), :mod:`roadfrf.survey`,
+:mod:`roadfrf.study` and :mod:`roadfrf.cli`. The names below are the
+public face; those of the simulator, the field import and the calibration
+from a drive load when first used.
+
 >>> import roadfrf
 >>> humps = [roadfrf.read_recording(p) for p in paths]            # doctest: +SKIP
 >>> frf = roadfrf.calibrate(humps, wheelbase_m=3.2, hump_height_m=0.02,
 ...                         hump_length_m=0.5)                    # doctest: +SKIP
 >>> profile = roadfrf.estimate(roadfrf.read_recording("drive.csv"), frf)  # doctest: +SKIP
->>> report = roadfrf.iri(profile.distance_m, profile.elevation_m)  # doctest: +SKIP
+>>> table = roadfrf.report(profile)        # what estimate --report writes  # doctest: +SKIP
+>>> roadfrf.iri(profile).overall_iri_m_km                         # doctest: +SKIP
 """
 
+import importlib
+
 from ._compat import install as _install_old_paths
-from .assessment.roughness import IRIReport, iri
+from .assessment.report import iri, report
+from .assessment.roughness import IRIReport
 from .calibration.dispatch import calibrate
 from .errors import FileFormatError, InputError, RoadFRFError
 from .estimation.pipeline import estimate
 from .io.frffile import load_frf, save_frf
-from .io.tables import read_recording
+from .io.tables import read_profile, read_recording, write_iri, write_profile, write_recording
 from .model.frf import FRF, model_frf
-from .model.vehicle import FullCar, HalfCar, QuarterCar, VehicleMatrices, modes
+from .model.state_space import modes
+from .model.vehicle import FullCar, HalfCar, QuarterCar, VehicleMatrices
 from .records import Profile, Recording
 
 _install_old_paths()
 
 __version__ = "0.1.0"
+
+#: Public names loaded when first used (PEP 562): name -> module under roadfrf.
+_LAZY = {
+    "simulate_hump": "simulation",
+    "simulate_drive": "simulation",
+    "simulate_fullcar_hump": "simulation",
+    "simulate_fullcar_drive": "simulation",
+    "iso8608_road": "model.roads",
+    "find_humps": "calibration.find_humps",
+    "calibrate_drive": "calibration.drive_fit",
+    "calibrate_reference": "calibration.reference",
+    "import_log": "field.logimport",
+}
+
+
+def __getattr__(name: str):
+    """The lazily loaded public names (:data:`_LAZY`)."""
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'roadfrf' has no attribute {name!r}")
+
+
+def __dir__():
+    """The module's names, the lazily loaded ones included."""
+    return sorted(set(globals()) | set(_LAZY))
+
 
 __all__ = [
     "FRF",
@@ -40,11 +82,25 @@ __all__ = [
     "RoadFRFError",
     "VehicleMatrices",
     "calibrate",
+    "calibrate_drive",
+    "calibrate_reference",
     "estimate",
+    "find_humps",
+    "import_log",
     "iri",
+    "iso8608_road",
     "load_frf",
     "model_frf",
     "modes",
+    "read_profile",
     "read_recording",
+    "report",
     "save_frf",
+    "simulate_drive",
+    "simulate_fullcar_drive",
+    "simulate_fullcar_hump",
+    "simulate_hump",
+    "write_iri",
+    "write_profile",
+    "write_recording",
 ]

@@ -36,6 +36,7 @@ __all__ = [
     "WHEELBASE_RANGE_M",
     "HUMP_HEIGHT_RANGE_M",
     "HUMP_LENGTH_RANGE_M",
+    "check_option",
     "real",
     "float_array",
     "check_rate",
@@ -70,6 +71,48 @@ WHEELBASE_RANGE_M = (0.5, 20.0)
 HUMP_HEIGHT_RANGE_M = (0.001, 0.5)
 #: Lengths of a calibration hump along the road (m).
 HUMP_LENGTH_RANGE_M = (0.05, 20.0)
+
+
+def check_option(name: str, value, allowed) -> None:
+    """Refuse an option that is not one of its allowed values, naming them all.
+
+    The one check of every option with a vocabulary (``regularization``,
+    ``method``, ``form``, ...), so that every such message reads the same:
+    ``form='x' is unknown; allowed: track, two-track.``
+
+    Parameters
+    ----------
+    name : str
+        The option's name as the caller knows it (a keyword of a library
+        function); the error's ``parameter``, which the command line turns
+        into its flag.
+    value : object
+        The value given.
+    allowed : sequence
+        The allowed values, in the order they are listed.
+
+    Raises
+    ------
+    InputError
+        When ``value`` is not in ``allowed``.
+
+    Examples
+    --------
+    >>> check_option("form", "track", ("track", "two-track"))
+    >>> check_option("form", "x", ("track", "two-track"))
+    Traceback (most recent call last):
+    ...
+    roadfrf.errors.InputError: form='x' is unknown; allowed: track, two-track.
+    """
+    try:
+        known = value in allowed
+    except TypeError:  # an unhashable value against a set or a dict
+        known = False
+    if not known:
+        raise InputError(
+            f"{name}={value!r} is unknown; allowed: {', '.join(map(str, allowed))}.",
+            parameter=name,
+        )
 
 
 def real(value, name: str, *, what: str = "a finite number") -> float:

@@ -89,11 +89,15 @@ class WheelPathsIRIReport:
     iri_left_low_m_km, iri_left_high_m_km, iri_right_low_m_km, iri_right_high_m_km : ndarray or None
         Central interval of each path's IRI per segment (m/km), when the
         estimate's posterior gave one
-        (:func:`roadfrf.estimation.posterior_paths.with_wheel_paths_interval`).
+        (:func:`roadfrf.assessment.intervals.with_wheel_paths_interval`).
     mri_low_m_km, mri_high_m_km : ndarray or None
         The same for MRI (m/km).
     interval_level : float or None
         Probability of the intervals (0.9 for 90 %).
+    positions : dict of str to ndarray, or None
+        ``start_lat``, ``start_lon``, ``end_lat``, ``end_lon`` of each
+        segment (degrees), when the profile has positions
+        (:func:`roadfrf.report`).
     """
 
     left: object
@@ -116,6 +120,7 @@ class WheelPathsIRIReport:
     mri_low_m_km: np.ndarray | None = None
     mri_high_m_km: np.ndarray | None = None
     interval_level: float | None = None
+    positions: dict | None = None
 
     @property
     def overall_iri_m_km(self) -> float:

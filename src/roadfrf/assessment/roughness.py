@@ -193,6 +193,10 @@ class IRIReport:
         from the estimate's posterior (:mod:`roadfrf.estimation.posterior`), or None.
     interval_level : float or None
         The probability that interval holds (0.9 for 90 %).
+    positions : dict of str to ndarray, or None
+        ``start_lat``, ``start_lon``, ``end_lat``, ``end_lon`` of each
+        segment (degrees), when the profile has positions
+        (:func:`roadfrf.report`).
 
     Segments over a gap of the profile (a step longer than
     :data:`MAX_GAP_M`) have ``iri_m_km`` and ``gd_n0_m3`` NaN, no class and
@@ -213,6 +217,7 @@ class IRIReport:
     iri_low_m_km: np.ndarray | None = None
     iri_high_m_km: np.ndarray | None = None
     interval_level: float | None = None
+    positions: dict | None = None
 
     @property
     def length_m(self) -> np.ndarray:

@@ -3,7 +3,8 @@
 :func:`~roadfrf.calibration.dispatch.calibrate` is the one entry for hump
 tests; the sources: :mod:`~roadfrf.calibration.passes` (hump tests brought
 to one grid), :mod:`~roadfrf.calibration.find_humps` (passes found in an
-ordinary drive), :mod:`~roadfrf.calibration.reference` (a drive over a
+ordinary drive) and :mod:`~roadfrf.calibration.drive_fit` (the FRF fitted
+from them), :mod:`~roadfrf.calibration.reference` (a drive over a
 profiled road), :mod:`~roadfrf.calibration.drive_ratios` (a drive's
 road-free channel ratios). One module per fit:
 :mod:`~roadfrf.calibration.paper_fit` (the paper's Eq. 19-27),

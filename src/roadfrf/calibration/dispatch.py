@@ -232,6 +232,7 @@ def calibrate(
             wheelbase_m=wheelbase_m,
             hump_height_m=hump_height_m,
             hump_length_m=hump_length_m,
+            force=force,
         )
     from ..model.hump_shapes import hump_shape as _the_shape
 

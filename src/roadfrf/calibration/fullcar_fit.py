@@ -43,7 +43,8 @@ from ..model.frf import FRF, model_frf, output_frf
 from ..model.vehicle import FullCar
 from ..records import Recording
 from ..simulation.fullcar import FULL_CAR_CONTACTS, HUMP_UNDER
-from .passes import hump_data
+from .passes import hump_data, quiet_noise_power
+from .verdict import UnexplainedData, judge_fit
 
 __all__ = [
     "FULL_CAR_SENSORS",
@@ -210,8 +211,14 @@ def calibrate_full_car(
     hump_height_m: float,
     hump_length_m: float,
     track_m: float = FullCar().track_m,
+    force: bool = False,
 ) -> FRF:
     """Identify a full car's FRF from hump passes under both wheel paths and under one.
+
+    The fitted car is judged as every calibration is
+    (:func:`roadfrf.calibration.verdict.judge_fit`): the passes' residual
+    power ``|Y - H R|^2`` on the fit's band against the noise the still
+    parts of the passes hold (:func:`roadfrf.calibration.passes.quiet_noise_power`).
 
     Parameters
     ----------
@@ -227,6 +234,9 @@ def calibrate_full_car(
     track_m : float
         Distance between the left and right wheels (m); not identifiable
         from accelerations (module docstring), so it is given.
+    force : bool, default False
+        Return an FRF the verdict refuses instead of raising; the verdict is
+        in its ``info["verdict"]`` either way.
 
     Returns
     -------
@@ -234,15 +244,17 @@ def calibrate_full_car(
         Method ``"fullcar"``: the fitted full car's exact FRF to the four
         contacts, fitted on :data:`FIT_BAND_HZ` and trusted on
         :data:`FULLCAR_BAND_HZ`; ``info`` holds the
-        fitted parameters per unit body mass, the cost, the speeds and where
-        each hump lay.
+        fitted parameters per unit body mass, the cost, the speeds, where
+        each hump lay and the verdict.
 
     Raises
     ------
     InputError
         Unknown sensors, ``under`` not one entry per recording, no pass
         under one wheel path only (roll is then not excited), or fewer than
-        two distinct speeds among the full-width passes.
+        two distinct speeds among the full-width passes;
+        :class:`~roadfrf.calibration.verdict.UnexplainedData` when the fitted
+        car does not explain the passes and ``force`` is not set.
     """
     under = [str(u) for u in under]
     if len(under) != len(recordings):
@@ -311,6 +323,11 @@ def calibrate_full_car(
         resid = Y - np.einsum("qcf,tcf->tqf", H, R)
         sigma = np.sqrt(np.mean(np.abs(resid) ** 2, axis=-1) / data.n_fft)
         sigma = np.where(sigma > 0, sigma, np.finfo(float).tiny)
+    noise_power = quiet_noise_power(recordings, data, hump_length_m)
+    names = [Path(s).name for s in sources]
+    verdict = judge_fit(Y, R, H, noise_power, np.ones(fb.size, dtype=bool), fb, names)
+    if not verdict.accepted and not force:
+        raise UnexplainedData(f"Calibration refused: {verdict.reason}.", verdict)
     car = fullcar_from_theta(best.x, wheelbase_m, track_m)
     frf = model_frf(car.matrices(), wheelbase_m, sensors)
     per_mass = {
@@ -333,7 +350,8 @@ def calibrate_full_car(
             "hump_height_m": float(hump_height_m),
             "hump_length_m": float(hump_length_m),
             "full_car_per_unit_body_mass": per_mass,
-            "sources": [Path(s).name for s in sources],
+            "sources": names,
+            "verdict": verdict.as_info(),
         },
         contacts=FULL_CAR_CONTACTS,
     )

@@ -37,7 +37,7 @@ from scipy.interpolate import CubicSpline
 from ..errors import InputError
 from ..model.frf import output_frf, time_shift_frf
 from ..records import Recording
-from .find_humps import _modes
+from .drive_fit import modes
 from .passes import HumpPass, pass_data
 
 __all__ = ["ALIGN_SPACING_M", "WELCH_SEGMENT_S", "calibrate_reference"]
@@ -99,9 +99,9 @@ def _coarse_offset(rec, names, travel, road, wheelbase_m):
     total = corr.sum(axis=0)
     # a lag m puts drive position u[0] + m dx (wrapped) on profile position p[0]
     m = int(np.argmax(total))
-    from .find_humps import _parabola
+    from .find_humps import parabola
 
-    lag = (m + _parabola(total, m)) * dx
+    lag = (m + parabola(total, m)) * dx
     lag = lag if lag < n_fft * dx / 2 else lag - n_fft * dx
     return p[0] - (u[0] + lag), float(total[m] / np.median(np.abs(total)))
 
@@ -231,14 +231,14 @@ def calibrate_reference(
             force=True,
             coloured=last,
             two_speeds=False,
-            starts=None if frf is None else [_modes(frf)],
+            starts=None if frf is None else [modes(frf)],
         )
         if last:
             break
-        from .find_humps import _retime
+        from .drive_fit import retime
 
         band = (data.freq_hz > 0.5) & (data.freq_hz <= 30.0)
-        dt = float(_retime(data, frf.response(data.freq_hz), noise, band)[0])
+        dt = float(retime(data, frf.response(data.freq_hz), noise, band)[0])
         x0 -= dt * float(np.mean(v[seg]))
     frf.info["reference"] = {
         "profile": source,

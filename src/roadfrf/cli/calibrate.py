@@ -15,7 +15,7 @@ import sys
 
 from ..errors import InputError
 
-__all__ = ["calibrate_command", "shape_from_options"]
+__all__ = ["calibrate_command", "refusal", "shape_from_options", "warn_if_forced"]
 
 PROG = "roadfrf"
 
@@ -118,7 +118,7 @@ def calibrate_command(args, recordings):
         an FRF that does not explain its data without ``--force``.
     """
     from ..calibration.dispatch import calibrate
-    from ..calibration.find_humps import calibrate_drive
+    from ..calibration.drive_fit import calibrate_drive
     from ..calibration.verdict import UnexplainedData
 
     sensors = None if args.sensors is None else [s.strip() for s in args.sensors.split(",")]
@@ -159,18 +159,43 @@ def calibrate_command(args, recordings):
                 force=args.force,
             )
     except UnexplainedData as exc:
-        raise InputError(
-            f"{str(exc)[:-1]}; check them, or write the FRF anyway with --force."
-        ) from None
+        raise refusal(exc) from None
     except InputError as exc:
         raise InputError(_rename(str(exc), exc.parameter), parameter=exc.parameter) from None
+    warn_if_forced(frf)
+    return frf
+
+
+def refusal(exc) -> InputError:
+    """The command's sentence for a calibration its verdict refused.
+
+    Parameters
+    ----------
+    exc : roadfrf.calibration.verdict.UnexplainedData
+        The library's refusal.
+
+    Returns
+    -------
+    InputError
+        The same sentence, with the way out (``--force``).
+    """
+    return InputError(f"{str(exc)[:-1]}; check them, or write the FRF anyway with --force.")
+
+
+def warn_if_forced(frf) -> None:
+    """A ``roadfrf: warning:`` line when ``--force`` wrote an FRF its verdict refused.
+
+    Parameters
+    ----------
+    frf : FRF
+        The calibrated FRF, its verdict in ``info["verdict"]``.
+    """
     verdict = frf.info.get("verdict", {})
     if verdict and not verdict["accepted"]:
         print(
             f"{PROG}: warning: written with --force although {verdict['reason']}.",
             file=sys.stderr,
         )
-    return frf
 
 
 def _say_fixed(sensors) -> None:
@@ -268,9 +293,7 @@ def _from_profile(args, recordings, sensors):
             force=args.force,
         )
     except UnexplainedData as exc:
-        raise InputError(
-            f"{str(exc)[:-1]}; check them, or write the FRF anyway with --force."
-        ) from None
+        raise refusal(exc) from None
     except InputError as exc:
         raise InputError(_rename(str(exc), exc.parameter), parameter=exc.parameter) from None
     ref = frf.info["reference"]

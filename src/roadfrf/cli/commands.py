@@ -9,7 +9,6 @@ command as one transaction, with its messages, is :func:`roadfrf.cli.main`.
 
 from __future__ import annotations
 
-import dataclasses
 import os
 import sys
 from pathlib import Path
@@ -17,13 +16,14 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..io.atomic import check_folder, check_target, make_folder
+from ..io.atomic import make_folder
+from ..io.targets import check_folder, check_target
 
 PROG = "roadfrf"
 
 
 def _out_folder(path: str) -> Path:
-    """An output file, checked before any work (see :func:`roadfrf.io.atomic.check_target`)."""
+    """An output file, checked before any work (see :func:`roadfrf.io.targets.check_target`)."""
     check_target(path)
     return Path(path)
 
@@ -91,7 +91,7 @@ def _check_hump_args(args, wheelbase_m: float) -> Path:
     Returns
     -------
     Path
-        The ``--out-dir`` folder, checked (see :func:`roadfrf.io.atomic.check_folder`).
+        The ``--out-dir`` folder, checked (see :func:`roadfrf.io.targets.check_folder`).
     """
     from ..limits import HUMP_SPEED_MAX_M_S, check_rate, check_speed
 
@@ -244,7 +244,7 @@ def _write_drive(out: Path, truth_path: Path | None, rec, truth, note: str) -> i
 def _cmd_simulate_hump(args) -> int:
     from ..io.tables import write_recording
     from ..model.vehicle import HalfCar
-    from ..simulation.response import simulate_hump
+    from ..simulation.recordings import simulate_hump
 
     car = HalfCar.paper()
     out = _check_hump_args(args, car.wheelbase_m)
@@ -278,7 +278,7 @@ def _cmd_simulate_hump(args) -> int:
 def _cmd_simulate_drive(args) -> int:
     from ..model.roads import iso8608_road
     from ..model.vehicle import HalfCar
-    from ..simulation.response import simulate_drive
+    from ..simulation.recordings import simulate_drive
 
     out, truth_path = _check_drive_args(args)
     car = HalfCar.paper()
@@ -470,63 +470,21 @@ def _cmd_estimate(args) -> int:
     )
     for warning in profile.diagnostics.warnings:
         print(f"{PROG}: warning: {args.drive}: {warning}", file=sys.stderr)
-    if profile.lat_deg is None and rec.lat_deg is not None and rec.lon_deg is not None:
-        profile = dataclasses.replace(profile, lat_deg=rec.lat_deg, lon_deg=rec.lon_deg)
-    table = positions = None
+    table = None
     if report is not None:  # computed before anything is written, so a failure leaves nothing
-        from ..assessment.stretches import stretch_iri
+        from ..assessment.report import report as iri_report
 
         try:
-            if profile.is_two_track:  # two wheel paths: their IRI and MRI (assessment.iri_paths)
-                from ..assessment.iri_paths import iri_wheel_paths
-
-                table = iri_wheel_paths(
-                    profile.distance_m,
-                    profile.left_m,
-                    profile.right_m,
-                    segment_m=args.segment,
-                    last_segment=args.last_segment,
-                )
-            else:
-                table = stretch_iri(
-                    profile.distance_m,
-                    profile.elevation_m,
-                    segment_m=args.segment,
-                    last_segment=args.last_segment,
-                )
+            table = iri_report(
+                profile,
+                segment_m=args.segment,
+                last_segment=args.last_segment,
+                n_draws=args.draws,
+                level=args.interval,
+            )
         except InputError as exc:
             raise InputError(f"--report {args.report}: {_lower_first(str(exc))}") from None
-        if profile.is_two_track and hasattr(profile.posterior, "draw_paths"):
-            from ..assessment.intervals import (
-                with_wheel_paths_interval,
-            )  # iri_left_low ... mri_high
-
-            table = with_wheel_paths_interval(
-                table,
-                profile.distance_m,
-                profile.posterior,
-                last_segment=args.last_segment,
-                n_draws=args.draws,
-                level=args.interval,
-            )
-        elif profile.posterior is not None and not profile.is_two_track:  # iri_low, iri_high
-            from ..assessment.intervals import with_iri_interval
-
-            table = with_iri_interval(
-                table,
-                profile.distance_m,
-                profile.posterior,
-                last_segment=args.last_segment,
-                n_draws=args.draws,
-                level=args.interval,
-            )
-        if profile.lat_deg is not None and profile.lon_deg is not None:
-            from ..field.gps import segment_positions
-
-            positions = segment_positions(
-                profile.distance_m, profile.lat_deg, profile.lon_deg, table.start_m, table.end_m
-            )
-    _write_estimate(args, out, report, profile, table, positions)
+    _write_estimate(args, out, report, profile, table)
     return 0
 
 
@@ -538,7 +496,7 @@ def _print_plausibility(rec) -> None:
         print(f"{PROG}: warning: {warning}", file=sys.stderr)
 
 
-def _write_estimate(args, out, report, profile, table, positions) -> None:
+def _write_estimate(args, out, report, profile, table) -> None:
     """The profile and the report in ``--format``, with their provenance."""
     from ..io.formats import provenance, write_parquet, write_sidecar
     from ..io.tables import iri_columns, profile_columns, write_iri, write_profile
@@ -552,13 +510,13 @@ def _write_estimate(args, out, report, profile, table, positions) -> None:
         write_parquet(out, profile_columns(profile), metadata={**doc, "content": "profile"})
         if report is not None:
             write_parquet(
-                report, iri_columns(table, positions), metadata={**doc, "content": "iri report"}
+                report, iri_columns(table), metadata={**doc, "content": "iri report"}
             )
     else:
         write_profile(out, profile)
         write_sidecar(out, {**doc, "content": "profile"})
         if report is not None:
-            write_iri(report, table, positions=positions)
+            write_iri(report, table)
             write_sidecar(report, {**doc, "content": "iri report"})
     print(out)
     if report is not None:
@@ -596,7 +554,7 @@ def _cmd_iri(args) -> int:
     for warning in table.warnings:
         print(f"{PROG}: warning: {args.profile}: {_lower_first(warning)}", file=sys.stderr)
     if positions is not None:  # segment start and end positions, as estimate --report has
-        from ..field.gps import segment_positions
+        from ..assessment.report import segment_positions
 
         located = np.isfinite(positions[1]) & np.isfinite(positions[2])
         positions = segment_positions(*(p[located] for p in positions), table.start_m, table.end_m)

@@ -193,8 +193,10 @@ def cmd_calibrate(args) -> int:
     if not any(own & set(_header(p)) for p in args.humps):
         return _cmd_calibrate(args)
     from ..calibration.fullcar_fit import calibrate_full_car, hump_under
+    from ..calibration.verdict import UnexplainedData
     from ..io.frffile import save_frf
     from ..io.tables import read_recording
+    from .calibrate import refusal, warn_if_forced
 
     out = _out_folder(args.out)
     _distinct_outputs({"--out": args.out}, {f"hump test {p}": p for p in args.humps})
@@ -217,13 +219,18 @@ def cmd_calibrate(args) -> int:
     for rec in recordings:
         _check_live(rec, rec.sensors, "remove the column from every hump test")
     under = [hump_under(p) for p in args.humps]
-    frf = calibrate_full_car(
-        recordings,
-        under,
-        wheelbase_m=args.wheelbase,
-        hump_height_m=args.hump_height,
-        hump_length_m=args.hump_length,
-    )
+    try:
+        frf = calibrate_full_car(
+            recordings,
+            under,
+            wheelbase_m=args.wheelbase,
+            hump_height_m=args.hump_height,
+            hump_length_m=args.hump_length,
+            force=args.force,
+        )
+    except UnexplainedData as exc:
+        raise refusal(exc) from None
+    warn_if_forced(frf)
     save_frf(out, frf)
     print(out)
     return 0

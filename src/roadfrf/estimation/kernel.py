@@ -28,36 +28,32 @@ recorded samples (zero padding adds none) the power ``n sigma^2``, written
 The ``"two-track"`` form inverts Eq. 11 instead (both contacts unknown, no
 time-shift constraint), Tikhonov-regularised.
 
-The noise ``sigma_c`` of each channel is estimated from the drive itself:
-with two or more channels from what no road can explain (the part of ``y``
-orthogonal to ``h`` at every frequency, a robust median over frequencies),
-with one channel from the white floor of its spectrum above ``fs / 4``.
+The steps around these inverses for one block of accelerations (its
+spectra, the bins used, its noise and road spectrum) are in
+:mod:`roadfrf.estimation.blocks`.
 
 This module is the one kernel: the offline estimate
-(:mod:`roadfrf.offline`), the windowed forms (:mod:`roadfrf.estimation.windows`), the
-streaming filter design (:mod:`roadfrf.estimation.online`) and the benchmarks' bound
+(:func:`roadfrf.estimation.pipeline.estimate_profile`), the windowed forms
+(:mod:`roadfrf.estimation.windows`), the streaming filter design
+(:mod:`roadfrf.estimation.online`) and the benchmarks' bound
 (:mod:`roadfrf.assessment.accuracy`) all call it. Options are checked at the boundary
 (:func:`roadfrf.estimate`); the functions here assume valid ones.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
 import scipy.fft
 
-from ..errors import InputError
-from ..model.frf import FRF, time_shift_frf
-from .ends import detrend, edge_taper, moving_ends, statistics_window
-from .noise import noise_from_data, resolved_road_psd, road_psd_from_data, single_channel_noise
+from ..model.frf import FRF
+from .noise import road_psd_from_data
 
 __all__ = [
     "BAND_EDGE_TOLERANCE",
     "EVALUATION_BAND_M",
-    "LONG_WAVE_FACTOR",
     "NOISE_BAND_HZ",
     "REGULARIZATIONS",
     "PARAMETER_CHOICES",
@@ -70,10 +66,6 @@ __all__ = [
     "wiener_filter",
     "invert_track",
     "invert_two_track",
-    "narrowed_band_m",
-    "block_noise",
-    "block_road_spectrum",
-    "invert_block",
 ]
 
 Regularization = Literal["wiener", "tikhonov", "tsvd"]
@@ -88,28 +80,12 @@ FORMS: tuple[Form, ...] = ("track", "two-track")
 EVALUATION_BAND_M = (0.7, 50.0)
 #: Highest frequency used to estimate the sensor noise (Hz).
 NOISE_BAND_HZ = 60.0
-#: Most bins the noise estimate looks at: a regular subset keeps its
-#: medians exact to a fraction of a percent at a fixed cost.
-NOISE_MAX_BINS = 32768
 #: Relative slack at a band's edges: a bin on an edge is inside whatever the
 #: rounding of ``fs`` (a rate from time stamps, 199.99999999999997 Hz for 200,
 #: moved the 50 m bin out, and 3 % of a record's band energy with it).
 BAND_EDGE_TOLERANCE = 1e-9
-#: Fraction of Nyquist a record is used to, where anti-alias filters start.
-USABLE_NYQUIST_FRACTION = 0.4
 #: Points of the log grid the regularisation parameter is chosen on.
 PARAMETER_GRID = 200
-#: How far past the band's longest wave a record cut from a drive is
-#: inverted (where the FRF is trusted). Its FFT sees the record's ends as a
-#: step, through which waves longer than the band leak into the band's
-#: longest bins; inverted there at the band's FRF (about ``(f_in /
-#: f_out)^2`` too strong at the body), they become error. Estimated
-#: themselves, they leak as the truth does. On ISO 8608 roads with waves to
-#: 90 m (class B, 15 m/s, ``benchmarks/bench_cut.py``) the error against the
-#: Wiener bound went 1.91 -> 1.13; with :func:`roadfrf.estimation.noise.resolved_road_psd`
-#: roads that stop at 45 m lose nothing. A record at rest at both ends has no
-#: step and is inverted in the band alone.
-LONG_WAVE_FACTOR = 2.0
 
 
 @dataclass(frozen=True, eq=False)
@@ -201,12 +177,6 @@ def bands(
         slack = 1.0 + BAND_EDGE_TOLERANCE
         inband &= (f * slack >= v / band_m[1]) & (f <= slack * v / band_m[0])
     return trusted, inband
-
-
-def _thin(indices: np.ndarray, most: int = NOISE_MAX_BINS) -> np.ndarray:
-    """Every k-th index, so that at most ``most`` remain."""
-    step = max(1, int(np.ceil(indices.size / most)))
-    return indices[::step]
 
 
 def weighted_least_squares(
@@ -357,7 +327,8 @@ def invert_track(
     n_samples : float
         Recorded samples behind the FFT.
     noise_std_m_s2 : ndarray, shape (q,)
-        Noise of each channel (m/s^2), e.g. from :func:`noise_from_data`.
+        Noise of each channel (m/s^2), e.g. from
+        :func:`roadfrf.estimation.noise.noise_from_data`.
     regularization : {"wiener", "tikhonov", "tsvd"}
         The filter on the weighted least-squares estimate.
     parameter_choice : {"gcv", "discrepancy"}
@@ -454,327 +425,3 @@ def invert_two_track(
     coef = (s / (s2 + lam))[..., None] * beta  # (nf, 2, 1)
     R = np.conj(np.swapaxes(Vh, 1, 2)) @ coef  # (nf, 2, 1)
     return R[:, 0, 0], float(lam)
-
-
-@dataclass(frozen=True, eq=False)
-class _BlockSpectra:
-    """A block's spectra on the bins an inversion needs, and where they lie."""
-
-    Y: np.ndarray  # (q, n_fft // 2 + 1): rfft of the detrended block, for the inversion
-    Yw: np.ndarray  # the same, tapered (Tukey): for the noise and the road spectrum
-    n_eff: float  # sum of the taper's squares: the white noise power per bin of Yw
-    freq_hz: np.ndarray  # rfftfreq of the padded length
-    n_samples: int
-    n_fft: int
-    idx: np.ndarray  # bins used: the road's band and the thinned noise bins
-    inband: np.ndarray  # of idx: which are inverted
-    noise: np.ndarray  # of idx: which the noise is estimated on
-    Hyr: np.ndarray  # (q, 2, idx.size)
-    H1: np.ndarray  # (q, idx.size)
-    band_m: tuple[float, float] | None  # the band of waves inverted, narrowed to the rate
-    tapered_ends: tuple[bool, bool] = (False, False)  # start, end: tapered (the car moving)
-    long_waves: bool = False  # waves to LONG_WAVE_FACTOR x the band's longest, resolved spectrum
-
-
-def narrowed_band_m(
-    band_m: tuple[float, float] | None, speed_m_s: float, top_hz: float
-) -> tuple[float, float] | None:
-    """The band of waves with its short end moved to what ``top_hz`` resolves at this speed.
-
-    Parameters
-    ----------
-    band_m : (float, float) or None
-        Shortest and longest wave wanted (m).
-    speed_m_s : float
-        Signed speed (m/s).
-    top_hz : float
-        Highest usable frequency of the record (Hz).
-
-    Returns
-    -------
-    (float, float) or None
-        ``(max(shortest, |v| / top_hz), longest)``.
-    """
-    if band_m is None:
-        return None
-    return (max(band_m[0], abs(speed_m_s) / top_hz), band_m[1])
-
-
-def _spectra(
-    accel: np.ndarray,
-    fs_hz: float,
-    speed_m_s: float,
-    frf: FRF,
-    sensors: tuple[str, ...],
-    band_m: tuple[float, float] | None,
-    taper_ends: bool = True,
-    long_waves: bool = False,
-) -> _BlockSpectra:
-    """Spectra of a detrended block, plain and tapered, and the FRF on the bins used.
-
-    With ``long_waves`` and an end where the car moves, the bins reach
-    :data:`LONG_WAVE_FACTOR` times the band's longest wave (see there).
-    """
-    n = accel.shape[1]
-    n_fft = pad_length(n, fs_hz)
-    f = scipy.fft.rfftfreq(n_fft, 1.0 / fs_hz)
-    padded = np.zeros((accel.shape[0], n_fft))  # the record, then zeros: the FFT copies nothing
-    y = detrend(accel, out=padded[:, :n])
-    ends = moving_ends(y, fs_hz) if taper_ends else (False, False)
-    if any(ends):
-        w = statistics_window(y, fs_hz, ends=ends)
-        taper = edge_taper(y, fs_hz, ends=ends)
-        Yw = scipy.fft.rfft(y * w, n=n_fft, axis=-1)
-        n_eff = float(np.sum(w**2))
-        tapered = ends if np.any(taper < 1) else (False, False)
-        y *= taper  # the padded record tapered in place
-        Y = scipy.fft.rfft(padded, axis=-1)
-    else:  # at rest at both ends neither copy is tapered: one transform serves both
-        Y = Yw = scipy.fft.rfft(padded, axis=-1)
-        n_eff = float(n)
-        tapered = (False, False)
-    del y, padded  # the record's size: not kept while the spectra are used
-    top = USABLE_NYQUIST_FRACTION * fs_hz
-    longer = long_waves and any(ends) and band_m is not None
-    factor = LONG_WAVE_FACTOR if longer else 1.0
-    sp = _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, top, factor)
-    return dataclasses.replace(sp, tapered_ends=tapered, long_waves=longer)
-
-
-def _select(Y, Yw, n_eff, f, n, n_fft, fs_hz, speed_m_s, frf, sensors, band_m, top, factor=1.0):
-    """The bins a block's inversion and noise estimate use, below ``top`` Hz.
-
-    The inverted bins reach ``factor`` times the band's longest wave.
-    """
-    band = narrowed_band_m(band_m, speed_m_s, top)
-    # No bin above the trusted band's top or ``top`` is used: the masks stop there.
-    m = int(np.searchsorted(f, min(frf.band_hz[1], NOISE_BAND_HZ, top), side="right"))
-    inverted = band if band is None or factor == 1.0 else (band[0], band[1] * factor)
-    trusted, inband = bands(f[:m], frf, speed_m_s, inverted)
-    trusted &= f[:m] <= top
-    inband &= f[:m] <= top
-    if not np.any(inband):
-        raise InputError(
-            f"No frequency of the record lies both in the FRF's band {frf.band_hz[0]:g}-"
-            f"{frf.band_hz[1]:g} Hz and in the road's band of waves at {speed_m_s:g} m/s "
-            f"below {top:.3g} Hz, what the record resolves; check speed_m_s and the sampling rate."
-        )
-    noise = np.zeros(m, dtype=bool)
-    noise[_thin(np.flatnonzero(trusted))] = True
-    idx = np.flatnonzero(inband | noise)  # ascending, as their union
-    Hyr = frf.response(f[idx], sensors)
-    H1 = time_shift_frf(Hyr, f[idx], frf.wheelbase_m, speed_m_s)
-    return _BlockSpectra(Y, Yw, n_eff, f, n, n_fft, idx, inband[idx], noise[idx], Hyr, H1, band)
-
-
-def _noise(sp: _BlockSpectra, fs_hz: float, speed_m_s: float) -> np.ndarray:
-    """The block's noise from its tapered spectrum: :func:`noise_from_data`, or Whittle's fit."""
-    cols = sp.idx[sp.noise]
-    if sp.Yw.shape[0] == 1:
-        sigma = single_channel_noise(
-            sp.Yw[0, cols], sp.H1[0, sp.noise], sp.freq_hz[cols], sp.n_eff, fs_hz, speed_m_s
-        )
-        return np.array([sigma])
-    return noise_from_data(sp.Yw[:, cols], sp.H1[:, sp.noise], sp.n_eff)
-
-
-def _road_psd(sp: _BlockSpectra, sigma: np.ndarray) -> np.ndarray:
-    """The road's spectrum on a block's inverted bins, in the plain block's units.
-
-    Taken from the tapered block: power per sample ``P = S_w / n_eff``, so
-    ``S = P n`` (see the module docstring); at each bin's own resolution
-    (:func:`roadfrf.estimation.noise.resolved_road_psd`) when the block's bins reach the
-    long waves.
-    """
-    cols = sp.idx[sp.inband]
-    z_w, g, _ = weighted_least_squares(sp.Yw[:, cols], sp.H1[:, sp.inband], sigma)
-    road_psd = np.zeros(g.size)
-    active = g > 0
-    if sp.long_waves:
-        f_active = sp.freq_hz[cols][active]
-        road_psd[active] = resolved_road_psd(z_w[active], g[active], sp.n_eff, f_active)
-    else:
-        road_psd[active] = road_psd_from_data(z_w[active], g[active], sp.n_eff)
-    return road_psd * (sp.n_samples / sp.n_eff)
-
-
-def block_road_spectrum(
-    accel: np.ndarray,
-    fs_hz: float,
-    speed_m_s: float,
-    frf: FRF,
-    sensors: tuple[str, ...],
-    noise_std_m_s2: np.ndarray,
-    *,
-    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
-) -> tuple[np.ndarray, np.ndarray]:
-    """The road's one-sided spatial PSD of a block, as the Wiener filter takes it.
-
-    ``S = E |R1|^2`` per bin (:func:`roadfrf.estimation.noise.road_psd_from_data`) of a
-    block of ``n`` samples is ``n fs S_t(f)`` with ``S_t`` the two-sided PSD
-    of the rear track in time; at speed ``v`` the road's one-sided PSD in
-    space is ``G_d(f / |v|) = 2 |v| S / (n fs)`` (m^2 per cycle/m).
-
-    Parameters
-    ----------
-    accel : ndarray, shape (q, n)
-        Accelerations (m/s^2).
-    fs_hz : float
-        Sampling rate (Hz).
-    speed_m_s : float
-        Signed speed of the block (m/s).
-    frf : FRF
-        Calibrated FRF.
-    sensors : tuple of str
-        Names of the rows of ``accel``.
-    noise_std_m_s2 : ndarray, shape (q,)
-        Noise of each channel (m/s^2).
-    band_m : (float, float) or None
-        Road's band of waves (m).
-
-    Returns
-    -------
-    wavenumber_cyc_m : ndarray
-        Spatial frequencies of the inverted bins (cycles/m).
-    psd_m2_cyc_m : ndarray
-        ``G_d`` there (m^2 per cycle/m); zero where the data show no road.
-    """
-    sp = _spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m)
-    sigma = np.asarray(noise_std_m_s2, dtype=float)
-    psd = _road_psd(sp, sigma) * (2.0 * abs(speed_m_s) / (sp.n_samples * fs_hz))
-    return sp.freq_hz[sp.idx[sp.inband]] / abs(speed_m_s), psd
-
-
-def block_noise(
-    accel: np.ndarray,
-    fs_hz: float,
-    speed_m_s: float,
-    frf: FRF,
-    sensors: tuple[str, ...],
-    *,
-    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
-) -> np.ndarray:
-    """Noise of each channel of a block (m/s^2), the first step of :func:`invert_block`.
-
-    Parameters
-    ----------
-    accel : ndarray, shape (q, n)
-        Accelerations (m/s^2).
-    fs_hz : float
-        Sampling rate (Hz).
-    speed_m_s : float
-        Signed speed the FRF is combined at (m/s).
-    frf : FRF
-        Calibrated FRF.
-    sensors : tuple of str
-        Names of the rows of ``accel``.
-    band_m : (float, float) or None
-        Road's band of waves (m).
-
-    Returns
-    -------
-    ndarray, shape (q,)
-        ``sigma_c`` (m/s^2).
-    """
-    return _noise(_spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m), fs_hz, speed_m_s)
-
-
-def invert_block(
-    accel: np.ndarray,
-    fs_hz: float,
-    speed_m_s: float,
-    frf: FRF,
-    sensors: tuple[str, ...],
-    *,
-    regularization: Regularization = "wiener",
-    parameter_choice: ParameterChoice = "gcv",
-    form: Form = "track",
-    noise_std_m_s2: np.ndarray | None = None,
-    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
-    taper_ends: bool = True,
-    long_waves: bool = False,
-) -> tuple[np.ndarray, Inversion]:
-    """Rear-track elevation (m) of one constant-speed block of accelerations.
-
-    The block is zero-padded to :func:`pad_length`, its noise estimated on
-    the FRF's trusted band (:func:`noise_from_data`) unless given, and its
-    spectrum inverted (:func:`invert_track` or :func:`invert_two_track`) on
-    the trusted band intersected with the road's band of waves at this speed.
-
-    Parameters
-    ----------
-    accel : ndarray, shape (q, n)
-        Accelerations (m/s^2).
-    fs_hz : float
-        Sampling rate (Hz).
-    speed_m_s : float
-        Signed speed (m/s).
-    frf : FRF
-        Calibrated FRF.
-    sensors : tuple of str
-        Names of the rows of ``accel``.
-    regularization : {"wiener", "tikhonov", "tsvd"}
-        Filter of the track form.
-    parameter_choice : {"gcv", "discrepancy"}
-        Choice of Tikhonov's or TSVD's parameter, and of the two-track form's.
-    form : {"track", "two-track"}
-        Eq. 16 with the time-shift constraint, or Eq. 11.
-    noise_std_m_s2 : ndarray, shape (q,), optional
-        Known noise (m/s^2); estimated from the block when omitted.
-    band_m : (float, float) or None
-        Road's band of waves (m); ``None``: the FRF's band only.
-    taper_ends : bool
-        Taper the block where the car moves at an end (:mod:`roadfrf.estimation.ends`);
-        ``False`` for the paper's untapered windows (Eq. 28).
-    long_waves : bool
-        A whole record: where the car moves at an end, the Wiener filter of
-        the track form also inverts waves to :data:`LONG_WAVE_FACTOR` times
-        the band's longest, with the road spectrum of
-        :func:`roadfrf.estimation.noise.resolved_road_psd`.
-
-    Returns
-    -------
-    elevation_m : ndarray, shape (n,)
-        Rear-track elevation at the block's samples (m).
-    inversion : Inversion
-        Its spectrum on the inverted bins and how it was obtained.
-    """
-    wiener_track = regularization == "wiener" and form == "track"
-    sp = _spectra(
-        accel, fs_hz, speed_m_s, frf, sensors, band_m, taper_ends, long_waves and wiener_track
-    )
-    if noise_std_m_s2 is None:
-        sigma = _noise(sp, fs_hz, speed_m_s)
-    else:
-        sigma = np.asarray(noise_std_m_s2, dtype=float)
-    cols = sp.idx[sp.inband]
-    fb = sp.freq_hz[cols]
-    Y_in = sp.Y[:, cols]
-    if form == "two-track":
-        R1b, lam = invert_two_track(
-            Y_in,
-            sp.Hyr[..., sp.inband],
-            sigma,
-            sp.n_samples,
-            parameter_choice=parameter_choice,
-        )
-        inv = Inversion(R1b, fb, sigma, lam, None, sp.band_m, sp.tapered_ends)
-    else:
-        # Untapered, the statistics' copy is the data: invert_track takes the road's
-        # spectrum from the same least squares, computed once.
-        own_psd = regularization == "wiener" and (sp.Yw is not sp.Y or sp.long_waves)
-        road_psd = _road_psd(sp, sigma) if own_psd else None
-        inv = invert_track(
-            Y_in,
-            sp.H1[:, sp.inband],
-            fb,
-            sp.n_samples,
-            sigma,
-            regularization=regularization,
-            parameter_choice=parameter_choice,
-            road_psd=road_psd,
-        )
-        inv = dataclasses.replace(inv, band_m=sp.band_m, tapered_ends=sp.tapered_ends)
-    R1 = np.zeros(sp.freq_hz.size, dtype=complex)
-    R1[cols] = inv.R1
-    return scipy.fft.irfft(R1, n=sp.n_fft)[: sp.n_samples], inv

@@ -5,7 +5,7 @@
 here, once, and hand valid ones to the estimator that fits the drive:
 
 - constant speed, offline: one inversion of the whole record by the kernel
-  (:func:`roadfrf.estimation.kernel.invert_block`);
+  (:func:`roadfrf.estimation.blocks.invert_block`);
 - varying speed, offline, Wiener and one track: the road solved in
   distance as one inverse problem (:func:`roadfrf.estimation.spatial.invert_spatial`);
   with Tikhonov, TSVD or the two-track form: windows, each at its own
@@ -24,27 +24,17 @@ translates them into its flags.
 from __future__ import annotations
 
 import dataclasses
-from typing import Literal
 
 import numpy as np
 
 from ..errors import InputError
 from ..model.frf import FRF
 from ..records import Diagnostics, Profile, Recording, travel_m
+from .blocks import USABLE_NYQUIST_FRACTION, invert_block, narrowed_band_m
 from .ends import EDGE_TAPER_S, detrend, edge_taper
-from .kernel import (
-    EVALUATION_BAND_M,
-    FORMS,
-    PARAMETER_CHOICES,
-    REGULARIZATIONS,
-    USABLE_NYQUIST_FRACTION,
-    Form,
-    ParameterChoice,
-    Regularization,
-    invert_block,
-    narrowed_band_m,
-)
+from .kernel import EVALUATION_BAND_M, Form, ParameterChoice, Regularization
 from .online import stream_batch
+from .options import ONLINE_METHODS, OnlineMethod, check_options
 from .posterior import joined_posterior, posterior_from_inversion
 from .spatial import invert_spatial
 from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
@@ -54,8 +44,6 @@ from .windows import PAPER_STEP_S, paper_windows, varying_speed
 
 __all__ = ["ONLINE_METHODS", "SPEED_VARIATION", "estimate", "estimate_profile"]
 
-OnlineMethod = Literal["stream", "paper"]
-ONLINE_METHODS: tuple[OnlineMethod, ...] = ("stream", "paper")
 #: Samples this close to a bridged interval are not taken as measured (s): the
 #: resampling filter spreads the interpolated stretch over its length.
 BRIDGE_MARGIN_S = 0.1
@@ -71,80 +59,8 @@ TAPERED_WARNING = (
     f"the record starts or ends in motion; its channels were tapered over {EDGE_TAPER_S:g} s "
     "there."
 )
-#: Settings the streaming estimator takes (:class:`roadfrf.estimation.online.StreamingEstimator`).
-STREAM_SETTINGS = (
-    "delay_s",
-    "block_s",
-    "history_s",
-    "window_s",
-    "update_s",
-    "memory_s",
-    "design",
-    "speed_tolerance",
-)
 
 
-def _choose(name: str, value, allowed: tuple) -> None:
-    if value not in allowed:
-        raise InputError(
-            f"{name}={value!r} is unknown; allowed: {', '.join(map(str, allowed))}.",
-            parameter=name,
-        )
-
-
-def _check_options(
-    regularization, parameter_choice, form, online, online_method, settings: dict
-) -> tuple[Regularization, ParameterChoice | None]:
-    """Every option and every combination of them, checked once; returns the defaults resolved."""
-    if not isinstance(online, bool | np.bool_):
-        raise InputError(f"online={online!r}: True or False is required.", parameter="online")
-    _choose("form", form, FORMS)
-    if regularization is not None:
-        _choose("regularization", regularization, REGULARIZATIONS)
-    if parameter_choice is not None:
-        _choose("parameter_choice", parameter_choice, PARAMETER_CHOICES)
-    if form == "two-track":
-        if regularization not in (None, "tikhonov"):
-            raise InputError(
-                f"regularization={regularization!r} does not apply to form='two-track', "
-                "which is Tikhonov-regularised (Eq. 11); leave it out or pass 'tikhonov'.",
-                parameter="regularization",
-            )
-        regularization = "tikhonov"
-    regularization = regularization or "wiener"
-    if regularization == "wiener" and parameter_choice is not None:
-        raise InputError(
-            f"parameter_choice={parameter_choice!r} does not apply to the Wiener filter, whose "
-            "gain comes from the road spectrum; use it with 'tikhonov' or 'tsvd'.",
-            parameter="parameter_choice",
-        )
-    if regularization != "wiener" and parameter_choice is None:
-        parameter_choice = "gcv"
-    if online:
-        _choose("online_method", online_method, ONLINE_METHODS)
-        if form != "track":
-            raise InputError(
-                "form='two-track' is offline only; online estimates use form='track'.",
-                parameter="form",
-            )
-        if online_method == "stream" and regularization != "wiener":
-            raise InputError(
-                f"regularization={regularization!r}: the streaming estimator is a Wiener "
-                "filter; use online_method='paper' for other regularisations, or none.",
-                parameter="regularization",
-            )
-        allowed = STREAM_SETTINGS if online_method == "stream" else ("step_s",)
-    else:
-        allowed = ()
-    unknown = sorted(set(settings) - set(allowed))
-    if unknown:
-        where = f"online_method={online_method!r}" if online else "an offline estimate"
-        raise InputError(
-            f"{unknown[0]!r} is not a setting of {where}; "
-            f"allowed: {', '.join(allowed) if allowed else 'none'}.",
-            parameter=unknown[0],
-        )
-    return regularization, parameter_choice
 
 
 def estimate_profile(
@@ -206,7 +122,7 @@ def estimate_profile(
         ``elevation_m[k]`` is the road at ``time_s[k]``; ``distance_m`` the
         integral of the speed.
     """
-    regularization, parameter_choice = _check_options(
+    regularization, parameter_choice = check_options(
         regularization, parameter_choice, form, online, online_method, settings
     )
     y = np.atleast_2d(np.asarray(accel, dtype=float))
@@ -511,9 +427,24 @@ def estimate(
         the rear track, with ``diagnostics``. A drive with stops (a speed
         under :data:`roadfrf.estimation.stretches.MIN_SPEED_M_S`, or a change of
         direction) is estimated stretch by moving stretch, on one distance
-        axis, with no elevation (NaN) where the car did not move.
+        axis, with no elevation (NaN) where the car did not move. With
+        positions in the recording (``lat``, ``lon``), the profile has them
+        at its samples.
+
+    Examples
+    --------
+    >>> import roadfrf
+    >>> from roadfrf.model.roads import iso8608_road
+    >>> from roadfrf.simulation import simulate_drive
+    >>> car = roadfrf.HalfCar.paper()
+    >>> frf = roadfrf.model_frf(car.matrices(), car.wheelbase_m)
+    >>> road = iso8608_road("A", road_length_m=420.0, seed=1)
+    >>> drive, truth = simulate_drive(car, road, road_length_m=400.0, speed_m_s=10.0, seed=2)
+    >>> profile = roadfrf.estimate(drive, frf)
+    >>> profile.elevation_m.shape == drive.time_s.shape
+    True
     """
-    _check_options(regularization, parameter_choice, form, online, online_method, {})
+    check_options(regularization, parameter_choice, form, online, online_method, {})
     if not isinstance(recording, Recording):
         raise InputError(
             f"recording is a {type(recording).__name__}; a roadfrf.Recording is required "
@@ -626,7 +557,7 @@ def estimate(
                     f"differ from its median, std {std:.3g} m/s^2); a working "
                     "accelerometer is required."
                 )
-    return estimate_profile(
+    profile = estimate_profile(
         accel,
         t,
         v,
@@ -639,3 +570,6 @@ def estimate(
         form=form,
         measured=recording.measured(BRIDGE_MARGIN_S) if recording.bridged_s else None,
     )
+    if recording.lat_deg is not None and recording.lon_deg is not None:  # the drive's positions
+        profile = dataclasses.replace(profile, lat_deg=recording.lat_deg, lon_deg=recording.lon_deg)
+    return profile

@@ -16,7 +16,7 @@ noise bound ``n / g`` where the data determine the road (``S g >> n``), the
 road's own spectrum where they do not. An ``n``-sample block's bin holds
 ``n`` times the power per sample, so the error's one-sided spatial PSD at
 ``f / |v|`` cycles/m is ``G_e = 2 |v| S_e / (n f_s)`` (m^2 per cycle/m), as
-:func:`roadfrf.estimation.kernel.block_road_spectrum` converts ``S``.
+:func:`roadfrf.estimation.blocks.block_road_spectrum` converts ``S``.
 
 **The band.** The estimate covers the waves of its band
 (:data:`roadfrf.estimation.kernel.EVALUATION_BAND_M`, 0.7 to 50 m, narrowed to what
@@ -485,7 +485,7 @@ def posterior_from_inversion(
     elevation_m : ndarray, shape (n,)
         The estimate (m).
     inversion : roadfrf.estimation.kernel.Inversion
-        What :func:`roadfrf.estimation.kernel.invert_block` returned with it.
+        What :func:`roadfrf.estimation.blocks.invert_block` returned with it.
     frf : FRF
         The FRF it inverted.
     sensors : tuple of str

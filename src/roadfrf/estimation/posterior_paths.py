@@ -28,18 +28,7 @@ a two-path IRI report its central intervals per segment (``iri_left_low``,
 road spectra from the data; ``benchmarks/bench_fullcar.py``) the nominal
 90 % intervals hold the true IRI in 89.2, 87.9 and 86.7 % of the segments
 (left path, right path, MRI) with all seven sensors, and in 88.8, 89.6 and
-87.1 % with the body's three alone. They used to hold it in 80 to 86 %
-(paths) and 75 % (MRI; 69 to 85 % and 71 to 78 % over the benchmark's
-former 144 segments, three drives each scaled to three classes), the truth
-nearly always above them, and just as often with the true spectra and noise
-in place of the estimated ones: the cause was not in ``P`` but in the
-simulated drive, whose axle channels were 0.27 % short of the car's
-acceleration at every frequency (the first-order hold's curvature error,
-passed to the axles by the tyres; see
-:data:`roadfrf.simulation.response.DRIVE_OVERSAMPLE`). An error proportional to the
-road made the paths that much too smooth and their IRI 0.1 % too low, as
-much as these intervals are wide with seven channels (about +-0.25 % of
-IRI); a full car's drive is now computed eight times finer. The posterior
+87.1 % with the body's three alone. The posterior
 is stationary: the first and last segment of a record, where the data stop,
 hold the truth less often than the others (70 to 90 % of the 30 end
 segments per figure, 88 to 90 % of the 210 others). It takes the FRF as

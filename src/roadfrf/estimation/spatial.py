@@ -14,7 +14,7 @@ contact follows ``r(x(t))`` and the front ``r(x(t) + L)``, with
 linear in ``r``. The road is put on a uniform distance grid (linear
 interpolation to each contact's positions, the sparse matrices ``I_j``),
 the convolutions are done by FFT with ``H`` restricted to the FRF's
-trusted band below :data:`~roadfrf.estimation.kernel.USABLE_NYQUIST_FRACTION` of
+trusted band below :data:`~roadfrf.estimation.blocks.USABLE_NYQUIST_FRACTION` of
 Nyquist (the mask ``M``), the noise is white with std ``sigma_c`` per
 channel (``Sigma``), and the road a Gaussian stationary process of
 one-sided PSD ``G_d(n)``: on the grid its covariance ``C`` is circulant
@@ -44,9 +44,9 @@ import) are left out of ``S`` likewise.
 The prior. ``G_d(n) = G_0 (n / n_0)^{-w}`` (an ISO 8608 power law, flat
 beyond :data:`LONGEST_PRIOR_WAVE_M`), fitted in log-log to the road
 spectrum the Wiener filter takes from the data
-(:func:`roadfrf.estimation.kernel.block_road_spectrum`) on windows of the drive,
+(:func:`roadfrf.estimation.blocks.block_road_spectrum`) on windows of the drive,
 each at its own mean speed. The noise is the drive's
-(:func:`roadfrf.estimation.kernel.block_noise`), a property of the sensors. Both
+(:func:`roadfrf.estimation.blocks.block_noise`), a property of the sensors. Both
 are taken where every sample was measured when the drive allows.
 """
 
@@ -61,15 +61,9 @@ import scipy.sparse.linalg
 
 from ..errors import InputError
 from ..model.frf import FRF, time_shift_frf
+from .blocks import USABLE_NYQUIST_FRACTION, block_noise, block_road_spectrum, narrowed_band_m
 from .ends import detrend
-from .kernel import (
-    BAND_EDGE_TOLERANCE,
-    EVALUATION_BAND_M,
-    USABLE_NYQUIST_FRACTION,
-    block_noise,
-    block_road_spectrum,
-    narrowed_band_m,
-)
+from .kernel import BAND_EDGE_TOLERANCE, EVALUATION_BAND_M
 
 __all__ = [
     "PRE_S",
@@ -269,7 +263,7 @@ def drive_noise(
 ) -> np.ndarray:
     """Each channel's noise: the median over the steadiest windows, each at its own speed.
 
-    :func:`roadfrf.estimation.kernel.block_noise` of a whole drive takes its mean
+    :func:`roadfrf.estimation.blocks.block_noise` of a whole drive takes its mean
     speed, which smears the road's response where the speed varies; with one
     channel at 50 Hz or less the Whittle fit then reads that as noise (9 to
     40 times the true noise, measured on a car slowing from 8 to 5 m/s). On

@@ -49,15 +49,9 @@ import scipy.fft
 
 from ..errors import InputError
 from ..model.frf import FRF, time_shift_frf
+from .blocks import USABLE_NYQUIST_FRACTION, _thin, narrowed_band_m
 from .ends import detrend, edge_taper, statistics_window
-from .kernel import (
-    EVALUATION_BAND_M,
-    USABLE_NYQUIST_FRACTION,
-    _thin,
-    bands,
-    narrowed_band_m,
-    pad_length,
-)
+from .kernel import EVALUATION_BAND_M, bands, pad_length
 from .noise import SMOOTH_FRACTION, SNR_MIN_BINS, _window_sum, road_psd_from_data
 
 __all__ = [
@@ -397,7 +391,7 @@ def invert_tracks_block(
 ) -> tuple[np.ndarray, TracksInversion]:
     """The two wheel paths (m) of one constant-speed block of a full car's accelerations.
 
-    As :func:`roadfrf.estimation.kernel.invert_block` with ``p = 2`` tracks: the
+    As :func:`roadfrf.estimation.blocks.invert_block` with ``p = 2`` tracks: the
     block detrended and zero-padded, tapered where the car moves at an end
     (:mod:`roadfrf.estimation.ends`); the noise (:func:`noise_from_tracks`) and the road
     spectra from a copy tapered for statistics, on the FRF's trusted band;

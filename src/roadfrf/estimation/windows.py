@@ -1,7 +1,7 @@
 """Windowed inversions: varying speed, and the paper's online scheme (Eq. 28).
 
 Both cut the record into overlapping windows, invert each at its own mean
-speed with the kernel (:func:`roadfrf.estimation.kernel.invert_block`) and blend the
+speed with the kernel (:func:`roadfrf.estimation.blocks.invert_block`) and blend the
 windows into one profile; they differ in the windows and the blend.
 
 Varying speed (:func:`varying_speed`)
@@ -41,14 +41,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.frf import FRF
-from .kernel import (
-    EVALUATION_BAND_M,
-    Form,
-    ParameterChoice,
-    Regularization,
-    block_noise,
-    invert_block,
-)
+from .blocks import block_noise, invert_block
+from .kernel import EVALUATION_BAND_M, Form, ParameterChoice, Regularization
 
 __all__ = [
     "SPEED_WINDOW_S",

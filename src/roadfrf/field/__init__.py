@@ -1,6 +1,7 @@
 """Field data: phone and logger logs, GPS, orientation and resampling (``roadfrf import``).
 
-Modules: :mod:`~roadfrf.field.rawlog` (raw tables, time and units),
+Modules: :mod:`~roadfrf.field.rawlog` (raw tables and their times),
+:mod:`~roadfrf.field.accel` (accelerometer and gyroscope columns and units),
 :mod:`~roadfrf.field.orientation` (the vertical, gravity removed),
 :mod:`~roadfrf.field.resampling` (uneven times made uniform),
 :mod:`~roadfrf.field.gps` (tracks, speed and positions),

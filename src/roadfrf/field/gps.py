@@ -34,7 +34,7 @@ import scipy.interpolate
 
 from ..errors import FileFormatError, InputError
 
-__all__ = ["GPSTrack", "TrackSamples", "read_gps", "segment_positions"]
+__all__ = ["GPSTrack", "TrackSamples", "read_gps"]
 
 #: Speeds of a moving car used to compare a speed column with the positions (m/s).
 _MOVING_M_S = 2.0
@@ -407,36 +407,3 @@ def _gpx_speed(point) -> float | None:
                 except ValueError:
                     return None
     return None
-
-
-def segment_positions(distance_m, lat_deg, lon_deg, start_m, end_m) -> dict[str, np.ndarray]:
-    """Positions of segment ends along a profile: the IRI report's position columns.
-
-    Parameters
-    ----------
-    distance_m : array_like, shape (n,)
-        The profile's distance (m), monotonic.
-    lat_deg, lon_deg : array_like, shape (n,)
-        Its positions (degrees).
-    start_m, end_m : array_like, shape (n_segment,)
-        Segment boundaries (m).
-
-    Returns
-    -------
-    dict of str to ndarray
-        ``start_lat``, ``start_lon``, ``end_lat``, ``end_lon`` (degrees),
-        interpolated linearly in distance.
-    """
-    d = np.asarray(distance_m, dtype=float)
-    lat, lon = np.asarray(lat_deg, dtype=float), np.asarray(lon_deg, dtype=float)
-    if d[-1] < d[0]:
-        d, lat, lon = d[::-1], lat[::-1], lon[::-1]
-    # a stop (distance still, or back and forth by the GPS noise): one position per distance
-    ahead = np.maximum.accumulate(d)
-    keep = np.concatenate([[True], ahead[1:] > ahead[:-1]])
-    d, lat, lon = d[keep], lat[keep], lon[keep]
-    out = {}
-    for key, x in (("start", start_m), ("end", end_m)):
-        out[f"{key}_lat"] = np.interp(np.asarray(x, dtype=float), d, lat)
-        out[f"{key}_lon"] = np.interp(np.asarray(x, dtype=float), d, lon)
-    return out

@@ -1,6 +1,6 @@
 """``roadfrf import``: a raw phone or logger log (and a GPS track) into recordings.
 
-:func:`import_log` reads the accelerometer log (:mod:`roadfrf.field.rawlog`),
+:func:`import_log` reads the accelerometer log (:mod:`roadfrf.field.accel`),
 sorts and resamples it to a uniform rate (:mod:`roadfrf.field.resampling`), takes
 the vertical acceleration along gravity and removes gravity
 (:mod:`roadfrf.field.orientation`), and adds speed, distance along the track and
@@ -21,7 +21,8 @@ import numpy as np
 
 from ..errors import InputError
 from ..records import Recording
-from .rawlog import AccelUnits, TimeUnit, read_accel_log
+from .accel import AccelUnits, read_accel_log
+from .rawlog import TimeUnit
 
 __all__ = ["MAX_GAP_S", "MIN_STRETCH_S", "ImportedLog", "import_log", "output_paths"]
 

@@ -4,8 +4,10 @@ Modules: :mod:`~roadfrf.io.tables` (the CSVs of method.md section 9),
 :mod:`~roadfrf.io.frffile` (the ``.frf`` file and its UFF export),
 :mod:`~roadfrf.io.humpfile` (a measured hump's shape),
 :mod:`~roadfrf.io.formats` (Parquet and provenance),
-:mod:`~roadfrf.io.text` (text files read with their checks) and
-:mod:`~roadfrf.io.atomic` (writes that leave nothing half-written).
+:mod:`~roadfrf.io.text` (text files read with their checks),
+:mod:`~roadfrf.io.atomic` (writes that leave nothing half-written),
+:mod:`~roadfrf.io.targets` (output targets checked before any work) and
+:mod:`~roadfrf.io.signals` (SIGINT and SIGTERM held back while files move).
 """
 
 from .frffile import load_frf, save_frf

@@ -15,14 +15,15 @@ removed, and every target is as it was. The command line runs each command
 in one set; :func:`roadfrf.study.reproduce` opens its own (which joins the
 command line's when there is one).
 
-Targets are checked before anything is staged: the folder must exist
-(:meth:`OutputSet.folder` creates one as part of the set), a name ending in
-``/`` is a folder, an existing target must be a regular file that may be
-written (a device node or a named pipe is refused, never replaced), and a
+Targets are checked before anything is staged (:mod:`roadfrf.io.targets`):
+the folder must exist (:meth:`OutputSet.folder` creates one as part of the
+set), and an existing target must be a regular file that may be written. A
 replaced file keeps its permission bits (and, when allowed, its owner).
 
-:func:`handle_signals` turns SIGINT and SIGTERM into :class:`Interrupted`
-while a command runs, so that SIGTERM, too, leaves no staged file behind.
+:func:`handle_signals` turns SIGINT and SIGTERM into
+:class:`~roadfrf.io.signals.Interrupted` while a command runs, so that
+SIGTERM, too, leaves no staged file behind; renames and removals hold them
+back until done (:mod:`roadfrf.io.signals`).
 """
 
 from __future__ import annotations
@@ -38,76 +39,25 @@ import threading
 from pathlib import Path
 
 from ..errors import InputError, RoadFRFError
+from .signals import _hold_signals, _on_signal
+from .targets import _as_path, _target
 
 __all__ = [
     "atomic_path",
     "atomic_write",
-    "check_target",
-    "check_folder",
     "make_folder",
     "OutputSet",
-    "Interrupted",
     "handle_signals",
 ]
 
 
-class Interrupted(KeyboardInterrupt):
-    """SIGINT or SIGTERM arrived; raised where the program was, like ``KeyboardInterrupt``.
-
-    Parameters
-    ----------
-    signum : int
-        The signal's number.
-
-    Attributes
-    ----------
-    signum : int
-        As given.
-    """
-
-    def __init__(self, signum: int):
-        super().__init__(signal.Signals(signum).name)
-        self.signum = int(signum)
-
-
 # --------------------------------------------------------------------------
-# Signals: raised as Interrupted, held back while files are renamed or removed
-
-_held = threading.local()
-
-
-def _holding() -> bool:
-    return getattr(_held, "depth", 0) > 0
-
-
-def _on_signal(signum, frame) -> None:  # noqa: ARG001 - signal handler API
-    if _holding():
-        _held.pending = signum
-        return
-    raise Interrupted(signum)
-
-
-@contextlib.contextmanager
-def _hold_signals():
-    """SIGINT/SIGTERM wait until the block is done, then raise :class:`Interrupted`."""
-    _held.depth = getattr(_held, "depth", 0) + 1
-    try:
-        yield
-    finally:
-        if _held.depth > 1:  # an inner hold: the outermost one raises what arrived
-            _held.depth -= 1
-        else:
-            # take what is pending while still holding, so that nothing arriving
-            # now is left pending for a later hold to raise out of place
-            pending, _held.pending = getattr(_held, "pending", None), None
-            _held.depth = 0
-            if pending is not None:
-                raise Interrupted(pending)
+# Signals: raised as Interrupted while a command runs
 
 
 @contextlib.contextmanager
 def handle_signals():
-    """Raise :class:`Interrupted` on SIGINT and SIGTERM while the block runs.
+    """Raise :class:`~roadfrf.io.signals.Interrupted` on SIGINT and SIGTERM while the block runs.
 
     Python's default for SIGTERM ends the process at once, leaving staged
     files behind; with this handler the exception unwinds the stack, so
@@ -142,135 +92,6 @@ def handle_signals():
         for sig, handler in old.items():
             with contextlib.suppress(ValueError, OSError, TypeError):
                 signal.signal(sig, handler)
-
-
-# --------------------------------------------------------------------------
-# Targets
-
-
-_KINDS = (
-    (stat.S_ISCHR, "a character device"),
-    (stat.S_ISBLK, "a block device"),
-    (stat.S_ISFIFO, "a named pipe (FIFO)"),
-    (stat.S_ISSOCK, "a socket"),
-)
-
-
-def _kind(mode: int) -> str:
-    return next((name for test, name in _KINDS if test(mode)), "not a regular file")
-
-
-def _as_path(path, parameter: str = "path") -> Path:
-    if isinstance(path, bytes):
-        path = os.fsdecode(path)
-    if not isinstance(path, (str, os.PathLike)):
-        raise InputError(
-            f"{parameter} = {path!r:.40}; a file name (str or os.PathLike) is required.",
-            parameter=parameter,
-        )
-    text = os.fspath(path)
-    if not text:
-        raise InputError(f"{parameter} is empty; a file name is required.", parameter=parameter)
-    if "\x00" in text:
-        raise InputError(
-            f"{parameter} holds a NUL character; a file name is required.", parameter=parameter
-        )
-    return Path(text)
-
-
-def _target(path) -> Path:
-    """The file to (re)place: its folder exists, and it is a regular file or nothing yet.
-
-    A symbolic link is followed: the file it points to is replaced, the link kept.
-    """
-    target = _as_path(path)
-    text = os.fspath(path) if not isinstance(path, bytes) else os.fsdecode(path)
-    if text.endswith(("/", os.sep)):
-        raise InputError(
-            f"{text}: names a folder (it ends in '/'); a file name to write is required."
-        )
-    if target.is_symlink():
-        target = Path(os.path.realpath(target))
-    folder = target.parent
-    if not folder.is_dir():
-        raise InputError(f"{text}: folder {folder} does not exist; an existing folder is required.")
-    if not os.access(folder, os.W_OK | os.X_OK):
-        raise InputError(
-            f"{text}: folder {folder} is read-only; a folder roadfrf may write in is required."
-        )
-    try:
-        st = os.stat(target)
-    except FileNotFoundError:
-        return target
-    except OSError as exc:
-        raise InputError(f"{text}: cannot be examined ({exc.strerror}).") from None
-    if stat.S_ISDIR(st.st_mode):
-        raise InputError(f"{text}: is a folder; a file name to write is required.")
-    if not stat.S_ISREG(st.st_mode):
-        raise InputError(
-            f"{text}: exists and is {_kind(st.st_mode)}; roadfrf replaces only regular files, "
-            "so name a new file or a regular one."
-        )
-    if not os.access(target, os.W_OK):
-        raise InputError(
-            f"{text}: exists and is read-only (mode {stat.S_IMODE(st.st_mode):03o}); "
-            "make it writable or name another file."
-        )
-    return target
-
-
-def check_target(path) -> Path:
-    """Check, before any work, that ``path`` can be written as an output file.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The output file.
-
-    Returns
-    -------
-    Path
-        The file that will be replaced or created (a symbolic link resolved).
-
-    Raises
-    ------
-    InputError
-        When its folder does not exist, the name ends in ``/``, or it exists
-        and is a folder, not a regular file, or read-only.
-    """
-    return _target(path)
-
-
-def check_folder(path) -> Path:
-    """Check, before any work, that ``path`` is a folder or can be created as one.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        The output folder.
-
-    Returns
-    -------
-    Path
-        The folder.
-
-    Raises
-    ------
-    InputError
-        When ``path`` (or a folder above it) exists and is not a folder, or
-        the nearest existing folder above it cannot be written.
-    """
-    p = _as_path(path, "out_dir")
-    q = p
-    while not q.is_dir():
-        if q.exists() or q.is_symlink():
-            raise InputError(f"{path}: {q} exists and is not a folder; a folder is required.")
-        if q.parent == q:
-            break
-        q = q.parent
-    if q != p and not os.access(q, os.W_OK | os.X_OK):
-        raise InputError(f"{path}: cannot create it, since folder {q} is read-only.")
-    return p
 
 
 def _temporary_beside(target: Path, suffix: str = ".tmp") -> tuple[int, str]:
@@ -348,7 +169,7 @@ class OutputSet:
     :func:`atomic_path` stage their files instead of renaming them; when
     the block ends without an exception the set commits (every staged file
     renamed onto its target, an existing target keeping its mode), and on
-    any exception, ``KeyboardInterrupt`` and :class:`Interrupted` included,
+    any exception, ``KeyboardInterrupt`` and :class:`~roadfrf.io.signals.Interrupted` included,
     it discards (every staged file and every folder it created removed,
     every target as it was). A set opened inside another joins it: the
     outermost one commits or discards.

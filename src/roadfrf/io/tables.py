@@ -498,7 +498,8 @@ def iri_columns(report, positions: Mapping[str, np.ndarray] | None = None) -> di
     report : roadfrf.assessment.roughness.IRIReport
         The segments.
     positions : mapping of str to array_like, optional
-        Segment end positions, keyed by :data:`IRI_POSITION_COLUMNS` (degrees).
+        Segment end positions, keyed by :data:`IRI_POSITION_COLUMNS`
+        (degrees); the report's own ``positions`` by default.
 
     Returns
     -------
@@ -509,6 +510,7 @@ def iri_columns(report, positions: Mapping[str, np.ndarray] | None = None) -> di
         for two wheel paths ``iri_left``, ``iri_right`` and ``mri`` (m/km)
         instead of ``iri``.
     """
+    positions = getattr(report, "positions", None) if positions is None else positions
     if hasattr(report, "mri_m_km"):  # two wheel paths (roadfrf.assessment.iri_paths)
         cols = report.columns()
         return cols if positions is None else _with_positions(cols, positions)

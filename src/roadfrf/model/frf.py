@@ -33,7 +33,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
-from .vehicle import Quantity, VehicleMatrices, derivative_order, state_space
+from .state_space import state_space
+from .vehicle import Quantity, VehicleMatrices, derivative_order
 
 __all__ = [
     "receptance",

@@ -1,14 +1,16 @@
 """Simulated recordings: the car's time response to a road, hump passes and drives.
 
 Modules: :mod:`~roadfrf.simulation.response` (the Newmark/trapezoidal
-response as a digital filter, first-order hold, sensor noise; hump passes
-and drives of one wheel path), :mod:`~roadfrf.simulation.fullcar` (the
-same on two wheel paths) and :mod:`~roadfrf.simulation.drives` (a drive
-over any road at any speed profile).
+response as a digital filter, first-order hold, sensor noise),
+:mod:`~roadfrf.simulation.recordings` (hump passes and drives of one wheel
+path), :mod:`~roadfrf.simulation.fullcar` (the same on two wheel paths)
+and :mod:`~roadfrf.simulation.drives` (a drive over any road at any speed
+profile).
 """
 
 from .fullcar import simulate_fullcar_drive, simulate_fullcar_hump
-from .response import add_noise, simulate_drive, simulate_hump, simulate_response
+from .recordings import simulate_drive, simulate_hump
+from .response import add_noise, simulate_response
 
 __all__ = [
     "add_noise",

@@ -1,6 +1,6 @@
 """A drive over any road, at any speed profile: for calibration drives and their tests.
 
-:func:`roadfrf.simulation.response.simulate_drive` drives an ISO 8608 series at a
+:func:`roadfrf.simulation.recordings.simulate_drive` drives an ISO 8608 series at a
 constant or linearly changing speed; calibration needs more: a road with
 humps laid on it, passed at speeds that vary along the drive, and a
 stretch of measured road. :func:`simulate_road_drive` takes the road as a

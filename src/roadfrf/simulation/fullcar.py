@@ -25,15 +25,15 @@ from ..errors import InputError
 from ..model.roads import RoadSeries, hump_contacts, iso8608_road
 from ..model.vehicle import VehicleMatrices
 from ..records import Diagnostics, Profile, Recording
-from .response import (
+from .recordings import (
     DRIVE_OVERSAMPLE,
-    Scheme,
     _check_drive_speeds,
     _check_speed,
     _drive_over_tracks,
     _hump_pass,
     _vehicle_matrices,
 )
+from .response import Scheme
 
 __all__ = [
     "FULL_CAR_CONTACTS",
@@ -185,7 +185,7 @@ def simulate_fullcar_hump(
 ) -> Recording:
     """One pass of a full car over a hump at a constant signed speed, from rest.
 
-    As :func:`roadfrf.simulation.response.simulate_hump`, with the hump under both wheel
+    As :func:`roadfrf.simulation.recordings.simulate_hump`, with the hump under both wheel
     paths or one (:func:`fullcar_hump_contacts`).
 
     Parameters
@@ -259,7 +259,7 @@ def simulate_fullcar_drive(
 ) -> tuple[Recording, Profile]:
     """A full car's drive over two wheel paths, at a constant or linearly changing speed.
 
-    As :func:`roadfrf.simulation.response.simulate_drive`, each side on its own road:
+    As :func:`roadfrf.simulation.recordings.simulate_drive`, each side on its own road:
     the rear wheels cover ``[0, road_length_m]`` of their paths, the front
     wheels the same a wheelbase ahead; both paths are levelled at the ends
     (:func:`roadfrf.model.roads.level_ends`) so the car starts at rest.
@@ -290,7 +290,7 @@ def simulate_fullcar_drive(
         Length of the ramps that level the roads at each end (m).
     oversample : int
         Factor of the finer grid the response is computed on
-        (:data:`roadfrf.simulation.response.DRIVE_OVERSAMPLE`: the tyres pass the
+        (:data:`roadfrf.simulation.recordings.DRIVE_OVERSAMPLE`: the tyres pass the
         road's curvature between samples to the axles).
 
     Returns

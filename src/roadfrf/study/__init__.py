@@ -32,6 +32,10 @@ The package's modules: :mod:`~roadfrf.study.paper` (the paper's numbers),
 simulated records), :mod:`~roadfrf.study.run` (identification, estimation,
 errors, the Wiener bound and the online study), :mod:`~roadfrf.study.tables`
 (JSON and Markdown) and :mod:`~roadfrf.study.figures` (the PNG figures).
+The readings experiment's: :mod:`~roadfrf.study.readings` (the readings),
+:mod:`~roadfrf.study.readings_records` (a reading's records, spectra and
+FRFs), :mod:`~roadfrf.study.readings_run` (the experiment) and
+:mod:`~roadfrf.study.readings_tables` (JSON and Markdown).
 """
 
 from __future__ import annotations
@@ -41,7 +45,8 @@ import json
 from pathlib import Path
 
 from ..errors import InputError, RoadFRFError
-from ..io.atomic import OutputSet, atomic_write, check_folder, check_target
+from ..io.atomic import OutputSet, atomic_write
+from ..io.targets import check_folder, check_target
 from .figures import draw_figures
 from .paper import PAPER_EPS, PAPER_HUMP_CASES, PAPER_METHODS, PAPER_NATURAL_FREQ_HZ, SENSOR_CASES
 from .run import Progress, StudyResult, run_study, wiener_bound
@@ -49,7 +54,8 @@ from .scenario import STUDY_METHODS, Drive, Scenario
 from .tables import JSON_DIGITS, report_markdown, tables_json, tables_markdown
 
 # isort: split
-from .readings import READINGS, Reading, run_readings
+from .readings import READINGS, Reading
+from .readings_run import run_readings
 from .readings_tables import readings_json, readings_markdown
 
 __all__ = [
@@ -159,7 +165,7 @@ def reproduce_readings(
 ) -> dict:
     """Run the paper's methods under each reading and write ``readings.md``, ``readings.json``.
 
-    The experiment of :mod:`roadfrf.study.readings`: Tables 4-5 (and the
+    The experiment of :mod:`roadfrf.study.readings_run`: Tables 4-5 (and the
     exact FRF's Table 6) under every reading of :data:`READINGS`, beside
     the paper's. Both files appear together or not at all; the Markdown is
     printed on stdout, progress on stderr when ``progress``.

@@ -1,7 +1,7 @@
 """The readings experiment as ``readings.json`` and ``readings.md``.
 
 :func:`readings_json` rounds the results of
-:func:`roadfrf.study.readings.run_readings` (fractions, six significant
+:func:`roadfrf.study.readings_run.run_readings` (fractions, six significant
 digits) beside the paper's Tables 4-6; :func:`readings_markdown` gives a
 summary (agreement with the paper per reading, and how far each factor
 moves the figures from the study's reading) and the full Tables 4-5 of
@@ -27,7 +27,7 @@ def readings_json(results: dict, command: str = _COMMAND) -> dict:
     Parameters
     ----------
     results : dict
-        From :func:`roadfrf.study.readings.run_readings`.
+        From :func:`roadfrf.study.readings_run.run_readings`.
     command : str
         The command that computed them.
 
@@ -77,7 +77,7 @@ def readings_markdown(results: dict, command: str = _COMMAND) -> str:
     Parameters
     ----------
     results : dict
-        From :func:`roadfrf.study.readings.run_readings`.
+        From :func:`roadfrf.study.readings_run.run_readings`.
     command : str
         The command that computed them (named in the text).
 

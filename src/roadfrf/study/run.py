@@ -17,7 +17,7 @@ import scipy.fft
 from ..calibration.dispatch import calibrate
 from ..errors import RoadFRFError
 from ..model.frf import FRF, model_frf
-from ..model.vehicle import modes
+from ..model.state_space import modes
 from ..records import Profile
 from .scenario import Drive, Scenario, hump_tests, offline_drive, online_drive
 

@@ -18,7 +18,7 @@ from ..errors import InputError
 from ..model.roads import RoadSeries, iso8608_road
 from ..model.vehicle import HalfCar
 from ..records import Profile, Recording
-from ..simulation.response import simulate_drive, simulate_hump
+from ..simulation.recordings import simulate_drive, simulate_hump
 from .paper import PAPER_HUMP_CASES, PAPER_METHODS, SENSOR_CASES
 
 __all__ = [

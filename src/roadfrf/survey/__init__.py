@@ -15,7 +15,8 @@ per pair), :mod:`~roadfrf.survey.passes` (one drive's work),
 :mod:`~roadfrf.survey.engine` (where it runs), :mod:`~roadfrf.survey.core`
 (the survey), :mod:`~roadfrf.survey.outputs` (files),
 :mod:`~roadfrf.survey.webmap` and :mod:`~roadfrf.survey.mapplot` (maps),
-:mod:`~roadfrf.survey.synthetic` (simulated surveys).
+:mod:`~roadfrf.survey.synthetic_road` (a simulated road) and
+:mod:`~roadfrf.survey.synthetic` (simulated passes and surveys).
 
 Needs the ``survey`` extra (dask, distributed, folium, tqdm, pyproj,
 pandas, pyarrow); each is imported where it is used.

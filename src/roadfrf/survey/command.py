@@ -30,7 +30,7 @@ def cmd_survey(args) -> int:
     int
         The exit status, 0.
     """
-    from ..io.atomic import check_folder
+    from ..io.targets import check_folder
     from .core import run_survey
     from .outputs import survey_inputs, write_survey_files
 

@@ -3,8 +3,8 @@
 What a streaming filter design needs: each channel's noise and the road's
 displacement PSD ``G_d(n)`` (m^3) in spatial frequency, estimated from a
 stretch of data by the kernel's own steps
-(:func:`roadfrf.estimation.kernel.noise_from_data`,
-:func:`roadfrf.estimation.kernel.road_psd_from_data`), so that a filter can be
+(:func:`roadfrf.estimation.noise.noise_from_data`,
+:func:`roadfrf.estimation.noise.road_psd_from_data`), so that a filter can be
 designed for any speed: ``P(f) = f_s G_d(f / |v|) / (2 |v|)``.
 """
 
@@ -68,18 +68,18 @@ def road_statistics(
 ) -> RoadStatistics:
     """Noise and road spectrum of a stretch of accelerations (q, n), found as offline.
 
-    The steps of :func:`roadfrf.estimation.kernel.invert_block` on the stretch,
-    tapered first: ``sigma_c`` by :func:`roadfrf.estimation.kernel.noise_from_data`
+    The steps of :func:`roadfrf.estimation.blocks.invert_block` on the stretch,
+    tapered first: ``sigma_c`` by :func:`roadfrf.estimation.noise.noise_from_data`
     over the FRF's trusted band, then on the road's band ``z = h^H y / g``
     and the road's power per bin ``S = E |R1|^2`` by
-    :func:`roadfrf.estimation.kernel.road_psd_from_data`. Per sample that is
+    :func:`roadfrf.estimation.noise.road_psd_from_data`. Per sample that is
     ``P = S / n_eff`` (the DTFT of the road's autocovariance), and in
     spatial frequency the one-sided PSD ``G_d(f / |v|) = 2 |v| P(f) / f_s``.
 
     The taper (Tukey, ``taper`` = fraction of the stretch in its cosine
     ends) matters: a stretch cut out of a drive holds the car's response to
     road before it and lacks its response to road near its end, which
-    :func:`~roadfrf.estimation.kernel.noise_from_data` takes for noise (10-20 % too
+    :func:`~roadfrf.estimation.noise.noise_from_data` takes for noise (10-20 % too
     much on 20-160 s stretches of the paper's drive, 80 % on the rear
     axle's first 20 s). Tapered, white noise has the power
     ``n_eff sigma^2`` per bin, ``n_eff = sum w^2``.

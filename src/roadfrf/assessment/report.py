@@ -1,0 +1,205 @@
+"""The IRI report of an estimated profile: what ``roadfrf estimate --report`` writes.
+
+:func:`report` rates any :class:`~roadfrf.records.Profile` the estimate
+returns, whatever the drive: one wheel path or two (each path's IRI and
+their mean, MRI), a drive with stops (each moving stretch rated on its own,
+:func:`~roadfrf.assessment.stretches.stretch_iri`), with each segment's
+interval when the estimate has a posterior
+(:mod:`roadfrf.assessment.intervals`), and each segment's end positions
+when the profile has ``lat``/``lon`` (:func:`segment_positions`).
+:func:`iri` is :func:`roadfrf.iri`: the IRI of a profile given as arrays,
+or of a :class:`~roadfrf.records.Profile`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Literal
+
+import numpy as np
+
+from ..errors import InputError
+from ..estimation.posterior import DEFAULT_DRAWS, DEFAULT_LEVEL
+from ..estimation.posterior_paths import WheelPathsPosterior
+from ..records import Profile
+from . import roughness
+from .intervals import with_iri_interval, with_wheel_paths_interval
+from .iri_paths import iri_wheel_paths
+from .stretches import stretch_iri
+
+__all__ = ["iri", "report", "segment_positions"]
+
+LastSegment = Literal["merge", "keep", "drop"]
+
+
+def segment_positions(distance_m, lat_deg, lon_deg, start_m, end_m) -> dict[str, np.ndarray]:
+    """Positions of segment ends along a profile: the IRI report's position columns.
+
+    Parameters
+    ----------
+    distance_m : array_like, shape (n,)
+        The profile's distance (m), monotonic.
+    lat_deg, lon_deg : array_like, shape (n,)
+        Its positions (degrees).
+    start_m, end_m : array_like, shape (n_segment,)
+        Segment boundaries (m).
+
+    Returns
+    -------
+    dict of str to ndarray
+        ``start_lat``, ``start_lon``, ``end_lat``, ``end_lon`` (degrees),
+        interpolated linearly in distance.
+    """
+    d = np.asarray(distance_m, dtype=float)
+    lat, lon = np.asarray(lat_deg, dtype=float), np.asarray(lon_deg, dtype=float)
+    if d[-1] < d[0]:
+        d, lat, lon = d[::-1], lat[::-1], lon[::-1]
+    # a stop (distance still, or back and forth by the GPS noise): one position per distance
+    ahead = np.maximum.accumulate(d)
+    keep = np.concatenate([[True], ahead[1:] > ahead[:-1]])
+    d, lat, lon = d[keep], lat[keep], lon[keep]
+    out = {}
+    for key, x in (("start", start_m), ("end", end_m)):
+        out[f"{key}_lat"] = np.interp(np.asarray(x, dtype=float), d, lat)
+        out[f"{key}_lon"] = np.interp(np.asarray(x, dtype=float), d, lon)
+    return out
+
+
+def report(
+    profile: Profile,
+    *,
+    segment_m: float = 100.0,
+    last_segment: LastSegment = "merge",
+    intervals: bool = True,
+    n_draws: int = DEFAULT_DRAWS,
+    level: float = DEFAULT_LEVEL,
+    seed=0,
+    iso_classes: bool = True,
+):
+    """The IRI report of an estimated profile, as ``roadfrf estimate --report`` writes it.
+
+    One wheel path: the IRI per segment within each moving stretch
+    (:func:`~roadfrf.assessment.stretches.stretch_iri`; a drive without
+    stops is one stretch, rated exactly as :func:`roadfrf.iri` rates it).
+    Two wheel paths: each path's IRI and ``MRI = (IRI_left + IRI_right) /
+    2`` per segment (:func:`~roadfrf.assessment.iri_paths.iri_wheel_paths`).
+    With the estimate's posterior and ``intervals``, each segment's central
+    interval from ``n_draws`` drawn profiles (quantiles ``(1 -+ level) /
+    2``); with positions in the profile, each segment's end positions.
+
+    Parameters
+    ----------
+    profile : Profile
+        From :func:`roadfrf.estimate`, or any profile (one path or two).
+    segment_m : float
+        Nominal segment length (m).
+    last_segment : {"merge", "keep", "drop"}
+        The rule for a stretch's last partial segment, as in :func:`roadfrf.iri`.
+    intervals : bool
+        Give each segment its interval when the profile has a posterior.
+    n_draws : int
+        Profiles drawn for the intervals.
+    level : float
+        Probability of the intervals, in (0, 1).
+    seed : int or numpy.random.Generator
+        Source of the draws: the same seed, the same intervals.
+    iso_classes : bool
+        Fit each segment's ISO 8608 class.
+
+    Returns
+    -------
+    IRIReport or WheelPathsIRIReport
+        The segments; ``positions`` set when the profile has ``lat_deg`` and
+        ``lon_deg``.
+
+    Examples
+    --------
+    >>> import numpy as np, roadfrf
+    >>> x = np.arange(0.0, 300.0, 0.05)
+    >>> road = 0.002 * np.sin(2 * np.pi * x / 15.0)
+    >>> profile = roadfrf.Profile(x / 10.0, x, road)
+    >>> print(np.round(roadfrf.report(profile).iri_m_km, 2))
+    [0.77 0.82 0.82]
+    """
+    if not isinstance(profile, Profile):
+        raise InputError(
+            f"profile is a {type(profile).__name__}; a roadfrf.Profile is required "
+            "(roadfrf.estimate returns one).",
+            parameter="profile",
+        )
+    options = dict(segment_m=segment_m, last_segment=last_segment)
+    if profile.is_two_track:
+        table = iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m, **options)
+    else:
+        table = stretch_iri(
+            profile.distance_m, profile.elevation_m, iso_classes=iso_classes, **options
+        )
+    posterior = profile.posterior if intervals else None
+    draws = dict(last_segment=last_segment, n_draws=n_draws, seed=seed, level=level)
+    if isinstance(posterior, WheelPathsPosterior):  # iri_left_low ... mri_high
+        table = with_wheel_paths_interval(table, profile.distance_m, posterior, **draws)
+    elif posterior is not None and not profile.is_two_track:  # iri_low, iri_high
+        table = with_iri_interval(table, profile.distance_m, posterior, **draws)
+    if profile.lat_deg is not None and profile.lon_deg is not None:
+        positions = segment_positions(
+            profile.distance_m, profile.lat_deg, profile.lon_deg, table.start_m, table.end_m
+        )
+        table = dataclasses.replace(table, positions=positions)
+    return table
+
+
+def iri(
+    distance_m,
+    elevation_m=None,
+    *,
+    segment_m: float = 100.0,
+    last_segment: LastSegment = "merge",
+    iso_classes: bool = True,
+):
+    """IRI of a profile in segments (ASTM E1926), of arrays or of a :class:`Profile`.
+
+    ``iri(distance_m, elevation_m)`` rates one wheel path, finite
+    everywhere, as :func:`roadfrf.assessment.roughness.iri` does.
+    ``iri(profile)`` rates any estimated profile as :func:`report` does
+    without intervals: one path or two (each path and MRI), and a drive's
+    stops (NaN where the car stood) rated stretch by stretch, each with its
+    own quarter car.
+
+    Parameters
+    ----------
+    distance_m : array_like, shape (n,), or Profile
+        Distance along the road (m), or a whole profile.
+    elevation_m : array_like, shape (n,), optional
+        Elevation (m); not given with a profile.
+    segment_m : float, keyword-only
+        Nominal segment length (m).
+    last_segment : {"merge", "keep", "drop"}, keyword-only
+        What becomes of a stretch's last partial segment
+        (:func:`roadfrf.assessment.roughness.iri`).
+    iso_classes : bool, keyword-only
+        Fit each segment's ISO 8608 class.
+
+    Returns
+    -------
+    IRIReport or WheelPathsIRIReport
+        The segments: start, end, IRI (m/km), class and ride category.
+
+    Examples
+    --------
+    >>> import numpy as np, roadfrf
+    >>> x = np.arange(0.0, 200.0, 0.25)
+    >>> report = roadfrf.iri(x, 0.002 * np.sin(2 * np.pi * x / 15.0))
+    >>> len(report), round(float(report.overall_iri_m_km), 2)
+    (2, 0.8)
+    """
+    options = dict(segment_m=segment_m, last_segment=last_segment, iso_classes=iso_classes)
+    if isinstance(distance_m, Profile):
+        if elevation_m is not None:
+                raise InputError(
+                "iri(profile, elevation_m): a Profile carries its own elevation; "
+                "pass the profile alone.",
+                parameter="elevation_m",
+            )
+        return report(distance_m, intervals=False, **options)
+    return roughness.iri(distance_m, elevation_m, **options)
+
