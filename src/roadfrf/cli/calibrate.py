@@ -13,7 +13,10 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
+
 from ..errors import InputError
+from .common import check_live, distinct_outputs, out_file
 
 __all__ = ["calibrate_command", "refusal", "shape_from_options", "warn_if_forced"]
 
@@ -306,3 +309,48 @@ def _from_profile(args, recordings, sensors):
         file=sys.stderr,
     )
     return frf
+
+
+def run_calibrate(args) -> int:
+    """``roadfrf calibrate``: the FRF of hump tests, a drive's passes or a profiled road.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments.
+
+    Returns
+    -------
+    int
+        The exit status, 0 (bad input raises
+        :class:`~roadfrf.errors.InputError`, which :func:`roadfrf.cli.main`
+        turns into exit status 2).
+    """
+    from ..io.frffile import export_uff, save_frf
+    from ..io.tables import read_recording
+
+    out = out_file(args.out)
+    uff = out_file(args.uff) if args.uff else None
+    distinct_outputs(
+        {"--out": args.out, "--uff": args.uff}, {f"hump test {p}": p for p in args.humps}
+    )
+    if uff is not None:
+        import importlib.util
+
+        if importlib.util.find_spec("pyuff") is None:
+            raise InputError("--uff needs the optional package pyuff (pip install roadfrf[uff]).")
+    recordings = [read_recording(p) for p in args.humps]
+    for rec in recordings:
+        check_live(rec, rec.sensors, "remove the column from every hump test")
+    from .calibrate import calibrate_command
+
+    frf = calibrate_command(args, recordings)
+    save_frf(out, frf)  # first: it refuses an FRF it cannot store before writing anything
+    if uff is not None:
+        hi = min(frf.band_hz[1], recordings[0].fs_hz / 2)
+        export_uff(uff, frf, np.linspace(0.0, hi, 1 + int(round(hi / 0.05))))
+    print(out)
+    if uff is not None:
+        print(uff)
+    return 0
+

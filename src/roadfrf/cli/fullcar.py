@@ -1,7 +1,7 @@
 """The full car's forms of ``roadfrf simulate hump``, ``simulate drive`` and ``calibrate``.
 
 ``--car half`` (the default) runs the half car's commands of
-:mod:`roadfrf.cli.commands` unchanged; ``--car full`` simulates
+:mod:`roadfrf.cli.simulate` and :mod:`roadfrf.cli.calibrate` unchanged; ``--car full`` simulates
 :class:`roadfrf.model.vehicle.FullCar` on two wheel paths
 (:mod:`roadfrf.simulation.fullcar`). A full car's hump file says which wheel
 paths its hump lies under in a comment line before its header,
@@ -17,18 +17,16 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.atomic import make_folder
-from .commands import (
-    _check_drive_args,
-    _check_hump_args,
-    _check_live,
-    _cmd_calibrate,
-    _cmd_simulate_drive,
-    _cmd_simulate_hump,
-    _distinct_outputs,
-    _drive_keywords,
-    _hump_keywords,
-    _out_folder,
-    _write_drive,
+from .calibrate import run_calibrate
+from .common import check_live, distinct_outputs, out_file
+from .simulate import (
+    check_drive_args,
+    check_hump_args,
+    drive_keywords,
+    hump_keywords,
+    run_simulate_drive,
+    run_simulate_hump,
+    write_drive,
 )
 
 __all__ = ["HUMP_UNDER_COMMENT", "cmd_simulate_hump", "cmd_simulate_drive", "cmd_calibrate"]
@@ -66,13 +64,13 @@ def cmd_simulate_hump(args) -> int:
     """
     if args.car == "half":
         _refuse_on_half_car(args.under, "--under")
-        return _cmd_simulate_hump(args)
+        return run_simulate_hump(args)
     from ..io.tables import write_recording
     from ..model.vehicle import FullCar
     from ..simulation.fullcar import simulate_fullcar_hump
 
     car = FullCar()
-    out = _check_hump_args(args, car.wheelbase_m)
+    out = check_hump_args(args, car.wheelbase_m)
     speeds = args.speeds
     passes = [(v, under) for under in args.under or ("both",) for v in speeds]
     seeds = np.random.SeedSequence(args.seed).spawn(len(passes))
@@ -81,7 +79,7 @@ def cmd_simulate_hump(args) -> int:
             car,
             v,
             under=under,
-            **_hump_keywords(args, s),
+            **hump_keywords(args, s),
         )
         for (v, under), s in zip(passes, seeds, strict=True)
     ]
@@ -119,11 +117,11 @@ def cmd_simulate_drive(args) -> int:
     """
     if args.car == "half":
         _refuse_on_half_car(args.coherence, "--coherence")
-        return _cmd_simulate_drive(args)
+        return run_simulate_drive(args)
     from ..model.vehicle import FullCar
     from ..simulation.fullcar import simulate_fullcar_drive, two_track_roads
 
-    out, truth_path = _check_drive_args(args)
+    out, truth_path = check_drive_args(args)
     car = FullCar()
     coherence = 0.0 if args.coherence is None else args.coherence
     road_seed, noise_seed = np.random.SeedSequence(args.seed).spawn(2)
@@ -137,14 +135,14 @@ def cmd_simulate_drive(args) -> int:
         car,
         left,
         right,
-        **_drive_keywords(args, noise_seed),
+        **drive_keywords(args, noise_seed),
     )
     note = (
         f"roadfrf simulated drive: full car, ISO 8608 class {args.road_class.upper()} on two "
         f"wheel paths of coherence {coherence:g}, {args.length:g} m, speed {args.speed:g} m/s, "
         f"noise {args.noise:g}, seed {args.seed}"
     )
-    return _write_drive(out, truth_path, rec, truth, note)
+    return write_drive(out, truth_path, rec, truth, note)
 
 
 #: Options of ``roadfrf calibrate`` a full car's calibration does not take (yet).
@@ -191,15 +189,15 @@ def cmd_calibrate(args) -> int:
 
     own = set(FULL_CAR_SENSORS) - {"body"}
     if not any(own & set(_header(p)) for p in args.humps):
-        return _cmd_calibrate(args)
+        return run_calibrate(args)
     from ..calibration.fullcar_fit import calibrate_full_car, hump_under
     from ..calibration.verdict import UnexplainedData
     from ..io.frffile import save_frf
     from ..io.tables import read_recording
     from .calibrate import refusal, warn_if_forced
 
-    out = _out_folder(args.out)
-    _distinct_outputs({"--out": args.out}, {f"hump test {p}": p for p in args.humps})
+    out = out_file(args.out)
+    distinct_outputs({"--out": args.out}, {f"hump test {p}": p for p in args.humps})
     for name, flag in _HALF_CAR_ONLY.items():
         if getattr(args, name, None) not in (None, False):
             raise InputError(f"{flag} is not available for a full car's hump passes.")
@@ -217,7 +215,7 @@ def cmd_calibrate(args) -> int:
             raise InputError(f"{flag} is required for a full car's hump passes.")
     recordings = [read_recording(p) for p in args.humps]
     for rec in recordings:
-        _check_live(rec, rec.sensors, "remove the column from every hump test")
+        check_live(rec, rec.sensors, "remove the column from every hump test")
     under = [hump_under(p) for p in args.humps]
     try:
         frf = calibrate_full_car(

@@ -4,7 +4,7 @@
 with one sentence on stderr and nothing written, 1 on an unexpected error.
 Here: running a command as one transaction, and what it prints. The
 options are :mod:`roadfrf.cli.parser`; what each command does,
-:mod:`roadfrf.cli.commands`.
+a module of its own per command (:mod:`roadfrf.cli.estimate`, ...).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 A bad option is an :class:`~roadfrf.errors.InputError` of one line (exit
 status 2 from :func:`roadfrf.cli.main`), never argparse's usage dump; each
-sub-command's ``run`` is its function in :mod:`roadfrf.cli.commands`.
+sub-command's ``run`` is the function of its own module of :mod:`roadfrf.cli`.
 """
 
 from __future__ import annotations
@@ -13,8 +13,12 @@ import numpy as np
 
 from ..errors import InputError
 from ..survey.command import cmd_survey
-from .commands import PROG, _cmd_estimate, _cmd_import, _cmd_iri, _cmd_reproduce
+from .common import PROG
+from .estimate import run_estimate
 from .fullcar import cmd_calibrate, cmd_simulate_drive, cmd_simulate_hump
+from .import_log import run_import
+from .iri import run_iri
+from .reproduce import run_reproduce
 
 __all__ = ["build_parser"]
 
@@ -432,7 +436,7 @@ def _add_analysis_commands(sub) -> None:
         help="format of the profile and the report (default csv, provenance in a FILE.json "
         "beside each; parquet needs pyarrow and holds its provenance in its metadata)",
     )
-    est.set_defaults(run=_cmd_estimate)
+    est.set_defaults(run=run_estimate)
 
     iri = _sub(sub, "iri", "iri", "IRI (ASTM E1926), ISO 8608 class and ride category per segment.")
     iri.add_argument(
@@ -450,7 +454,7 @@ def _add_analysis_commands(sub) -> None:
         help=_LAST_SEGMENT_HELP,
     )
     iri.add_argument("--out", required=True, help="IRI CSV to write")
-    iri.set_defaults(run=_cmd_iri)
+    iri.set_defaults(run=run_iri)
 
     rep = _sub(
         sub, "reproduce", "reproduce", "Run the paper's numerical study: tables and figures."
@@ -477,7 +481,7 @@ def _add_analysis_commands(sub) -> None:
         metavar="NAME",
         help="with --readings: only this hump case, such as 'Case 1' (repeatable)",
     )
-    rep.set_defaults(run=_cmd_reproduce)
+    rep.set_defaults(run=run_reproduce)
 
 
 def _add_import_command(sub) -> None:
@@ -515,7 +519,7 @@ def _add_import_command(sub) -> None:
         help="output sampling rate (Hz; default the log's median rate, rounded)",
     )
     imp.add_argument("--out", required=True, help="recording CSV to write")
-    imp.set_defaults(run=_cmd_import)
+    imp.set_defaults(run=run_import)
 
 
 def _add_survey_command(sub) -> None:
