@@ -40,15 +40,13 @@ from .spatial import invert_spatial
 from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
 from .tracks import is_full_car
 from .wheel_paths import estimate_wheel_paths
-from .windows import PAPER_STEP_S, paper_windows, varying_speed
+from .windows import PAPER_STEP_S, SPEED_VARIATION, paper_windows, varying_speed
 
 __all__ = ["ONLINE_METHODS", "SPEED_VARIATION", "estimate", "estimate_profile"]
 
 #: Samples this close to a bridged interval are not taken as measured (s): the
 #: resampling filter spreads the interpolated stretch over its length.
 BRIDGE_MARGIN_S = 0.1
-#: Relative speed change above which a drive is inverted window by window.
-SPEED_VARIATION = 0.01
 #: A live accelerometer's samples mostly differ from their median (a dead or
 #: disconnected one repeats one value) and show at least its noise: no real
 #: sensor on a moving car has a standard deviation below 1e-6 m/s^2.

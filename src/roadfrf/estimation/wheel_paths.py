@@ -23,15 +23,13 @@ from ..records import Diagnostics
 from .kernel import EVALUATION_BAND_M
 from .posterior_paths import wheel_paths_posterior
 from .tracks import COHERENCES, WHEEL_PATHS, invert_tracks_block
-from .windows import SPEED_CONTEXT_S, SPEED_WINDOW_S
+from .windows import SPEED_CONTEXT_S, SPEED_VARIATION, SPEED_WINDOW_S, blend_windows
 
 __all__ = ["MIN_SENSORS", "SPEED_VARIATION", "estimate_wheel_paths"]
 
 #: Channels a two-path estimate needs: two unknown paths, and at least one
 #: channel more to show the noise.
 MIN_SENSORS = 3
-#: Relative speed change above which a drive is inverted window by window.
-SPEED_VARIATION = 0.01
 
 
 def _narrowest(bands) -> tuple[float, float] | None:
@@ -127,7 +125,6 @@ def estimate_wheel_paths(
     """
     _check(frf, sensors, online, regularization, form, coherence)
     v = np.asarray(speed_m_s, dtype=float)
-    n = accel.shape[1]
     common = dict(
         sensors=sensors,
         frf_method=frf.method,
@@ -156,21 +153,9 @@ def estimate_wheel_paths(
         accel, fs_hz, float(np.mean(v)), frf, sensors, band_m=band_m, coherence=coherence
     )
     noise = whole.noise_std_m_s2
-    win = int(round(SPEED_WINDOW_S * fs_hz))
-    hop = win // 2
-    ctx = int(round(SPEED_CONTEXT_S * fs_hz))
-    paths = np.zeros((2, n))
-    weight_sum = np.zeros(n)
-    speeds, bands = [], []
-    taper = np.sin(np.pi * (np.arange(win) + 0.5) / win) ** 2
-    for start in range(-hop, n, hop):  # loop over windows
-        a, b = max(0, start), min(n, start + win)
-        if b <= a:
-            continue
-        lo, hi = max(0, a - ctx), min(n, b + ctx)
-        v_window = float(np.mean(v[a:b]))
-        speeds.append(v_window)
-        block, inv = invert_tracks_block(
+
+    def _window(lo: int, hi: int, v_window: float):
+        return invert_tracks_block(
             accel[:, lo:hi],
             fs_hz,
             v_window,
@@ -180,11 +165,10 @@ def estimate_wheel_paths(
             band_m=band_m,
             coherence=coherence,
         )
-        bands.append(inv.band_m)
-        w = taper[a - start : b - start]
-        paths[:, a:b] += w * block[:, a - lo : b - lo]
-        weight_sum[a:b] += w
-    paths /= np.where(weight_sum > 0, weight_sum, 1.0)
+
+    paths, speeds, inversions = blend_windows(_window, v, fs_hz)
+    bands = [inv.band_m for inv in inversions]
+    win, ctx = int(round(SPEED_WINDOW_S * fs_hz)), int(round(SPEED_CONTEXT_S * fs_hz))
     diag = Diagnostics(
         method="windows",
         noise_std_m_s2=dict(zip(sensors, noise, strict=True)),

@@ -45,10 +45,12 @@ from .blocks import block_noise, invert_block
 from .kernel import EVALUATION_BAND_M, Form, ParameterChoice, Regularization
 
 __all__ = [
+    "SPEED_VARIATION",
     "SPEED_WINDOW_S",
     "SPEED_CONTEXT_S",
     "PAPER_STEP_S",
     "WindowedInversion",
+    "blend_windows",
     "varying_speed",
     "paper_windows",
 ]
@@ -58,6 +60,9 @@ __all__ = [
 #: benchmarks/bench_estimate.py: 10 s of context doubled the error).
 SPEED_WINDOW_S = 20.48
 SPEED_CONTEXT_S = 40.96
+#: Relative speed change (peak to peak over the mean) above which a drive is
+#: a varying-speed drive, inverted in windows or in distance.
+SPEED_VARIATION = 0.01
 #: Step ``T`` of the paper's scheme (s); its windows last ``4 T``.
 PAPER_STEP_S = 2.56
 
@@ -137,24 +142,11 @@ def varying_speed(
         The blended elevation, the drive's noise and each window's speed.
     """
     v = np.asarray(speed_m_s, dtype=float)
-    n = accel.shape[1]
     # The noise once from the whole drive (a property of the sensors), at its mean speed.
     noise = block_noise(accel, fs_hz, float(np.mean(v)), frf, sensors, band_m=band_m)
-    win = int(round(SPEED_WINDOW_S * fs_hz))
-    hop = win // 2
-    ctx = int(round(SPEED_CONTEXT_S * fs_hz))
-    elevation = np.zeros(n)
-    weight_sum = np.zeros(n)
-    speeds, inversions = [], []
-    taper = np.sin(np.pi * (np.arange(win) + 0.5) / win) ** 2
-    for start in range(-hop, n, hop):  # loop over windows
-        a, b = max(0, start), min(n, start + win)
-        if b <= a:
-            continue
-        lo, hi = max(0, a - ctx), min(n, b + ctx)
-        v_window = float(np.mean(v[a:b]))
-        speeds.append(v_window)
-        block, inv = invert_block(
+
+    def _window(lo: int, hi: int, v_window: float):
+        return invert_block(
             accel[:, lo:hi],
             fs_hz,
             v_window,
@@ -166,14 +158,67 @@ def varying_speed(
             noise_std_m_s2=noise,
             band_m=band_m,
         )
-        inversions.append(inv)
-        w = taper[a - start : b - start]
-        elevation[a:b] += w * block[a - lo : b - lo]
-        weight_sum[a:b] += w
-    elevation /= np.where(weight_sum > 0, weight_sum, 1.0)
+
+    elevation, speeds, inversions = blend_windows(_window, v, fs_hz)
+    win, ctx = int(round(SPEED_WINDOW_S * fs_hz)), int(round(SPEED_CONTEXT_S * fs_hz))
     return WindowedInversion(
         elevation, noise, tuple(speeds), win / fs_hz, ctx / fs_hz, **_narrowest(inversions)
     )
+
+
+def blend_windows(invert_window, speed_m_s: np.ndarray, fs_hz: float):
+    """The windows of a varying-speed drive inverted one by one and blended (module docstring).
+
+    Windows of :data:`SPEED_WINDOW_S` every half window, each inverted with
+    :data:`SPEED_CONTEXT_S` of context on both sides at its own mean speed,
+    and weighted by ``sin^2`` so the weights sum to one: the loop every
+    varying-speed estimate of windows shares, whatever the number of
+    wheel paths its inverse returns.
+
+    Parameters
+    ----------
+    invert_window : callable
+        ``invert_window(lo, hi, v_window) -> (block, inversion)``: the
+        samples ``lo:hi`` inverted at ``v_window`` m/s; ``block`` has the
+        samples on its last axis, shape ``(..., hi - lo)``.
+    speed_m_s : ndarray, shape (n,)
+        Signed speed per sample (m/s), one sign.
+    fs_hz : float
+        Sampling rate (Hz).
+
+    Returns
+    -------
+    blended : ndarray, shape (..., n)
+        The windows blended (m).
+    speeds : list of float
+        Each window's mean speed (m/s).
+    inversions : list
+        Each window's inversion, as ``invert_window`` returned it.
+    """
+    v = np.asarray(speed_m_s, dtype=float)
+    n = v.size
+    win = int(round(SPEED_WINDOW_S * fs_hz))
+    hop = win // 2
+    ctx = int(round(SPEED_CONTEXT_S * fs_hz))
+    blended = weight_sum = None
+    speeds, inversions = [], []
+    taper = np.sin(np.pi * (np.arange(win) + 0.5) / win) ** 2
+    for start in range(-hop, n, hop):  # loop over windows
+        a, b = max(0, start), min(n, start + win)
+        if b <= a:
+            continue
+        lo, hi = max(0, a - ctx), min(n, b + ctx)
+        v_window = float(np.mean(v[a:b]))
+        speeds.append(v_window)
+        block, inv = invert_window(lo, hi, v_window)
+        if blended is None:
+            blended, weight_sum = np.zeros((*block.shape[:-1], n)), np.zeros(n)
+        inversions.append(inv)
+        w = taper[a - start : b - start]
+        blended[..., a:b] += w * block[..., a - lo : b - lo]
+        weight_sum[a:b] += w
+    blended /= np.where(weight_sum > 0, weight_sum, 1.0)
+    return blended, speeds, inversions
 
 
 def paper_windows(
