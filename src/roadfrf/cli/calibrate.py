@@ -16,7 +16,7 @@ import sys
 import numpy as np
 
 from ..errors import InputError
-from .common import check_live, distinct_outputs, out_file
+from .common import check_live, distinct_outputs, in_flags, out_file
 
 __all__ = ["calibrate_command", "refusal", "shape_from_options", "warn_if_forced"]
 
@@ -73,30 +73,12 @@ def shape_from_options(args):
     return _named(lambda: CosineHump(args.hump_height, args.hump_length))
 
 
-_OPTIONS = {
-    "hump_height_m": "--hump-height",
-    "hump_length_m": "--hump-length",
-    "hump_ramp_m": "--hump-ramp",
-    "wheelbase_m": "--wheelbase",
-    "speed_m_s": "--speed",
-    "sensors": "--sensors",
-}
-
-
 def _named(build):
     """``build()``, its errors shown under the command's option names."""
     try:
         return build()
     except InputError as exc:
-        raise InputError(_rename(str(exc), exc.parameter), parameter=exc.parameter) from None
-
-
-def _rename(message: str, parameter) -> str:
-    """A library message with the Python parameter at fault named by its option."""
-    option = _OPTIONS.get(parameter)
-    if option is None:
-        return message
-    return message.replace(f"{parameter} =", option).replace(parameter, option)
+        raise InputError(in_flags(exc), parameter=exc.parameter) from None
 
 
 def calibrate_command(args, recordings):
@@ -164,7 +146,7 @@ def calibrate_command(args, recordings):
     except UnexplainedData as exc:
         raise refusal(exc) from None
     except InputError as exc:
-        raise InputError(_rename(str(exc), exc.parameter), parameter=exc.parameter) from None
+        raise InputError(in_flags(exc), parameter=exc.parameter) from None
     warn_if_forced(frf)
     return frf
 
@@ -298,7 +280,7 @@ def _from_profile(args, recordings, sensors):
     except UnexplainedData as exc:
         raise refusal(exc) from None
     except InputError as exc:
-        raise InputError(_rename(str(exc), exc.parameter), parameter=exc.parameter) from None
+        raise InputError(in_flags(exc), parameter=exc.parameter) from None
     ref = frf.info["reference"]
     h1 = ref.get("h1_difference")
     print(

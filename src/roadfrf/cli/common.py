@@ -10,6 +10,7 @@ one file), refuses a dead channel (:func:`check_live`) and prints a
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 
@@ -17,6 +18,8 @@ from ..errors import InputError
 from ..io.targets import check_target
 
 __all__ = [
+    "FLAGS",
+    "in_flags",
     "PROG",
     "out_file",
     "distinct_outputs",
@@ -134,3 +137,53 @@ def lower_first(message: str) -> str:
     if len(message) > 1 and message[0].isupper() and message[1].islower():
         return message[0].lower() + message[1:]
     return message
+
+
+#: The command line's name for each Python parameter a library message may name.
+FLAGS = {
+    "speed_m_s": "--speed",
+    "sensors": "--sensors",
+    "regularization": "--regularization",
+    "parameter_choice": "--parameter-choice",
+    "form": "--form",
+    "online": "--online",
+    "online_method": "--online-method",
+    "wheelbase_m": "--wheelbase",
+    "hump_height_m": "--hump-height",
+    "hump_length_m": "--hump-length",
+    "hump_ramp_m": "--hump-ramp",
+    "segment_m": "--segment",
+    "noise": "--noise",
+    "method": "--method",
+    "recordings": "HUMP.csv",
+    "seed": "--seed",
+    "fs_hz": "--fs",
+    "accel_units": "--accel-units",
+    "time_unit": "--time-unit",
+    "rate_hz": "--rate",
+    "sensor": "--sensor",
+    "gps_path": "--gps",
+    "frf_map": "--frf-map",
+}
+
+
+def in_flags(error: InputError) -> str:
+    """The library's message with the parameter it names shown as the command line's flag.
+
+    Parameters
+    ----------
+    error : InputError
+        The library's error; its ``parameter`` names the Python parameter at fault.
+
+    Returns
+    -------
+    str
+        The message, ``name=value`` and ``name`` written as the flag (:data:`FLAGS`).
+    """
+    message = str(error)
+    flag = FLAGS.get(getattr(error, "parameter", None) or "")
+    if flag is None:
+        return message
+    name = error.parameter
+    message = re.sub(rf"\b{name}\s*=\s*", f"{flag} ", message)
+    return re.sub(rf"\b{name}\b", flag, message)

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import re
 import signal
 import sys
 import warnings
@@ -21,47 +20,10 @@ import numpy as np
 
 from ..errors import InputError, RoadFRFError
 from ..io.atomic import OutputSet, handle_signals
+from .common import in_flags
 from .parser import PROG, build_parser
 
 __all__ = ["main"]
-
-
-#: The command line's name for each Python parameter a library message may name.
-FLAGS = {
-    "speed_m_s": "--speed",
-    "sensors": "--sensors",
-    "regularization": "--regularization",
-    "parameter_choice": "--parameter-choice",
-    "form": "--form",
-    "online": "--online",
-    "online_method": "--online-method",
-    "wheelbase_m": "--wheelbase",
-    "hump_height_m": "--hump-height",
-    "hump_length_m": "--hump-length",
-    "segment_m": "--segment",
-    "noise": "--noise",
-    "method": "--method",
-    "recordings": "HUMP.csv",
-    "seed": "--seed",
-    "fs_hz": "--fs",
-    "accel_units": "--accel-units",
-    "time_unit": "--time-unit",
-    "rate_hz": "--rate",
-    "sensor": "--sensor",
-    "gps_path": "--gps",
-    "frf_map": "--frf-map",
-}
-
-
-def _in_flags(error: InputError) -> str:
-    """The library's message with the parameter it names shown as the command line's flag."""
-    message = str(error)
-    flag = FLAGS.get(getattr(error, "parameter", None) or "")
-    if flag is None:
-        return message
-    name = error.parameter
-    message = re.sub(rf"\b{name}\s*=\s*", f"{flag} ", message)
-    return re.sub(rf"\b{name}\b", flag, message)
 
 
 def _run(argv: list[str]) -> int:
@@ -163,7 +125,7 @@ def main(argv: list[str] | None = None) -> int:
             with _warnings_kept(caught), outputs, contextlib.redirect_stdout(stdout):
                 status = _run(argv)
     except InputError as exc:
-        print(f"{PROG}: error: {_in_flags(exc)}", file=sys.stderr)
+        print(f"{PROG}: error: {in_flags(exc)}", file=sys.stderr)
         return 2
     except RoadFRFError as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)

@@ -1,6 +1,9 @@
 """The argument parser of the ``roadfrf`` command: options, their checks, examples.
 
-A bad option is an :class:`~roadfrf.errors.InputError` of one line (exit
+Every option with a vocabulary takes its choices from the library's tuple
+(``METHODS``, ``REGULARIZATIONS``, ...), so the command and the library
+cannot disagree on what is allowed. A bad option is an
+:class:`~roadfrf.errors.InputError` of one line (exit
 status 2 from :func:`roadfrf.cli.main`), never argparse's usage dump; each
 sub-command's ``run`` is the function of its own module of :mod:`roadfrf.cli`.
 """
@@ -11,7 +14,15 @@ import argparse
 
 import numpy as np
 
+from ..assessment.roughness import LAST_SEGMENT_RULES
+from ..calibration.dispatch import METHODS
 from ..errors import InputError
+from ..estimation.kernel import FORMS, PARAMETER_CHOICES, REGULARIZATIONS
+from ..estimation.options import ONLINE_METHODS
+from ..field.accel import ACCEL_UNITS
+from ..field.rawlog import TIME_UNITS
+from ..io.formats import FORMATS
+from ..simulation.response import SCHEMES
 from ..survey.command import cmd_survey
 from .common import PROG
 from .estimate import run_estimate
@@ -212,7 +223,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     hump.add_argument(
         "--scheme",
-        choices=("foh", "newmark"),
+        choices=SCHEMES,
         default="foh",
         help="integration scheme (default foh, exact for a linear input between samples)",
     )
@@ -254,7 +265,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--fs", type=_positive, default=400.0, help="sampling rate (Hz, default 400)"
     )
     drive.add_argument(
-        "--scheme", choices=("foh", "newmark"), default="foh", help="integration scheme"
+        "--scheme", choices=SCHEMES, default="foh", help="integration scheme"
     )
     drive.add_argument("--out", required=True, help="recording CSV to write")
     drive.add_argument(
@@ -349,7 +360,7 @@ def _add_analysis_commands(sub) -> None:
     )
     cal.add_argument(
         "--method",
-        choices=("halfcar", "modal", "shape", "direct"),
+        choices=METHODS,
         default="halfcar",
         help="identification method (default halfcar: grey-box half car, kept unless the data "
         "reject it for the modal fit; shape and direct are the paper's)",
@@ -379,25 +390,25 @@ def _add_analysis_commands(sub) -> None:
     est.add_argument("--online", action="store_true", help="causal estimate, its delay compensated")
     est.add_argument(
         "--online-method",
-        choices=("stream", "paper"),
+        choices=ONLINE_METHODS,
         default="stream",
         help="with --online: streaming Wiener filter (default) or the paper's Eq. 28 windows",
     )
     est.add_argument(
         "--regularization",
-        choices=("wiener", "tikhonov", "tsvd"),
+        choices=REGULARIZATIONS,
         default=None,
         help="regularised inverse (default wiener: noise-weighted, data-driven)",
     )
     est.add_argument(
         "--parameter-choice",
-        choices=("gcv", "discrepancy"),
+        choices=PARAMETER_CHOICES,
         default=None,
         help="with tikhonov or tsvd: generalised cross validation (default) or discrepancy",
     )
     est.add_argument(
         "--form",
-        choices=("track", "two-track"),
+        choices=FORMS,
         default="track",
         help="one track with the front-rear time shift (default) or both contacts (Eq. 11)",
     )
@@ -410,7 +421,7 @@ def _add_analysis_commands(sub) -> None:
     )
     est.add_argument(
         "--last-segment",
-        choices=("merge", "keep", "drop"),
+        choices=LAST_SEGMENT_RULES,
         default="merge",
         help=_LAST_SEGMENT_HELP,
     )
@@ -431,7 +442,7 @@ def _add_analysis_commands(sub) -> None:
     )
     est.add_argument(
         "--format",
-        choices=("csv", "parquet"),
+        choices=FORMATS,
         default="csv",
         help="format of the profile and the report (default csv, provenance in a FILE.json "
         "beside each; parquet needs pyarrow and holds its provenance in its metadata)",
@@ -449,7 +460,7 @@ def _add_analysis_commands(sub) -> None:
     )
     iri.add_argument(
         "--last-segment",
-        choices=("merge", "keep", "drop"),
+        choices=LAST_SEGMENT_RULES,
         default="merge",
         help=_LAST_SEGMENT_HELP,
     )
@@ -502,13 +513,13 @@ def _add_import_command(sub) -> None:
     imp.add_argument("--sensor", default="body", help="name of the channel written (default body)")
     imp.add_argument(
         "--accel-units",
-        choices=("auto", "m/s2", "g"),
+        choices=ACCEL_UNITS,
         default="auto",
         help="unit of the accelerations (default auto: the header, else gravity's magnitude)",
     )
     imp.add_argument(
         "--time-unit",
-        choices=("auto", "s", "ms", "us", "ns"),
+        choices=TIME_UNITS,
         default="auto",
         help="unit of numeric times (default auto: the header, else the values)",
     )
