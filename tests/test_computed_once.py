@@ -159,7 +159,13 @@ def test_a_channel_that_mostly_repeats_one_value_is_refused(drive, exact):
     dead = np.zeros(drive.time_s.size)
     dead[rng.choice(dead.size, size=dead.size // 200, replace=False)] = 1.0  # 0.5 % differ
     rec = Recording(drive.time_s, {**drive.channels, "rear_axle": dead}, drive.speed_m_s)
-    with pytest.raises(InputError, match="'rear_axle' shows no signal"):
+    with pytest.raises(InputError, match=r"'rear_axle' holds 0 m/s\^2 in 99.50% of its samples"):
+        estimate(rec, exact)
+    # the same rule as the command line's (roadfrf.limits.dead_channel): 90 % on one value
+    mostly = np.zeros(drive.time_s.size)
+    mostly[rng.choice(mostly.size, size=mostly.size // 15, replace=False)] = 1.0  # 6.7 % differ
+    rec = Recording(drive.time_s, {**drive.channels, "rear_axle": mostly}, drive.speed_m_s)
+    with pytest.raises(InputError, match="'rear_axle' holds 0 m/s"):
         estimate(rec, exact)
 
 

@@ -325,16 +325,20 @@ def dead_channel(values: np.ndarray) -> str | None:
         return "is empty"
     if np.ptp(a) == 0:
         return f"is constant ({a[0]:g} m/s^2 throughout)"
-    unique, counts = np.unique(a, return_counts=True)
-    k = int(np.argmax(counts))
-    share = counts[k] / a.size
-    if share > STUCK_FRACTION:
-        return (
-            f"holds {unique[k]:g} m/s^2 in {share:.2%} of its samples "
-            f"(at most {STUCK_FRACTION:.0%} may share one value)"
-        )
+    # A value held by more than half the samples is their median; the samples
+    # off it, fewer than 1 - STUCK_FRACTION of them, make at most two steps each,
+    # so a channel with more steps than that cannot be stuck (no median needed).
+    steps = np.count_nonzero(a[1:] != a[:-1])
+    if steps <= 2 * (1.0 - STUCK_FRACTION) * a.size:
+        mode = np.median(a)
+        share = np.count_nonzero(a == mode) / a.size
+        if share > STUCK_FRACTION:
+            return (
+                f"holds {mode:g} m/s^2 in {share:.2%} of its samples "
+                f"(at most {STUCK_FRACTION:.0%} may share one value)"
+            )
     with np.errstate(over="ignore", invalid="ignore"):
-        spread = float(np.std(a - np.median(a)))
+        spread = float(np.std(a))
     if not spread >= SIGNAL_FLOOR_M_S2:
         return (
             f"varies by {spread:.3g} m/s^2 only (standard deviation; a live accelerometer shows "

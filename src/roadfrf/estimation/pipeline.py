@@ -28,6 +28,7 @@ import dataclasses
 import numpy as np
 
 from ..errors import InputError
+from ..limits import dead_channel
 from ..model.frf import FRF
 from ..records import Diagnostics, Profile, Recording, travel_m
 from .blocks import USABLE_NYQUIST_FRACTION, invert_block, narrowed_band_m
@@ -47,11 +48,6 @@ __all__ = ["ONLINE_METHODS", "SPEED_VARIATION", "estimate", "estimate_profile"]
 #: Samples this close to a bridged interval are not taken as measured (s): the
 #: resampling filter spreads the interpolated stretch over its length.
 BRIDGE_MARGIN_S = 0.1
-#: A live accelerometer's samples mostly differ from their median (a dead or
-#: disconnected one repeats one value) and show at least its noise: no real
-#: sensor on a moving car has a standard deviation below 1e-6 m/s^2.
-LIVE_FRACTION = 0.01
-LIVE_STD_M_S2 = 1e-6
 #: Said when a path that tapers (the kernel, windows, two wheel paths) tapered a moving end.
 TAPERED_WARNING = (
     f"the record starts or ends in motion; its channels were tapered over {EDGE_TAPER_S:g} s "
@@ -542,19 +538,11 @@ def estimate(
                 f"first at t = {t[bad[0]]:g} s; finite accelerations are required."
             )
     for name, row in zip(names, accel, strict=True):
-        deviation = row - np.mean(row)
-        std = np.sqrt(np.einsum("i,i->", deviation, deviation) / row.size)  # np.std, one pass less
-        # A sample that differs from the one before differs from the median, or follows
-        # one that does: so many steps mean enough changing samples without the median.
-        steps = np.count_nonzero(row[1:] != row[:-1])
-        if steps < 2 * LIVE_FRACTION * row.size or std < LIVE_STD_M_S2:
-            changing = np.count_nonzero(row != np.median(row))
-            if changing < LIVE_FRACTION * row.size or std < LIVE_STD_M_S2:
-                raise InputError(
-                    f"{src}: channel {name!r} shows no signal ({changing} of {row.size} samples "
-                    f"differ from its median, std {std:.3g} m/s^2); a working "
-                    "accelerometer is required."
-                )
+        dead = dead_channel(row)  # the one rule of a dead channel (roadfrf.limits)
+        if dead is not None:
+            raise InputError(
+                f"{src}: channel {name!r} {dead}; a working accelerometer is required."
+            )
     profile = estimate_profile(
         accel,
         t,
