@@ -128,6 +128,24 @@ def test_geojson_is_valid_and_matches_the_csv(survey):
     assert set(parquet["road"]) == {"test_road"}
 
 
+def test_a_half_car_survey_has_no_wheel_path_columns(survey):
+    """Half cars give one track: the pass's IRI is its IRI, no path or MRI column anywhere."""
+    import pyarrow.parquet as pq
+
+    from roadfrf.survey.core import WHEEL_PATH_COLUMNS
+
+    result, out = survey["result"], survey["out"]
+    assert all(p.paths_iri_m_km is None for p in result.passes)
+    paths = set(WHEEL_PATH_COLUMNS)
+    assert not paths & set(result.segments)
+    header = (out / "segments.csv").read_text(encoding="utf-8").splitlines()[0].split(",")
+    assert not paths & set(header)
+    assert not paths & set(pq.read_schema(out / "segments.parquet").names)
+    doc = json.loads((out / "segments.geojson").read_text(encoding="utf-8"))
+    assert not any(paths & set(f["properties"]) for f in doc["features"])
+    assert "MRI" not in (out / "map.html").read_text(encoding="utf-8")
+
+
 def test_segments_lie_where_their_chainage_is_on_the_road(survey):
     sim = survey["sim"]
     plane = LocalPlane(*sim.road.origin_deg)  # the road's own plane

@@ -3,8 +3,9 @@
 Each drive (a recording with ``lat``/``lon``) is estimated with its car's
 FRF, put on the road's reference line by its positions and refined by its
 profile, and rated per segment; the passes are then aggregated per
-segment: IRI per pass, their mean, spread and interval, the ISO 8608 class,
-and the repeatability of each pair of passes. The per-drive work runs on
+segment: IRI per pass (a full car's pass: each wheel path's IRI and their
+mean, the MRI, which stands for its IRI), their mean, spread and interval,
+the ISO 8608 class, and the repeatability of each pair of passes. The per-drive work runs on
 dask (threads, processes or a ``dask.distributed`` cluster) with the same
 result bit for bit.
 

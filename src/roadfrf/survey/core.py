@@ -8,6 +8,13 @@ the engine (:func:`roadfrf.survey.engine.map_drives` with
 the drives were given, and aggregates them per segment
 (:mod:`roadfrf.survey.aggregate`). The result is the same bits whichever
 scheduler ran the drives.
+
+A pass's IRI is the IRI of its one track, or of a full car's pass the MRI,
+the mean of its two wheel paths' IRI (:mod:`roadfrf.survey.passes`); the
+survey's ``iri`` per segment is the mean of those, whatever mix of cars
+drove it. When full cars drove some passes, each segment also has the
+statistics of the left and the right path's IRI and of the MRI over those
+passes alone (:data:`WHEEL_PATH_COLUMNS`).
 """
 
 from __future__ import annotations
@@ -22,7 +29,22 @@ from ..errors import InputError
 from .aggregate import repeatability, segment_statistics
 from .passes import DriveJob, PassResult, Reference, reference_pass, survey_pass
 
-__all__ = ["SurveyResult", "read_frf_map", "run_survey"]
+__all__ = ["WHEEL_PATH_COLUMNS", "SurveyResult", "read_frf_map", "run_survey"]
+
+#: The segments' columns of a survey with full cars' passes, over those passes alone:
+#: each wheel path's IRI and the MRI with their 95 % intervals (m/km), as ``iri``,
+#: ``iri_low`` and ``iri_high`` are over every pass.
+WHEEL_PATH_COLUMNS = (
+    "iri_left",
+    "iri_left_low",
+    "iri_left_high",
+    "iri_right",
+    "iri_right_low",
+    "iri_right_high",
+    "mri",
+    "mri_low",
+    "mri_high",
+)
 
 
 @dataclass(frozen=True, eq=False)
@@ -38,7 +60,10 @@ class SurveyResult:
         reference pass).
     segments : dict
         Per segment: ``start_m``, ``end_m`` and what
-        :func:`roadfrf.survey.aggregate.segment_statistics` gives.
+        :func:`roadfrf.survey.aggregate.segment_statistics` gives over
+        every pass (``iri`` the mean of the passes' IRI: a one-track pass's
+        IRI, a full car's pass's MRI); with full cars' passes also
+        :data:`WHEEL_PATH_COLUMNS` over those alone.
     pairs : list of dict
         ``pass_a``, ``pass_b`` (drive names), ``overlap_m`` and ``rho``
         (ProVAL cross-correlation) for each pair of passes.
@@ -57,7 +82,7 @@ class SurveyResult:
 
     @property
     def iri_matrix(self) -> np.ndarray:
-        """IRI of every pass in every segment, shape (n_pass, n_segment) (m/km)."""
+        """IRI of every pass in every segment (m/km; a full car's MRI), (n_pass, n_segment)."""
         return np.array([p.iri_m_km for p in self.passes])
 
 
@@ -196,6 +221,28 @@ def run_survey(
     return aggregate_passes(reference, passes, segment_m)
 
 
+def _wheel_paths(passes) -> dict:
+    """:data:`WHEEL_PATH_COLUMNS` over the full cars' passes; none without such passes."""
+    full = [p for p in passes if p.paths_iri_m_km is not None]
+    if not full:
+        return {}
+    gd = np.array([p.gd_n0_m3 for p in full])
+    rows = {
+        "iri_left": [p.paths_iri_m_km["left"] for p in full],
+        "iri_right": [p.paths_iri_m_km["right"] for p in full],
+        "mri": [p.iri_m_km for p in full],
+    }
+    out = {}
+    for name, iri in rows.items():
+        stats = segment_statistics(np.array(iri), gd)
+        out[name], out[f"{name}_low"], out[f"{name}_high"] = (
+            stats["iri"],
+            stats["iri_low"],
+            stats["iri_high"],
+        )
+    return {name: out[name] for name in WHEEL_PATH_COLUMNS}
+
+
 def aggregate_passes(reference: Reference, passes, segment_m: float) -> SurveyResult:
     """The survey's segments and pairs from its passes.
 
@@ -211,7 +258,8 @@ def aggregate_passes(reference: Reference, passes, segment_m: float) -> SurveyRe
     Returns
     -------
     SurveyResult
-        With per-segment statistics and pairwise repeatability.
+        With per-segment statistics and pairwise repeatability; with
+        :data:`WHEEL_PATH_COLUMNS` when any pass is a full car's.
     """
     from .passes import drive_name
 
@@ -219,7 +267,7 @@ def aggregate_passes(reference: Reference, passes, segment_m: float) -> SurveyRe
     stats = segment_statistics(
         np.array([p.iri_m_km for p in passes]), np.array([p.gd_n0_m3 for p in passes])
     )
-    segments = {"start_m": edges[:-1], "end_m": edges[1:], **stats}
+    segments = {"start_m": edges[:-1], "end_m": edges[1:], **stats, **_wheel_paths(passes)}
     pairs = []
     for i, a in enumerate(passes):
         for b in passes[i + 1 :]:

@@ -2,6 +2,13 @@
 
 Shared by the files (:mod:`roadfrf.survey.outputs`) and the web map
 (:mod:`roadfrf.survey.webmap`), so both show the same numbers.
+
+``iri`` is the mean over passes of each pass's IRI: a one-track pass's IRI,
+a full car's pass's MRI (the mean of its two wheel paths' IRI). A survey
+with full cars' passes also has, over those passes alone,
+:data:`~roadfrf.survey.core.WHEEL_PATH_COLUMNS` (``iri_left``,
+``iri_right``, ``mri`` and their intervals); one of one-track passes only
+has none of them.
 """
 
 from __future__ import annotations
@@ -10,7 +17,13 @@ import numpy as np
 
 from .passes import drive_name
 
-__all__ = ["IRI_DECIMALS", "M_DECIMALS", "output_number", "segment_features"]
+__all__ = [
+    "IRI_DECIMALS",
+    "M_DECIMALS",
+    "output_number",
+    "segment_features",
+    "wheel_path_columns",
+]
 
 #: Decimals of an IRI in the outputs (m/km) and of a chainage (m).
 IRI_DECIMALS = 4
@@ -36,8 +49,33 @@ def output_number(value, decimals: int):
     return round(v, decimals) if np.isfinite(v) else None
 
 
+def wheel_path_columns(segments: dict) -> tuple[str, ...]:
+    """The wheel-path columns a survey's segments have: all of them, or none.
+
+    Parameters
+    ----------
+    segments : dict
+        A survey's segments (:attr:`roadfrf.survey.core.SurveyResult.segments`).
+
+    Returns
+    -------
+    tuple of str
+        :data:`~roadfrf.survey.core.WHEEL_PATH_COLUMNS` when a full car
+        drove a pass, else empty.
+    """
+    from .core import WHEEL_PATH_COLUMNS
+
+    return WHEEL_PATH_COLUMNS if "mri" in segments else ()
+
+
 def segment_features(result) -> dict:
     """The segments as a GeoJSON FeatureCollection.
+
+    Each feature's ``iri`` is the mean of its passes' IRI (a full car's
+    pass's MRI); with full cars' passes its properties also hold
+    ``iri_left``, ``iri_left_low``, ``iri_left_high``, ``iri_right``,
+    ``iri_right_low``, ``iri_right_high``, ``mri``, ``mri_low`` and
+    ``mri_high`` over those passes (m/km, null where undefined).
 
     Parameters
     ----------
@@ -50,6 +88,7 @@ def segment_features(result) -> dict:
         Ready for :func:`json.dumps`.
     """
     seg = result.segments
+    paths = wheel_path_columns(seg)
     line = result.reference.line
     names = [drive_name(p.drive) for p in result.passes]
     features = []
@@ -70,6 +109,7 @@ def segment_features(result) -> dict:
                     "iri_low": output_number(seg["iri_low"][j], IRI_DECIMALS),
                     "iri_high": output_number(seg["iri_high"][j], IRI_DECIMALS),
                     "iri_std": output_number(seg["iri_std"][j], IRI_DECIMALS),
+                    **{name: output_number(seg[name][j], IRI_DECIMALS) for name in paths},
                     "passes": int(seg["passes"][j]),
                     "iso8608_class": seg["iso8608_class"][j] or None,
                     "iri_passes": per_pass,

@@ -13,13 +13,22 @@ machine or a cluster.
   ``iri_low``, ``iri_high`` (95 % interval of the mean), ``iri_std``
   (spread between passes), ``passes``, ``iso8608_class`` and
   ``iri_passes`` (each pass's IRI there, by drive); null where undefined.
+  A pass's IRI is that of its one track, or of a full car's pass the MRI,
+  the mean of its two wheel paths' IRI (ASTM E1926). A survey with full
+  cars' passes also has, after ``iri_std``, ``iri_left``, ``iri_left_low``,
+  ``iri_left_high``, ``iri_right``, ``iri_right_low``, ``iri_right_high``,
+  ``mri``, ``mri_low`` and ``mri_high``: each path's IRI and the MRI, mean
+  and 95 % interval over those passes alone
+  (:data:`~roadfrf.survey.core.WHEEL_PATH_COLUMNS`); one of one-track
+  passes only has none of them.
 - ``segments.csv``: the same per segment, with the ends' positions.
 - ``segments.parquet``: the same table with ``road`` and ``survey`` keys
   (pyarrow); with ``dataset`` it is also added to a Hive-partitioned
   dataset ``DATASET/road=ROAD/survey=ID/segments.parquet``, one file per
   survey, so a year of surveys is appended file by file and read as one
   table (``pyarrow.dataset.dataset(DATASET, partitioning="hive")``).
-- ``passes.csv``: one row per pass and segment with IRI; ``repeatability.csv``:
+- ``passes.csv``: one row per pass and segment with IRI (a full car's pass's
+  MRI); ``repeatability.csv``:
   one row per pair of passes; ``survey.json``: inputs with their SHA-256,
   settings, each pass's alignment and the warnings.
 """
@@ -34,10 +43,11 @@ from pathlib import Path
 import numpy as np
 
 from ..io.atomic import atomic_path, atomic_write, make_folder
+from .core import WHEEL_PATH_COLUMNS
 from .features import IRI_DECIMALS as _IRI_DECIMALS
 from .features import M_DECIMALS as _M_DECIMALS
 from .features import output_number as _num
-from .features import segment_features
+from .features import segment_features, wheel_path_columns
 from .passes import drive_name
 
 __all__ = [
@@ -178,6 +188,7 @@ def _segment_columns(result, road: str, survey: str) -> dict:
         "iri_low": np.round(seg["iri_low"], _IRI_DECIMALS),
         "iri_high": np.round(seg["iri_high"], _IRI_DECIMALS),
         "iri_std": np.round(seg["iri_std"], _IRI_DECIMALS),
+        **{name: np.round(seg[name], _IRI_DECIMALS) for name in wheel_path_columns(seg)},
         "passes": np.asarray(seg["passes"], dtype=np.int64),
         "iso8608_class": list(seg["iso8608_class"]),
         "start_lat": np.round(lat0, 7),
@@ -194,6 +205,7 @@ _CSV_DECIMALS = {
     "iri_low": _IRI_DECIMALS,
     "iri_high": _IRI_DECIMALS,
     "iri_std": _IRI_DECIMALS,
+    **{name: _IRI_DECIMALS for name in WHEEL_PATH_COLUMNS},
     "start_lat": 7,
     "start_lon": 7,
     "end_lat": 7,

@@ -7,6 +7,20 @@ arguments (files read, numbers returned), so it gives the same bits
 whichever process or machine runs it; what it returns is small (a row of
 segment IRIs and a profile at 0.25 m), so a survey holds no more than that
 per drive.
+
+A full car's FRF (:func:`roadfrf.estimation.tracks.is_full_car`) gives a
+two-track profile, a left and a right wheel path. Such a pass is aligned
+on the mean of the two paths (the road under the middle of the rear axle,
+what a half car's one track stands for), and its repeatability is that
+mean's too; but it is rated per path: each path, trimmed like the mean,
+is put on the grid with the same alignment and rated on its own, and the
+pass's IRI per segment is their mean, the Mean Roughness Index
+``MRI = (IRI_left + IRI_right) / 2`` (ASTM E1926), its ``Gd(n0)`` the mean
+of the paths' (as :func:`roadfrf.assessment.iri_paths.iri_wheel_paths`
+does). The IRI of the mean profile would be neither path's IRI nor the MRI:
+the golden car is linear, so its response to the mean of the paths is the
+mean of its responses to each, whose rectified value is at most the mean of
+theirs; that IRI falls short of the MRI by what the two paths do not share.
 """
 
 from __future__ import annotations
@@ -111,16 +125,24 @@ class PassResult:
     start_m, end_m : float
         Chainage covered (m).
     iri_m_km : ndarray, shape (n_segment,)
-        IRI per segment (m/km), NaN where not covered whole.
+        IRI per segment (m/km), NaN where not covered whole: the IRI of a
+        one-track pass's profile, the MRI ``(IRI_left + IRI_right) / 2``
+        of a full car's pass.
     gd_n0_m3 : ndarray, shape (n_segment,)
-        Fitted ``Gd(n0)`` per segment (m^3).
+        Fitted ``Gd(n0)`` per segment (m^3); of a full car's pass, the
+        mean of its two paths'.
     filtered : (int, ndarray)
-        IRI-filtered profile at 0.25 m (:func:`roadfrf.survey.aggregate.iri_filtered`).
+        IRI-filtered profile at 0.25 m (:func:`roadfrf.survey.aggregate.iri_filtered`),
+        of a full car's pass that of the mean of its paths.
     warnings : tuple of str
         What the user should know, one sentence each.
     estimate_s, total_s : float
         Seconds spent estimating the profile, and on the whole drive (never
         written to an output: they differ from run to run).
+    paths_iri_m_km : dict of str to ndarray, or None
+        A full car's pass: the IRI per segment of each wheel path, keys
+        ``"left"`` and ``"right"`` (m/km, shape (n_segment,), NaN where the
+        path does not cover the segment whole); ``None`` for one track.
     """
 
     index: int
@@ -135,6 +157,7 @@ class PassResult:
     warnings: tuple = ()
     estimate_s: float = 0.0
     total_s: float = 0.0
+    paths_iri_m_km: dict | None = None
 
 
 def _estimated(job: DriveJob):
@@ -160,8 +183,11 @@ def _estimated(job: DriveJob):
     t0 = time.perf_counter()
     profile = estimate(rec, frf)
     elapsed = time.perf_counter() - t0
-    trusted = trusted_elevation(profile.time_s, profile.elevation_m)
-    return rec, replace(profile, elevation_m=trusted), elapsed
+    trusted = {"elevation_m": trusted_elevation(profile.time_s, profile.elevation_m)}
+    if profile.is_two_track:  # a full car's: each wheel path trimmed alike
+        trusted["left_m"] = trusted_elevation(profile.time_s, profile.left_m)
+        trusted["right_m"] = trusted_elevation(profile.time_s, profile.right_m)
+    return rec, replace(profile, **trusted), elapsed
 
 
 def trusted_elevation(time_s, elevation_m) -> np.ndarray:
@@ -196,9 +222,25 @@ def trusted_elevation(time_s, elevation_m) -> np.ndarray:
     return y
 
 
+def _rated_paths(profile, alignment, edges) -> tuple:
+    """A two-track pass's MRI and mean ``Gd(n0)`` per segment, and each path's IRI."""
+    rated = {}
+    for side, elevation in (("left", profile.left_m), ("right", profile.right_m)):
+        first, grid = on_grid(profile.distance_m, elevation, alignment)
+        rated[side] = pass_segment_iri(first, grid, edges)
+    paths = {side: iri for side, (iri, _) in rated.items()}
+    mri = 0.5 * (paths["left"] + paths["right"])
+    gd = 0.5 * (rated["left"][1] + rated["right"][1])
+    return mri, gd, paths
+
+
 def _rated(job, alignment, profile, edges, warnings, estimate_s, t_start) -> tuple:
     first, grid = on_grid(profile.distance_m, profile.elevation_m, alignment)
-    iri, gd = pass_segment_iri(first, grid, edges)
+    paths = None
+    if profile.is_two_track:
+        iri, gd, paths = _rated_paths(profile, alignment, edges)
+    else:
+        iri, gd = pass_segment_iri(first, grid, edges)
     result = PassResult(
         index=job.index,
         drive=job.drive,
@@ -212,6 +254,7 @@ def _rated(job, alignment, profile, edges, warnings, estimate_s, t_start) -> tup
         warnings=tuple(warnings),
         estimate_s=estimate_s,
         total_s=time.perf_counter() - t_start,
+        paths_iri_m_km=paths,
     )
     return result, first, grid
 
@@ -336,7 +379,8 @@ def survey_pass(job: DriveJob, reference: Reference) -> PassResult:
     Returns
     -------
     PassResult
-        The pass, its alignment and its IRI per segment.
+        The pass, its alignment and its IRI per segment (a full car's: its
+        MRI, and each wheel path's IRI).
     """
     t_start = time.perf_counter()
     rec, profile, estimate_s = _estimated(job)

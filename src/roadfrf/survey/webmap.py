@@ -1,8 +1,10 @@
 """The survey as a web map (``map.html``): Leaflet through folium, a colour per IRI class.
 
 Each segment is a line along the reference line coloured by its mean IRI
-(:data:`IRI_CLASSES_M_KM`), with a popup of its figures and of every pass's
-IRI there, and a legend. The page works offline: Leaflet 1.9.4 (BSD-2-Clause,
+(:data:`IRI_CLASSES_M_KM`; a full car's pass counts with its MRI), with a
+popup of its figures (with full cars' passes, a line of the left and right
+wheel path's IRI and the MRI over them) and of every pass's IRI there, and
+a legend. The page works offline: Leaflet 1.9.4 (BSD-2-Clause,
 its licence in ``static/LEAFLET_LICENSE``) is inlined from the copy shipped
 with roadfrf instead of loaded from a CDN, and folium's other default
 scripts (jQuery, Bootstrap, Awesome Markers), which the page does not use,
@@ -78,6 +80,12 @@ def _popup_html(result, j: int) -> str:
         f"spread between passes {_fmt(seg['iri_std'][j], ' m/km')}",
         f"passes {int(seg['passes'][j])}, ISO 8608 class {seg['iso8608_class'][j] or '-'}",
     ]
+    if "mri" in seg:  # full cars' passes: each wheel path and their mean
+        rows.insert(
+            2,
+            f"left {_fmt(seg['iri_left'][j])}, right {_fmt(seg['iri_right'][j])}, "
+            f"MRI {_fmt(seg['mri'][j], ' m/km')}",
+        )
     passes = [
         f"{html.escape(drive_name(p.drive))}: {p.iri_m_km[j]:.2f}"
         for p in result.passes
