@@ -22,8 +22,10 @@ $(VENV)/.stamp-test: pyproject.toml | $(BIN)/python
 demo: $(VENV)/.stamp-base
 	$(BIN)/roadfrf reproduce --out-dir $(OUT)
 
+# One worker per core (pytest-xdist); the study's tests share one worker, and
+# each worker's BLAS runs on one thread (tests/conftest.py).
 test: $(VENV)/.stamp-test
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist loadgroup
 
 # The survey's map.html in headless Chromium (Debian's chromium and
 # chromium-driver, installed here when missing and apt-get can be used); the

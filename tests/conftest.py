@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pytest
 import scipy.fft
@@ -15,6 +17,14 @@ from roadfrf.model.vehicle import HalfCar, VehicleMatrices
 # loaded CI machine would otherwise turn into spurious failures.
 settings.register_profile("roadfrf", derandomize=True, deadline=None, print_blob=True)
 settings.load_profile("roadfrf")
+
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # The suite runs in one worker per core (pytest-xdist, pyproject.toml): each
+    # worker's BLAS on one thread, so that the workers do not fight over the cores.
+    # Results do not depend on it: the tests hold with any thread count.
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
 
 
 @pytest.fixture(scope="session")

@@ -259,6 +259,12 @@ def hump_drive():
     return _drive()
 
 
+@pytest.fixture(scope="module")
+def hump_drive_fit(hump_drive):
+    """The FRF and the search of the paper's car calibrated from ``hump_drive`` (one fit)."""
+    return calibrate_drive(hump_drive, wheelbase_m=L, hump_shape=HUMP)
+
+
 def test_each_pass_is_weighed_by_the_background_at_its_own_speed(hump_drive):
     """The road's response at 14 m/s is larger than at 7: each pass's noise is the
     background of the drive's quiet segments near its speed, not one spectrum."""
@@ -316,10 +322,10 @@ def test_find_humps_through_the_cli(hump_drive, tmp_path, capsys):
     assert_allclose([p["time_s"] for p in frf.info["passes"]], truth, atol=0.01)
 
 
-def test_tyre_damping_is_fitted_only_when_the_passes_show_it(hump_drive):
+def test_tyre_damping_is_fitted_only_when_the_passes_show_it(hump_drive_fit):
     """A common shift of the passes and the tyres' phase lead are nearly one: the
     tyres' damping is held at none unless it fits better than chance would."""
-    frf, _ = calibrate_drive(hump_drive, wheelbase_m=L, hump_shape=HUMP)
+    frf, _ = hump_drive_fit
     test = frf.info["halfcar"]["tyre_damping_test"]
     assert test["held"] and test["F"] <= test["needed"]
     assert frf.info["halfcar"]["fixed"]["rear_tyre_damping_n_s_m"] < 1e-5
@@ -358,13 +364,13 @@ def test_body_alone_from_a_drive_is_refused_when_its_passes_leave_the_body_open(
     assert not verdict["accepted"] and "does not determine the car's body" in verdict["reason"]
 
 
-def test_the_channel_ratios_see_the_road_without_the_humps(hump_drive):
+def test_the_channel_ratios_see_the_road_without_the_humps(hump_drive, hump_drive_fit):
     """The drive less the passes' predicted response is the same drive over the
     road without its humps (noise-free drives: the noise is a fraction of each
     channel's spread, humps or not)."""
     from roadfrf.calibration.drive_fit import _without_humps
 
-    _, search = calibrate_drive(hump_drive, wheelbase_m=L, hump_shape=HUMP)  # passes timed
+    _, search = hump_drive_fit  # the passes timed
     names = list(search.sensors)
     clean, road = _drive(noise=0.0).matrix(names), _drive(False, noise=0.0).matrix(names)
     exact = model_frf(CAR.matrices(), L)

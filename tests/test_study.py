@@ -21,6 +21,9 @@ from roadfrf.study import (
 # drive. The offline drive is the paper's own: 1600 m of class A road at
 # 10 m/s from the same seed, so its Wiener bound and its errors with the
 # exact FRF are those of the full study.
+# The study's two runs are one module fixture: its tests share one worker.
+pytestmark = pytest.mark.xdist_group("study")
+
 STUDY = Scenario(
     hump_cases=(("Case 5", (15.0, 11.0)),),
     reference_case="Case 5",
