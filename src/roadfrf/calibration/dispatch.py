@@ -210,6 +210,17 @@ def calibrate(
         the argument at fault where one is. An
         :class:`~roadfrf.calibration.verdict.UnexplainedData` (an InputError) when the
         FRF does not explain the tests and ``force`` is not set.
+
+    Examples
+    --------
+    >>> import roadfrf
+    >>> car = roadfrf.HalfCar.paper()
+    >>> humps = [roadfrf.simulate_hump(car, v, fs_hz=200.0, seed=k)
+    ...          for k, v in enumerate((20.0, 11.0, 5.0))]
+    >>> frf = roadfrf.calibrate(humps, wheelbase_m=car.wheelbase_m,
+    ...                         hump_height_m=0.02, hump_length_m=0.5)
+    >>> frf.method, frf.info["verdict"]["accepted"]
+    ('halfcar', True)
     """
     if not isinstance(method, str) or method not in METHODS:
         raise InputError(
