@@ -34,17 +34,15 @@ def run_iri(args) -> int:
         turns into exit status 2).
     """
     from ..assessment.roughness import MAX_GAP_M, iri
-    from ..io.tables import read_profile, read_profile_positions, write_iri
+    from ..io.tables import read_profile_file, write_iri
 
     out = out_file(args.out)
     distinct_outputs({"--out": args.out}, {f"profile {args.profile}": args.profile})
-    from ..io.tables import read_wheel_paths
-
-    paths = read_wheel_paths(args.profile)
-    if paths is not None:  # two wheel paths: their IRI and MRI (assessment.iri_paths)
-        return _iri_wheel_paths(args, out, *paths)
-    distance, elevation = read_profile(args.profile)
-    positions = read_profile_positions(args.profile)
+    columns = read_profile_file(args.profile)  # the file read once
+    if "paths" in columns:  # two wheel paths: their IRI and MRI (assessment.iri_paths)
+        return _iri_wheel_paths(args, out, *columns["paths"])
+    distance, elevation = columns["profile"]
+    positions = columns["positions"]
     if positions is not None:  # every row's position, the stops' included
         positions = (distance, *positions)
     known = np.isfinite(elevation)  # an empty field: no estimate there, left out

@@ -38,6 +38,7 @@ __all__ = [
     "write_recording",
     "read_profile",
     "read_wheel_paths",
+    "read_profile_file",
     "write_profile",
     "write_table",
     "write_iri",
@@ -226,7 +227,7 @@ def _bridged(name: str, lines) -> tuple:
     return tuple(spans)
 
 
-def read_profile(path) -> tuple[np.ndarray, np.ndarray]:
+def read_profile(path, *, text=None) -> tuple[np.ndarray, np.ndarray]:
     """Distance and elevation from a profile CSV or a two-column text file.
 
     Parameters
@@ -239,6 +240,9 @@ def read_profile(path) -> tuple[np.ndarray, np.ndarray]:
         comma, spaces, tabs or a semicolon; with spaces, tabs or semicolons
         between them the numbers may use a decimal comma (``12,5 0,003``).
         ``#`` lines are skipped in both.
+    text : (str, list of str), optional
+        The file's name and lines when it has been read already
+        (:func:`read_profile_file`); read from ``path`` otherwise.
 
     Returns
     -------
@@ -254,7 +258,7 @@ def read_profile(path) -> tuple[np.ndarray, np.ndarray]:
         when it holds no such columns, a line that is not two numbers, a
         value that is not a finite number, or fewer than 2 rows.
     """
-    name, lines = _read_lines(path)
+    name, lines = _read_lines(path) if text is None else text
     body = [(k, ln) for k, ln in enumerate(lines, start=1) if not _is_comment(ln)]
     if not body:
         raise FileFormatError(
@@ -318,13 +322,15 @@ def _text_row(line: str) -> tuple[float, float] | None:
     return float(fields[0]), float(fields[1])
 
 
-def read_wheel_paths(path) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+def read_wheel_paths(path, *, text=None) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     """Distance and the two wheel paths of a two-track profile CSV, or ``None``.
 
     Parameters
     ----------
     path : str or os.PathLike
         A profile CSV (method.md section 9).
+    text : (str, list of str), optional
+        The file's name and lines when it has been read already.
 
     Returns
     -------
@@ -333,7 +339,7 @@ def read_wheel_paths(path) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         field); ``None`` when the file has no ``left`` and ``right``
         columns (a one-track profile or a two-column text file).
     """
-    name, lines = _read_lines(path)
+    name, lines = _read_lines(path) if text is None else text
     first = next((ln for ln in lines if not _is_comment(ln)), "")
     header = [h.strip() for h in first.split(",")]
     if "left" not in header and "right" not in header:
@@ -350,13 +356,15 @@ def read_wheel_paths(path) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
     return tuple(data[:, header.index(c)] for c in ("distance", "left", "right"))
 
 
-def read_profile_positions(path) -> tuple[np.ndarray, np.ndarray] | None:
+def read_profile_positions(path, *, text=None) -> tuple[np.ndarray, np.ndarray] | None:
     """Latitude and longitude of each row of a profile CSV, or ``None``.
 
     Parameters
     ----------
     path : str or os.PathLike
         A profile CSV (method.md section 9).
+    text : (str, list of str), optional
+        The file's name and lines when it has been read already.
 
     Returns
     -------
@@ -365,7 +373,7 @@ def read_profile_positions(path) -> tuple[np.ndarray, np.ndarray] | None:
         for row with :func:`read_profile`; ``None`` when the file has not
         both (a profile without positions or a two-column text file).
     """
-    name, lines = _read_lines(path)
+    name, lines = _read_lines(path) if text is None else text
     first = next((ln for ln in lines if not _is_comment(ln)), "")
     header = [h.strip() for h in first.split(",")]
     if "lat" not in header or "lon" not in header:
@@ -373,6 +381,29 @@ def read_profile_positions(path) -> tuple[np.ndarray, np.ndarray] | None:
     empty = tuple(c for c in ("elevation", "left", "right", "lat", "lon") if c in header)
     _, header, data, _ = _numeric_table(path, empty=empty, text=(name, lines))
     return data[:, header.index("lat")], data[:, header.index("lon")]
+
+
+def read_profile_file(path) -> dict:
+    """Every column of a profile file that its IRI needs, the file read once.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A profile CSV (method.md section 9) or a two-column text profile.
+
+    Returns
+    -------
+    dict
+        ``"paths"``: ``(distance_m, left_m, right_m)`` of a two-track
+        profile, or ``"profile"``: ``(distance_m, elevation_m)`` of one track
+        (:func:`read_wheel_paths`, :func:`read_profile`); and ``"positions"``:
+        ``(lat_deg, lon_deg)`` or None (:func:`read_profile_positions`).
+    """
+    text = _read_lines(path)
+    paths = read_wheel_paths(path, text=text)
+    out = {"paths": paths} if paths is not None else {"profile": read_profile(path, text=text)}
+    out["positions"] = read_profile_positions(path, text=text)
+    return out
 
 
 def write_profile(path, profile: Profile, *, comments: Iterable[str] = ()) -> None:
