@@ -414,3 +414,22 @@ def test_two_path_interval_columns(drive):
         low = getattr(report, f"{name}_low_m_km")
         high = getattr(report, f"{name}_high_m_km")
         assert np.all(low < high)
+
+
+def test_noise_from_tracks_takes_a_bin_whose_sensors_do_not_tell_the_tracks_apart():
+    # The body's three sensors alone (sensor case D) can see both wheel paths alike at
+    # a frequency: that bin's normal matrix is singular. It then counts by its
+    # pseudo-inverse, and the noise is what the other bins say (one of 4000 in a median).
+    rng = np.random.default_rng(3)
+    f = np.linspace(0.5, 30.0, 4000)
+    sensors = ("body", "body_left", "body_right")
+    A = wheel_path_frf(FRF_FULL.response(f, sensors), f, CAR.wheelbase_m, SPEED_M_S)
+    A[:, 1, 1234] = A[:, 0, 1234]  # one bin: the two paths' columns equal
+    n = 8000.0
+    R = (rng.standard_normal((2, f.size)) + 1j * rng.standard_normal((2, f.size))) * 1e-3
+    sigma = np.array([0.02, 0.05, 0.08])
+    white = rng.standard_normal((3, f.size)) + 1j * rng.standard_normal((3, f.size))
+    Y = np.einsum("qpf,pf->qf", A, R) + white * np.sqrt(n / 2) * sigma[:, None]
+    found = noise_from_tracks(Y, A, n)
+    keep = np.arange(f.size) != 1234
+    assert_allclose(found, noise_from_tracks(Y[:, keep], A[..., keep], n), rtol=2e-3)

@@ -325,7 +325,10 @@ def noise_from_tracks(
         a = Af / sigma[None, :, None]
         y = Yf / sigma[None, :, None]
         aH = np.conj(np.swapaxes(a, 1, 2))
-        Ginv_aH = np.linalg.solve(aH @ a, aH)  # (nf, p, q)
+        try:
+            Ginv_aH = np.linalg.solve(aH @ a, aH)  # (nf, p, q)
+        except np.linalg.LinAlgError:  # a bin whose sensors do not tell the tracks apart
+            Ginv_aH = np.linalg.pinv(a)  # = G^-1 a^H wherever G is regular
         z = Ginv_aH @ y
         lev = np.real(np.einsum("fqp,fpq->fq", a, Ginv_aH))
         e2 = np.abs((Yf - Af @ z)[..., 0]) ** 2 / (n_samples * np.clip(1 - lev, 1e-3, None))
