@@ -104,8 +104,14 @@ class _Alias(types.ModuleType):
     def __init__(self, name: str, targets: tuple[str, ...]):
         super().__init__(name, f"Deprecated alias of {', '.join(targets)}.")
         self.__dict__["_targets"] = targets
+        if any(hasattr(importlib.import_module(t), "__path__") for t in targets):
+            # An old package (roadfrf.online): its old submodules are aliases too,
+            # found by the finder below, never loaded again from the new folder.
+            self.__dict__["__path__"] = []
 
     def __getattr__(self, attr: str):
+        if attr.startswith("__") and attr.endswith("__"):  # the module's own, not the targets'
+            raise AttributeError(attr)
         for target in self.__dict__["_targets"]:
             module = importlib.import_module(target)
             if hasattr(module, attr):

@@ -43,9 +43,21 @@ STREAM_SETTINGS = (
 
 
 def check_options(
-    regularization, parameter_choice, form, online, online_method, settings: dict
+    regularization,
+    parameter_choice,
+    form,
+    online,
+    online_method,
+    settings: dict,
+    *,
+    tracks: int = 1,
 ) -> tuple[Regularization, ParameterChoice | None]:
     """Every option of an estimate and every combination of them, checked once.
+
+    What is written for one wheel path only is refused here for more, in
+    one place: a car of ``tracks > 1`` wheel paths (a full car, two) is
+    estimated offline by the multichannel Wiener filter, each path with its
+    time shift (:mod:`roadfrf.estimation.wheel_paths`).
 
     Parameters
     ----------
@@ -62,6 +74,9 @@ def check_options(
     settings : dict
         Further settings by name: those of the streaming estimator
         (:data:`STREAM_SETTINGS`) or the paper's ``step_s``.
+    tracks : int
+        Wheel paths the car's FRF has unknown roads for: 1 (one track, a
+        half car), 2 (a full car).
 
     Returns
     -------
@@ -77,6 +92,8 @@ def check_options(
         check_option("regularization", regularization, REGULARIZATIONS)
     if parameter_choice is not None:
         check_option("parameter_choice", parameter_choice, PARAMETER_CHOICES)
+    if tracks > 1:
+        _check_tracks_options(regularization, form, online)
     if form == "two-track":
         if regularization not in (None, "tikhonov"):
             raise InputError(
@@ -119,3 +136,24 @@ def check_options(
             parameter=unknown[0],
         )
     return regularization, parameter_choice
+
+
+def _check_tracks_options(regularization, form, online) -> None:
+    """Refuse what is written for one wheel path only, for a car of several."""
+    if online:
+        raise InputError(
+            "online=True: a full car's two wheel paths are estimated offline only.",
+            parameter="online",
+        )
+    if form != "track":
+        raise InputError(
+            f"form={form!r} does not apply to a full car, whose two wheel paths are "
+            "estimated jointly with their time shifts; leave it out.",
+            parameter="form",
+        )
+    if regularization not in (None, "wiener"):
+        raise InputError(
+            f"regularization={regularization!r}: a full car's wheel paths are estimated by the "
+            "multichannel Wiener filter; leave it out or pass 'wiener'.",
+            parameter="regularization",
+        )

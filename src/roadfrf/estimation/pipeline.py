@@ -117,7 +117,13 @@ def estimate_profile(
         integral of the speed.
     """
     regularization, parameter_choice = check_options(
-        regularization, parameter_choice, form, online, online_method, settings
+        regularization,
+        parameter_choice,
+        form,
+        online,
+        online_method,
+        settings,
+        tracks=2 if is_full_car(frf) else 1,
     )
     y = np.atleast_2d(np.asarray(accel, dtype=float))
     t = np.asarray(time_s, dtype=float)
@@ -175,9 +181,6 @@ def estimate_profile(
             v,
             frf,
             names,
-            online=online,
-            regularization=regularization,
-            form=form,
             band_m=band_m,
             warnings=warnings,
         )

@@ -38,24 +38,8 @@ def _narrowest(bands) -> tuple[float, float] | None:
     return (max(b[0] for b in known), min(b[1] for b in known)) if known else None
 
 
-def _check(frf: FRF, sensors, online, regularization, form, coherence) -> None:
-    if online:
-        raise InputError(
-            "online=True: a full car's two wheel paths are estimated offline only.",
-            parameter="online",
-        )
-    if form != "track":
-        raise InputError(
-            f"form={form!r} does not apply to a full car, whose two wheel paths are "
-            "estimated jointly with their time shifts; leave it out.",
-            parameter="form",
-        )
-    if regularization not in (None, "wiener"):
-        raise InputError(
-            f"regularization={regularization!r}: a full car's wheel paths are estimated by the "
-            "multichannel Wiener filter; leave it out or pass 'wiener'.",
-            parameter="regularization",
-        )
+def _check(frf: FRF, sensors, coherence) -> None:
+    """The prior and the channels of a two-path estimate (its options: estimation.options)."""
     if coherence not in COHERENCES:
         raise InputError(
             f"coherence={coherence!r} is unknown; allowed: {', '.join(COHERENCES)}.",
@@ -78,9 +62,6 @@ def estimate_wheel_paths(
     frf: FRF,
     sensors: tuple[str, ...],
     *,
-    online: bool = False,
-    regularization: str | None = None,
-    form: str = "track",
     band_m: tuple[float, float] | None = EVALUATION_BAND_M,
     coherence: str = "independent",
     warnings=(),
@@ -99,12 +80,6 @@ def estimate_wheel_paths(
         A full car's FRF.
     sensors : tuple of str
         Names of the rows of ``accel``.
-    online : bool
-        Must be ``False``: the two-path estimate is offline.
-    regularization : {"wiener"} or None
-        The multichannel Wiener filter is the only one.
-    form : {"track"}
-        Each path with its front-rear time shift.
     band_m : (float, float) or None
         Road's band of waves (m).
     coherence : {"independent", "estimated"}
@@ -123,7 +98,7 @@ def estimate_wheel_paths(
         The two paths' joint posterior at constant speed; ``None`` for the
         windows of a varying speed (no interval rather than a wrong one).
     """
-    _check(frf, sensors, online, regularization, form, coherence)
+    _check(frf, sensors, coherence)
     v = np.asarray(speed_m_s, dtype=float)
     common = dict(
         sensors=sensors,
