@@ -14,6 +14,7 @@ import pytest
 MODULES = (
     "roadfrf.assessment.report",
     "roadfrf.calibration.dispatch",
+    "roadfrf.calibration.sources",
     "roadfrf.estimation.pipeline",
     "roadfrf.limits",
 )

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
+import roadfrf
 from roadfrf.calibration.dispatch import (
     ModalFit,
     calibrate,
@@ -190,3 +191,36 @@ def test_sensors_must_be_channels_of_every_recording(clean_humps):
     with pytest.raises(InputError, match="^sensors is empty") as info:
         hump_data(clean_humps, **GEOMETRY, sensors=[])
     assert info.value.parameter == "sensors"
+
+
+def test_one_calibrate_for_every_source():
+    # roadfrf.calibrate hands hump tests, a drive over humps and a drive over a
+    # profiled road to the calibration that fits each: the same FRF as the
+    # specific function gives, and options of another source refused.
+    from roadfrf.calibration import dispatch
+    from roadfrf.calibration.reference import calibrate_reference
+    from roadfrf.model.roads import iso8608_road
+    from roadfrf.simulation import simulate_drive
+
+    car = HalfCar.paper()
+    humps = [simulate_hump(car, v, fs_hz=200.0, seed=k) for k, v in enumerate((20.0, 11.0, 5.0))]
+    geometry = dict(wheelbase_m=car.wheelbase_m, hump_height_m=0.02, hump_length_m=0.5)
+    a, b = roadfrf.calibrate(humps, **geometry), dispatch.calibrate(humps, **geometry)
+    f = np.linspace(0.2, 30.0, 200)
+    assert_allclose(a.response(f), b.response(f), rtol=0, atol=0)
+    road = iso8608_road("A", road_length_m=250.0, seed=11)
+    drive, truth = simulate_drive(car, road, road_length_m=240.0, speed_m_s=10.0, seed=12)
+    profile = (truth.distance_m, truth.elevation_m)
+    got = roadfrf.calibrate(
+        drive, wheelbase_m=car.wheelbase_m, source="reference", reference_profile=profile
+    )
+    alone = calibrate_reference(drive, *profile, wheelbase_m=car.wheelbase_m)
+    assert_allclose(got.response(f), alone.response(f), rtol=0, atol=0)
+    with pytest.raises(InputError, match="source='bump' is unknown; allowed: humps, drive"):
+        roadfrf.calibrate(humps, source="bump", **geometry)
+    with pytest.raises(InputError, match="reference_profile is for a drive"):
+        roadfrf.calibrate(humps, reference_profile=profile, **geometry)
+    with pytest.raises(InputError, match="needs reference_profile"):
+        roadfrf.calibrate(drive, wheelbase_m=car.wheelbase_m, source="reference")
+    with pytest.raises(InputError, match="takes one drive; 3 recordings"):
+        roadfrf.calibrate(humps, source="drive", **geometry)

@@ -27,7 +27,7 @@ import importlib
 from ._compat import install as _install_old_paths
 from .assessment.report import iri, report
 from .assessment.roughness import IRIReport
-from .calibration.dispatch import calibrate
+from .calibration.sources import calibrate
 from .errors import FileFormatError, InputError, RoadFRFError
 from .estimation.pipeline import estimate
 from .io.frffile import load_frf, save_frf

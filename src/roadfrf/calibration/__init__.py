@@ -14,6 +14,7 @@ road-free channel ratios). One module per fit:
 (:mod:`~roadfrf.calibration.uncertainty`).
 """
 
-from .dispatch import METHODS, calibrate
+from .dispatch import METHODS
+from .sources import SOURCES, calibrate
 
-__all__ = ["METHODS", "calibrate"]
+__all__ = ["METHODS", "SOURCES", "calibrate"]
