@@ -109,3 +109,33 @@ def test_mri_is_the_mean_of_the_two_paths_iri(seed_left, seed_right):
 def test_report_refuses_what_is_not_a_profile():
     with pytest.raises(roadfrf.InputError, match="Profile"):
         roadfrf.report(np.zeros(10))
+
+
+def test_intervals_widen_with_the_noise():
+    # The posterior's error spectrum grows with the noise it is estimated from: the same
+    # road and car with 2, 5 and 10 % sensor noise give ever wider IRI intervals.
+    car = roadfrf.HalfCar.paper()
+    frf = roadfrf.model_frf(car.matrices(), car.wheelbase_m)
+    road = iso8608_road("B", road_length_m=330.0, seed=8)
+    widths = []
+    for noise in (0.02, 0.05, 0.10):
+        rec, _ = simulate_drive(
+            car, road, road_length_m=320.0, speed_m_s=10.0, fs_hz=200.0, noise=noise, seed=9
+        )
+        table = roadfrf.report(roadfrf.estimate(rec, frf), segment_m=SEGMENT_M, n_draws=60)
+        widths.append(float(np.nanmean(table.iri_high_m_km - table.iri_low_m_km)))
+    assert widths[0] < widths[1] < widths[2], widths
+
+
+def test_stretches_rated_in_one_report_equal_each_rated_alone():
+    x, z = _road(5000, seed=12)
+    z = z.copy()
+    z[2000:2300] = np.nan  # a stop: no estimate
+    report = roadfrf.iri(Profile(x / 10.0, x, z), segment_m=SEGMENT_M)
+    first = one_path_iri(x[:2000], z[:2000], segment_m=SEGMENT_M)
+    second = one_path_iri(x[2300:], z[2300:], segment_m=SEGMENT_M)
+    n1, n2 = len(first), len(second)
+    assert_array_equal(report.iri_m_km[:n1], first.iri_m_km)
+    assert np.isnan(report.iri_m_km[n1])  # the stop: one row without data
+    assert_array_equal(report.iri_m_km[n1 + 1 :], second.iri_m_km)
+    assert len(report) == n1 + 1 + n2
