@@ -541,8 +541,10 @@ def iri_columns(report, positions: Mapping[str, np.ndarray] | None = None) -> di
         for two wheel paths ``iri_left``, ``iri_right`` and ``mri`` (m/km)
         instead of ``iri``.
     """
+    from ..assessment.iri_paths import WheelPathsIRIReport
+
     positions = getattr(report, "positions", None) if positions is None else positions
-    if hasattr(report, "mri_m_km"):  # two wheel paths (roadfrf.assessment.iri_paths)
+    if isinstance(report, WheelPathsIRIReport):  # two wheel paths and their MRI
         cols = report.columns()
         return cols if positions is None else _with_positions(cols, positions)
     cols = {
