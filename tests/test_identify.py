@@ -174,7 +174,7 @@ def test_mismatched_sensors_unknown_method_and_no_recordings_are_input_errors(cl
     with pytest.raises(InputError, match="same sensors") as info:
         calibrate(clean_humps + [other], **GEOMETRY)
     assert info.value.parameter is None  # the files disagree; no one argument is at fault
-    with pytest.raises(InputError, match="Unknown method 'magic'; allowed: halfcar") as info:
+    with pytest.raises(InputError, match="method='magic' is unknown; allowed: halfcar") as info:
         calibrate(clean_humps, **GEOMETRY, method="magic")
     assert info.value.parameter == "method"
     with pytest.raises(InputError, match="^recordings is empty") as info:

@@ -39,6 +39,7 @@ from typing import Literal
 import numpy as np
 
 from ..errors import InputError
+from ..limits import check_option
 from ..model.frf import FRF, TabulatedResponse
 from ..records import Recording
 from .modal_fit import MODAL_BAND_HZ, ModalFit, fit_modal
@@ -222,10 +223,7 @@ def calibrate(
     >>> frf.method, frf.info["verdict"]["accepted"]
     ('halfcar', True)
     """
-    if not isinstance(method, str) or method not in METHODS:
-        raise InputError(
-            f"Unknown method {method!r}; allowed: {', '.join(METHODS)}.", parameter="method"
-        )
+    check_option("method", method, METHODS)
     from .fullcar_fit import calibrate_full_car, is_full_car_recording
 
     if isinstance(recordings, list | tuple) and any(
@@ -332,10 +330,7 @@ def fit_passes(
     """
     from .verdict import MAX_RESIDUAL_RATIO, UnexplainedData, judge_body_modes, judge_fit
 
-    if not isinstance(method, str) or method not in METHODS:
-        raise InputError(
-            f"Unknown method {method!r}; allowed: {', '.join(METHODS)}.", parameter="method"
-        )
+    check_option("method", method, METHODS)
     if two_speeds:
         _need_two_speeds(data, method)
     common = {

@@ -20,6 +20,7 @@ from typing import Literal
 
 import numpy as np
 
+from ..limits import check_option
 from ..model.frf import HermiteResponse, _element_coordinates, hermite_basis
 
 __all__ = [
@@ -100,8 +101,7 @@ def direct_frf(
         solution (``pinv``), which equals Eq. 20 where ``R R^H`` is
         invertible (two or more distinct speeds).
     """
-    if weighting not in DIRECT_WEIGHTINGS:
-        raise ValueError(f"weighting {weighting!r}; allowed: {', '.join(DIRECT_WEIGHTINGS)}.")
+    check_option("weighting", weighting, DIRECT_WEIGHTINGS)
     Yf = np.moveaxis(Y, -1, 0)  # (nf, k, q): rows are tests
     Rf = np.moveaxis(R, -1, 0)  # (nf, k, 2)
     if weighting == "transpose":
@@ -160,8 +160,7 @@ def shape_basis(freq_hz, nodes_hz: np.ndarray, basis: ShapeBasis = "c1") -> np.n
     N : ndarray, shape (n_freq, 2 * n_nodes)
         Value and slope function of each node, zero outside the nodes.
     """
-    if basis not in SHAPE_BASES:
-        raise ValueError(f"basis {basis!r}; allowed: {', '.join(SHAPE_BASES)}.")
+    check_option("basis", basis, SHAPE_BASES)
     N = hermite_basis(freq_hz, nodes_hz)
     if basis == "c1":
         return N
@@ -226,8 +225,7 @@ def shape_update(
         The smoothed FRF (s^-2), nodes evenly spaced over ``band_hz``,
         zero outside it (evaluated with the chosen ``basis``).
     """
-    if threshold not in SHAPE_THRESHOLDS:
-        raise ValueError(f"threshold {threshold!r}; allowed: {', '.join(SHAPE_THRESHOLDS)}.")
+    check_option("threshold", threshold, SHAPE_THRESHOLDS)
     nodes = np.linspace(band_hz[0], band_hz[1], n_segments + 1)
     # Zero frequency is left out: an acceleration FRF vanishes there and the
     # direct estimate (noise over the hump's area) is meaningless.

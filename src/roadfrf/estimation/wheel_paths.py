@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import InputError
+from ..limits import check_option
 from ..model.frf import FRF
 from ..records import Diagnostics
 from .kernel import EVALUATION_BAND_M
@@ -40,11 +41,7 @@ def _narrowest(bands) -> tuple[float, float] | None:
 
 def _check(frf: FRF, sensors, coherence) -> None:
     """The prior and the channels of a two-path estimate (its options: estimation.options)."""
-    if coherence not in COHERENCES:
-        raise InputError(
-            f"coherence={coherence!r} is unknown; allowed: {', '.join(COHERENCES)}.",
-            parameter="coherence",
-        )
+    check_option("coherence", coherence, COHERENCES)
     if len(sensors) < MIN_SENSORS:
         raise InputError(
             f"channels {', '.join(sensors)}: a full car's FRF needs at least {MIN_SENSORS} of "

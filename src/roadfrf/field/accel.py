@@ -31,6 +31,7 @@ from typing import Literal
 import numpy as np
 
 from ..errors import FileFormatError, InputError
+from ..limits import check_option
 from .rawlog import TimeUnit, _time_column, normalise, read_table, time_in_seconds
 
 __all__ = [
@@ -218,11 +219,7 @@ def _gravity_reading(raw: np.ndarray) -> float:
 
 def _accel_scale(raw: np.ndarray, names, accel_units: AccelUnits, source: str) -> tuple[float, str]:
     """Factor to m/s^2, and the sentence that says why."""
-    if accel_units not in ACCEL_UNITS:
-        raise InputError(
-            f"accel_units={accel_units!r} is unknown; allowed: {', '.join(ACCEL_UNITS)}.",
-            parameter="accel_units",
-        )
+    check_option("accel_units", accel_units, ACCEL_UNITS)
     declared = _units_from_header(names)
     if accel_units != "auto":
         scale = G_M_S2 if accel_units == "g" else 1.0

@@ -27,7 +27,8 @@ from typing import Literal
 
 import numpy as np
 
-from ..errors import FileFormatError, InputError
+from ..errors import FileFormatError
+from ..limits import check_option
 
 __all__ = [
     "RawTable",
@@ -358,11 +359,7 @@ def time_in_seconds(
     note : str
         One sentence saying how the times were read.
     """
-    if unit not in TIME_UNITS:
-        raise InputError(
-            f"time_unit={unit!r} is unknown; allowed: {', '.join(TIME_UNITS)}.",
-            parameter="time_unit",
-        )
+    check_option("time_unit", unit, TIME_UNITS)
     text = np.asarray(values)
     if text.dtype.kind in "US":
         text = np.char.strip(text.astype(str))

@@ -23,6 +23,7 @@ import scipy.fft
 import scipy.signal
 
 from ..errors import InputError
+from ..limits import check_option
 
 __all__ = [
     "ISO8608_GD_N0_M3",
@@ -322,11 +323,8 @@ def iso8608_road(
         The series' frequencies, amplitudes and phases.
     """
     letter = str(road_class).upper()
-    if letter not in ISO8608_GD_N0_M3:
-        raise InputError(
-            f"Unknown road class {road_class!r}; allowed: {', '.join(ISO8608_GD_N0_M3)}.",
-            parameter="road_class",
-        )
+    if letter not in ISO8608_GD_N0_M3:  # either case is a class; the message names the value given
+        check_option("road_class", road_class, tuple(ISO8608_GD_N0_M3))
     if not (np.isfinite(road_length_m) and road_length_m > 0):
         raise InputError(
             f"Road length {road_length_m!r} m is not usable; a length > 0 is required.",

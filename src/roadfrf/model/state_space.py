@@ -17,7 +17,7 @@ from typing import Literal
 import numpy as np
 import scipy.linalg
 
-from ..errors import InputError
+from ..limits import check_option
 from .vehicle import Quantity, VehicleMatrices, derivative_order
 
 __all__ = [
@@ -139,10 +139,7 @@ def state_space(matrices: VehicleMatrices, state: State = "velocity") -> StateSp
     InputError
         For an unknown ``state``; the message lists the allowed ones.
     """
-    if state not in STATES:
-        raise InputError(
-            f"Unknown state {state!r}; allowed: {', '.join(STATES)}.", parameter="state"
-        )
+    check_option("state", state, STATES)
     n, nc = matrices.n_dof, matrices.n_contact
     M_inv = np.linalg.inv(matrices.M)
     zeros, eye = np.zeros((n, n)), np.eye(n)

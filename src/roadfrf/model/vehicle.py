@@ -26,6 +26,7 @@ from typing import Literal
 import numpy as np
 
 from ..errors import InputError
+from ..limits import check_option
 
 __all__ = [
     "DERIVATIVE_ORDER",
@@ -61,11 +62,7 @@ def derivative_order(quantity: str) -> int:
     InputError
         For any other name; the message lists the allowed ones.
     """
-    if quantity not in DERIVATIVE_ORDER:
-        raise InputError(
-            f"Unknown quantity {quantity!r}; allowed: {', '.join(DERIVATIVE_ORDER)}.",
-            parameter="quantity",
-        )
+    check_option("quantity", quantity, tuple(DERIVATIVE_ORDER))
     return DERIVATIVE_ORDER[quantity]
 
 

@@ -22,6 +22,7 @@ from typing import Literal
 import numpy as np
 
 from ..errors import InputError
+from ..limits import check_option
 from ..model.roads import RoadSeries, hump_contacts, iso8608_road
 from ..model.vehicle import VehicleMatrices
 from ..records import Diagnostics, Profile, Recording
@@ -155,10 +156,7 @@ def fullcar_hump_contacts(
     ndarray, shape (4, n)
         Rows ``rear_left``, ``rear_right``, ``front_left``, ``front_right`` (m).
     """
-    if under not in HUMP_UNDER:
-        raise InputError(
-            f"under={under!r} is unknown; allowed: {', '.join(HUMP_UNDER)}.", parameter="under"
-        )
+    check_option("under", under, HUMP_UNDER)
     rear, front = hump_contacts(time_s, speed_m_s, wheelbase_m, hump_height_m, hump_length_m)
     rows = {"rear": rear, "front": front}
     out = np.zeros((4, rear.size))

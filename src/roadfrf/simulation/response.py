@@ -36,6 +36,7 @@ import scipy.linalg
 import scipy.signal
 
 from ..errors import InputError
+from ..limits import check_option
 from ..model.state_space import state_space
 from ..model.vehicle import Quantity, VehicleMatrices
 
@@ -239,10 +240,7 @@ def simulate_response(
     ndarray, shape (q, n)
         The sensors' response (m, m/s or m/s^2).
     """
-    if scheme not in SCHEMES:
-        raise InputError(
-            f"Unknown scheme {scheme!r}; allowed: {', '.join(SCHEMES)}.", parameter="scheme"
-        )
+    check_option("scheme", scheme, SCHEMES)
     if not (np.isfinite(fs_hz) and fs_hz > 0):
         raise InputError(
             f"Sampling rate {fs_hz!r} Hz is not usable; a rate > 0 is required.", parameter="fs_hz"
@@ -313,11 +311,7 @@ def newmark_step_by_step(
     InputError
         For a name not in :data:`NEWMARK`.
     """
-    if parameters not in NEWMARK:
-        raise InputError(
-            f"Unknown Newmark parameters {parameters!r}; allowed: {', '.join(NEWMARK)}.",
-            parameter="parameters",
-        )
+    check_option("parameters", parameters, tuple(NEWMARK))
     gamma, beta = NEWMARK[parameters]
     r = np.atleast_2d(np.asarray(road_m, dtype=float))
     h = 1.0 / fs_hz

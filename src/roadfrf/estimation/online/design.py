@@ -40,7 +40,7 @@ from typing import Literal
 import numpy as np
 import scipy.fft
 
-from ...errors import InputError
+from ...limits import check_option
 from ...model.frf import FRF
 from ..kernel import EVALUATION_BAND_M, bands, wiener_gain
 from .statistics import RoadStatistics
@@ -128,8 +128,7 @@ def design_filter(
     InverseFilter
         Taps in m per m/s^2 on lags ``-future_n .. past_n``.
     """
-    if design not in DESIGNS:
-        raise InputError(f"design={design!r} is unknown; allowed: {', '.join(DESIGNS)}.")
+    check_option("design", design, DESIGNS)
     q = len(sensors)
     n_taps = future_n + past_n + 1
     nd = scipy.fft.next_fast_len(4 * n_taps, real=True)  # fine grid: P resolved, little aliasing
