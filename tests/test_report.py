@@ -66,7 +66,8 @@ def test_report_of_an_estimate_is_its_iri_with_the_posteriors_interval(drive):
     assert_allclose(table.positions["end_lat"], ends, rtol=0, atol=1e-12)
     # roadfrf.iri of the profile is the report without its interval
     plain = roadfrf.iri(profile, segment_m=SEGMENT_M)
-    assert_array_equal(plain.iri_m_km, base.iri_m_km) and plain.iri_low_m_km is None
+    assert_array_equal(plain.iri_m_km, base.iri_m_km)
+    assert plain.iri_low_m_km is None
 
 
 def test_write_iri_writes_the_reports_positions(drive, tmp_path):

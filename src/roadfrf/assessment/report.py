@@ -195,7 +195,7 @@ def iri(
     options = dict(segment_m=segment_m, last_segment=last_segment, iso_classes=iso_classes)
     if isinstance(distance_m, Profile):
         if elevation_m is not None:
-                raise InputError(
+            raise InputError(
                 "iri(profile, elevation_m): a Profile carries its own elevation; "
                 "pass the profile alone.",
                 parameter="elevation_m",

@@ -24,7 +24,7 @@ from ..records import Diagnostics
 from .kernel import EVALUATION_BAND_M
 from .posterior_paths import wheel_paths_posterior
 from .tracks import COHERENCES, WHEEL_PATHS, invert_tracks_block
-from .windows import SPEED_CONTEXT_S, SPEED_VARIATION, SPEED_WINDOW_S, blend_windows
+from .windows import SPEED_VARIATION, blend_windows, window_lengths
 
 __all__ = ["MIN_SENSORS", "SPEED_VARIATION", "estimate_wheel_paths"]
 
@@ -140,7 +140,7 @@ def estimate_wheel_paths(
 
     paths, speeds, inversions = blend_windows(_window, v, fs_hz)
     bands = [inv.band_m for inv in inversions]
-    win, ctx = int(round(SPEED_WINDOW_S * fs_hz)), int(round(SPEED_CONTEXT_S * fs_hz))
+    win, ctx = window_lengths(fs_hz)
     diag = Diagnostics(
         method="windows",
         noise_std_m_s2=dict(zip(sensors, noise, strict=True)),

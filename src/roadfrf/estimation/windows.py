@@ -51,6 +51,7 @@ __all__ = [
     "PAPER_STEP_S",
     "WindowedInversion",
     "blend_windows",
+    "window_lengths",
     "varying_speed",
     "paper_windows",
 ]
@@ -160,10 +161,26 @@ def varying_speed(
         )
 
     elevation, speeds, inversions = blend_windows(_window, v, fs_hz)
-    win, ctx = int(round(SPEED_WINDOW_S * fs_hz)), int(round(SPEED_CONTEXT_S * fs_hz))
+    win, ctx = window_lengths(fs_hz)
     return WindowedInversion(
         elevation, noise, tuple(speeds), win / fs_hz, ctx / fs_hz, **_narrowest(inversions)
     )
+
+
+def window_lengths(fs_hz: float) -> tuple[int, int]:
+    """Samples of a varying-speed window and of the context on each side of it.
+
+    Parameters
+    ----------
+    fs_hz : float
+        Sampling rate (Hz).
+
+    Returns
+    -------
+    window, context : int
+        ``round(SPEED_WINDOW_S fs)`` and ``round(SPEED_CONTEXT_S fs)``.
+    """
+    return int(round(SPEED_WINDOW_S * fs_hz)), int(round(SPEED_CONTEXT_S * fs_hz))
 
 
 def blend_windows(invert_window, speed_m_s: np.ndarray, fs_hz: float):
@@ -197,9 +214,8 @@ def blend_windows(invert_window, speed_m_s: np.ndarray, fs_hz: float):
     """
     v = np.asarray(speed_m_s, dtype=float)
     n = v.size
-    win = int(round(SPEED_WINDOW_S * fs_hz))
+    win, ctx = window_lengths(fs_hz)
     hop = win // 2
-    ctx = int(round(SPEED_CONTEXT_S * fs_hz))
     blended = weight_sum = None
     speeds, inversions = [], []
     taper = np.sin(np.pi * (np.arange(win) + 0.5) / win) ** 2
