@@ -14,7 +14,7 @@ per class), estimated with the exact full-car FRF by ``roadfrf.estimate``
   segment's relative error. Goal: <= 5 %.
 - MRI per 100 m against the true MRI, worst segment. Goal: <= 3 %.
 - Coverage of the nominal 90 % intervals of each path's IRI and of MRI
-  (:func:`roadfrf.estimation.posterior_paths.with_wheel_paths_interval`) over 240
+  (:func:`roadfrf.assessment.intervals.with_iri_interval`) over 240
   segments of 100 m (classes A-C, five drives each with its own seed, exact
   FRF, noise and road spectra from the data), with all seven sensors (case
   A) and with the body's three alone (case D); and case A with the
@@ -45,7 +45,7 @@ from roadfrf.assessment.accuracy import (
     relative_error,
     wheel_paths_wiener_bound,
 )
-from roadfrf.assessment.intervals import with_wheel_paths_interval
+from roadfrf.assessment.intervals import with_iri_interval
 from roadfrf.assessment.iri_paths import iri_wheel_paths
 from roadfrf.calibration.fullcar_fit import calibrate_full_car
 from roadfrf.estimation.kernel import pad_length
@@ -293,7 +293,7 @@ def coverage() -> list[dict]:
                 paths, _, posterior = estimate_wheel_paths(
                     rec.matrix(sensors), FS_HZ, rec.speed_m_s, frfs[is_calibrated], sensors
                 )
-                report = with_wheel_paths_interval(
+                report = with_iri_interval(
                     iri_wheel_paths(truth.distance_m, paths[0], paths[1]),
                     truth.distance_m,
                     posterior,

@@ -82,6 +82,44 @@ def test_draws_are_seeded_and_have_the_posterior_variance():
     assert_allclose(post.elevation_std_m, post.std_m)
 
 
+def test_one_track_of_p_draws_as_the_one_track_posterior():
+    # p = 1 as a (1, n) mean with a (1, 1, nf) spectrum: the same draws, bit for
+    # bit, as the one-track form (n,), which draw_tracks gives as (n_draws, 1, n).
+    post = _flat_posterior()
+    as_p = Posterior(
+        post.mean_m[None, :],
+        post.spacing_m,
+        post.wavenumber_cyc_m,
+        post.error_psd_m2_cyc_m[None, None, :],
+        post.band_m,
+    )
+    assert as_p.n_tracks == post.n_tracks == 1
+    d = post.draw(6, seed=11)
+    assert np.array_equal(as_p.draw(6, seed=11)[:, 0], d)
+    assert np.array_equal(post.draw_tracks(6, seed=11)[:, 0], d)
+    assert post.averaged() is post and post.track(0) is post
+    x = np.arange(post.mean_m.size) * post.spacing_m
+    one = iri_interval(x, post, segment_m=50.0, n_draws=20, seed=2)
+    other = iri_interval(x, as_p, segment_m=50.0, n_draws=20, seed=2)
+    for a, b in zip(one, other, strict=True):
+        assert np.array_equal(a, b)
+
+
+def test_two_paths_interval_in_one_call_is_the_mean_of_joint_draws():
+    # Two independent paths in one posterior: iri_interval rates each path of
+    # each joint draw; the MRI interval of the mean is narrower than a path's.
+    post = _flat_posterior()
+    G = np.zeros((2, 2, post.wavenumber_cyc_m.size), dtype=complex)
+    G[0, 0] = G[1, 1] = post.error_psd_m2_cyc_m
+    both = Posterior(np.zeros((2, post.mean_m.size)), post.spacing_m, post.wavenumber_cyc_m, G)
+    x = np.arange(post.mean_m.size) * post.spacing_m
+    low, high, values = iri_interval(x, both, segment_m=50.0, seed=1)
+    assert low.shape == (2, 4) and values.shape == (200, 2, 4)
+    assert np.all(low <= high)
+    mri_low, mri_high = central_interval(values.mean(axis=1))
+    assert np.all(mri_high - mri_low < np.min(high - low, axis=0))
+
+
 def test_bad_arguments_are_refused():
     post = _flat_posterior()
     for n in (0, -1, 2.5, True):

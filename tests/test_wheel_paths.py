@@ -348,29 +348,73 @@ def test_drive_with_a_stop_is_estimated_stretch_by_stretch(tmp_path):
     assert "no data" in report.ride_category
 
 
+def _two_track_posterior(n=4000, dx=0.05):
+    """Two paths of flat error spectra 2e-7 and 1e-7 with a cross-spectrum -1e-7."""
+    from roadfrf.estimation.posterior import Posterior
+
+    k = np.linspace(0.02, 1.4, 200)
+    g_l, g_r, g_lr = np.full(k.size, 2e-7), np.full(k.size, 1e-7), np.full(k.size, -1e-7 + 0j)
+    G = np.array([[g_l, g_lr], [np.conj(g_lr), g_r]])
+    return Posterior(np.zeros((2, n)), dx, k, G), k, (g_l, g_r, g_lr)
+
+
 def test_joint_draws_have_the_posterior_covariance():
     # Draws of two paths from a flat error spectrum with a given cross-spectrum:
     # each path's variance integral G dn, and their correlation Re G_lr / sqrt(G_ll G_rr).
+    post, k, (g_l, g_r, _) = _two_track_posterior()
+    d = post.draw(400, seed=3)
+    assert d.shape == (400, 2, 4000) and post.n_tracks == 2
+    var = np.trapezoid(g_l, k), np.trapezoid(g_r, k)
+    assert_allclose(d[:, 0].var(), var[0], rtol=0.05)
+    assert_allclose(d[:, 1].var(), var[1], rtol=0.05)
+    corr = np.mean(d[:, 0] * d[:, 1]) / np.sqrt(d[:, 0].var() * d[:, 1].var())
+    assert_allclose(corr, -1e-7 / np.sqrt(2e-7 * 1e-7), atol=0.03)
+    assert_allclose(post.std_m**2, var, rtol=1e-12)
+    # The mean of the two paths: its own error spectrum (G_ll + G_rr + 2 Re G_lr) / 4.
+    mean = post.averaged()
+    assert_allclose(mean.std_m**2, 0.25 * (var[0] + var[1] - 2 * 1e-7 * 1.38), rtol=1e-9)
+    assert np.array_equal(post.draw(5, seed=9), post.draw(5, seed=9))
+    # Each path's marginal is a one-track posterior of its diagonal spectrum.
+    assert_allclose(post.track(1).error_psd_m2_cyc_m, g_r, rtol=0)
+
+
+def test_wheel_paths_posterior_is_a_deprecated_alias():
+    # The former two-path class builds the one posterior, warns, and still
+    # answers its former names the former way.
     from roadfrf.estimation.posterior import Posterior
     from roadfrf.estimation.posterior_paths import WheelPathsPosterior
 
-    n, dx = 4000, 0.05
-    k = np.linspace(0.02, 1.4, 200)
-    g_l, g_r, g_lr = np.full(k.size, 2e-7), np.full(k.size, 1e-7), np.full(k.size, -1e-7 + 0j)
-    post = WheelPathsPosterior(
-        left=Posterior(np.zeros(n), dx, k, g_l),
-        right=Posterior(np.zeros(n), dx, k, g_r),
-        cross_psd_m2_cyc_m=g_lr,
-    )
-    d = post.draw_paths(400, seed=3)
-    var = np.trapezoid(g_l, k), np.trapezoid(g_r, k)
-    assert_allclose(d[0].var(), var[0], rtol=0.05)
-    assert_allclose(d[1].var(), var[1], rtol=0.05)
-    corr = np.mean(d[0] * d[1]) / np.sqrt(d[0].var() * d[1].var())
-    assert_allclose(corr, -1e-7 / np.sqrt(2e-7 * 1e-7), atol=0.03)
-    # The mean of the two paths: its own error spectrum (G_ll + G_rr + 2 Re G_lr) / 4.
-    assert_allclose(post.mean.std_m**2, 0.25 * (var[0] + var[1] - 2 * 1e-7 * 1.38), rtol=1e-9)
-    assert np.array_equal(post.draw_paths(5, seed=9), post.draw_paths(5, seed=9))
+    post, k, (g_l, g_r, g_lr) = _two_track_posterior()
+    with pytest.warns(DeprecationWarning, match="WheelPathsPosterior"):
+        old = WheelPathsPosterior(
+            left=Posterior(np.zeros(4000), 0.05, k, g_l),
+            right=Posterior(np.zeros(4000), 0.05, k, g_r),
+            cross_psd_m2_cyc_m=g_lr,
+        )
+    assert isinstance(old, Posterior) and isinstance(post, WheelPathsPosterior)
+    assert not isinstance(post.track(0), WheelPathsPosterior)
+    assert np.array_equal(old.draw(4, seed=2), post.draw(4, seed=2))
+    with pytest.warns(DeprecationWarning, match="draw_paths"):
+        paths = old.draw_paths(4, seed=2)
+    assert np.array_equal(paths, np.moveaxis(post.draw(4, seed=2), 1, 0))
+    with pytest.warns(DeprecationWarning, match="averaged"):
+        assert old.mean.std_m == post.averaged().std_m
+
+
+def test_three_tracks_draw_with_their_covariance():
+    # p = 3: the column-by-column Cholesky gives each pair its correlation,
+    # and a track the data tie to another (a singular G) draws without failing.
+    from roadfrf.estimation.posterior import Posterior
+
+    k = np.linspace(0.02, 1.4, 100)
+    A = np.array([[1.0, 1.0], [1.0, 0.0], [1.0, 0.5]])
+    C = A @ A.T * 1e-7  # rank 2: the third track is a mix of the other two
+    G = C[:, :, None] * np.ones(k.size)
+    post = Posterior(np.zeros((3, 3000)), 0.05, k, G.astype(complex))
+    d = post.draw(300, seed=5)
+    cov = np.einsum("din,djn->ij", d, d) / (d.shape[0] * d.shape[2])
+    assert np.all(np.isfinite(d))
+    assert_allclose(cov, C * np.trapezoid(np.ones(k.size), k), rtol=0.06, atol=3e-10)
 
 
 def test_cli_report_has_ordered_two_path_intervals(cli_run):
@@ -393,7 +437,7 @@ def test_two_path_interval_columns(drive):
         rec.matrix(), FS_HZ, rec.speed_m_s, FRF_FULL, rec.sensors
     )
     attached = roadfrf.estimate(rec, FRF_FULL).posterior  # the profile carries the same
-    assert np.array_equal(attached.draw_paths(3, seed=4), posterior.draw_paths(3, seed=4))
+    assert np.array_equal(attached.draw(3, seed=4), posterior.draw(3, seed=4))
     report = iri_wheel_paths(truth.distance_m, paths[0], paths[1])
     report = with_wheel_paths_interval(report, truth.distance_m, posterior, n_draws=20)
     names = list(report.columns())

@@ -83,8 +83,7 @@ class Recording:
                 parameter="channels",
             )
         chans = {
-            str(k): _float_array(v, f"channel {k!r}", self.source)
-            for k, v in self.channels.items()
+            str(k): _float_array(v, f"channel {k!r}", self.source) for k, v in self.channels.items()
         }
         for name, v in chans.items():
             if v.shape != t.shape:
@@ -349,8 +348,7 @@ class Profile:
     posterior : roadfrf.estimation.posterior.Posterior or None
         The estimate's posterior (its error spectrum, and draws from it) when
         the estimator has one (the offline Wiener estimate of one track, or
-        of two wheel paths at constant speed:
-        :class:`roadfrf.estimation.posterior_paths.WheelPathsPosterior`); ``None``
+        of two wheel paths at constant speed, drawn jointly); ``None``
         otherwise: no interval rather than a wrong one.
     paths : tuple of str
         The tracks' names: ``("rear",)``, or ``("left", "right")``.
@@ -447,7 +445,9 @@ class Profile:
     @property
     def elevation_std_m(self) -> np.ndarray | None:
         """Posterior standard deviation of ``elevation_m`` per sample (m), or None without one."""
-        return None if self.posterior is None else self.posterior.elevation_std_m
+        if self.posterior is None:
+            return None
+        return self.posterior.averaged().elevation_std_m  # of the mean of the tracks
 
     @property
     def is_two_track(self) -> bool:

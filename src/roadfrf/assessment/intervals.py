@@ -1,11 +1,14 @@
-"""IRI intervals from an estimate's posterior: one wheel path, two, and MRI.
+"""IRI intervals from an estimate's posterior, for any number of wheel paths, and MRI.
 
 Draws of the road from the estimate's posterior
-(:class:`~roadfrf.estimation.posterior.Posterior`,
-:class:`~roadfrf.estimation.posterior_paths.WheelPathsPosterior`) are
-rated segment by segment exactly as the estimate is
-(:func:`~roadfrf.assessment.stretches.stretch_iri`), and each segment's
-interval is the central quantiles ``(1 -+ level) / 2`` of its draws.
+(:class:`~roadfrf.estimation.posterior.Posterior`, of one track or ``p``
+drawn jointly, ``(n_draws, p, n)``) are rated segment by segment exactly as
+the estimate is (:func:`~roadfrf.assessment.stretches.stretch_iri`), path by
+path, and each segment's interval is the central quantiles
+``(1 -+ level) / 2`` of its draws. A report of several paths rates per
+segment the mean of their IRI (MRI for two, ``(IRI_left + IRI_right) /
+2``); its interval is that of the mean of each draw's paths' IRI, which the
+joint draws give the right spread.
 """
 
 from __future__ import annotations
@@ -15,13 +18,8 @@ import dataclasses
 import numpy as np
 
 from ..errors import InputError
-from ..estimation.posterior import (
-    DEFAULT_DRAWS,
-    DEFAULT_LEVEL,
-    Posterior,
-    _report_mismatch,
-)
-from ..estimation.posterior_paths import WheelPathsPosterior
+from ..estimation.posterior import DEFAULT_DRAWS, DEFAULT_LEVEL, Posterior
+from ..estimation.posterior_draws import _report_mismatch
 from .profile_checks import _checked, _stretches, _uniform_step
 from .roughness import _batch_segment_iri
 from .stretches import stretch_iri
@@ -33,69 +31,6 @@ __all__ = [
     "with_iri_interval",
     "with_wheel_paths_interval",
 ]
-
-
-def with_wheel_paths_interval(
-    report,
-    distance_m,
-    posterior: WheelPathsPosterior,
-    *,
-    last_segment: str = "merge",
-    n_draws: int = DEFAULT_DRAWS,
-    seed=0,
-    level: float = DEFAULT_LEVEL,
-):
-    """A two-path IRI report with the central intervals of each path's IRI and of MRI.
-
-    ``n_draws`` joint draws of both paths (:meth:`WheelPathsPosterior.draw_paths`),
-    the IRI of each path of each draw in the report's segments
-    (:func:`roadfrf.estimation.posterior.iri_draws`), MRI per draw their mean, and the
-    quantiles ``(1 -+ level) / 2`` of each.
-
-    Parameters
-    ----------
-    report : roadfrf.assessment.roughness.IRIReport
-        The estimate's report of two paths (:func:`~roadfrf.assessment.iri_paths.iri_wheel_paths`),
-        made with the same ``last_segment``.
-    distance_m : array_like, shape (n,)
-        Distance of the estimate's samples (m).
-    posterior : WheelPathsPosterior
-        The estimate's joint posterior.
-    last_segment : {"merge", "keep", "drop"}
-        The rule the report was made with.
-    n_draws : int
-        Joint draws.
-    seed : int or numpy.random.Generator
-        Source of the draws.
-    level : float
-        Probability of the intervals, in (0, 1).
-
-    Returns
-    -------
-    roadfrf.assessment.roughness.IRIReport
-        The report with the MRI's interval (``iri_low_m_km``,
-        ``iri_high_m_km``), each path's in its ``left`` and ``right``
-        reports, and ``interval_level`` set.
-    """
-    draws = posterior.draw_paths(n_draws, seed)
-    values = [
-        iri_draws(distance_m, d, segment_m=report.segment_m, last_segment=last_segment)
-        for d in draws
-    ]
-    if values[0].shape[1] != len(report):
-        raise _report_mismatch(len(report), values[0].shape[1])
-    paths = []
-    for rep, v in zip(report.path_reports, values, strict=True):
-        low, high = central_interval(v, level)
-        paths.append(dataclasses.replace(rep, iri_low_m_km=low, iri_high_m_km=high))
-    low, high = central_interval(0.5 * (values[0] + values[1]), level)
-    return dataclasses.replace(
-        report,
-        iri_low_m_km=low,
-        iri_high_m_km=high,
-        interval_level=float(level),
-        path_reports=tuple(dataclasses.replace(p, interval_level=float(level)) for p in paths),
-    )
 
 
 def iri_draws(
@@ -190,22 +125,22 @@ def iri_interval(
     seed=0,
     level: float = DEFAULT_LEVEL,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Central interval of each segment's IRI of one wheel path, from posterior draws.
+    """Central interval of each segment's IRI of each wheel path, from posterior draws.
 
-    ``n_draws`` profiles from :meth:`Posterior.draw` (seeded), the IRI of
-    each in the segments :func:`roadfrf.estimation.stretches.stretch_iri` gives the
-    estimate (:func:`iri_draws`), and their quantiles ``(1 -+ level) / 2``.
-    For two wheel paths call it per path; MRI's interval is
-    ``central_interval((left_values + right_values) / 2, level)`` over the
-    returned draws (same seeds give paired draws; independent seeds,
-    independent paths).
+    ``n_draws`` draws of the paths from :meth:`Posterior.draw_tracks`
+    (seeded, jointly), the IRI of each path of each draw in the segments
+    :func:`roadfrf.estimation.stretches.stretch_iri` gives the estimate
+    (:func:`iri_draws`), and their quantiles ``(1 -+ level) / 2``. MRI's
+    interval is ``central_interval(values.mean(axis=1), level)`` over the
+    returned draws of two paths (:func:`with_iri_interval` sets it).
 
     Parameters
     ----------
     distance_m : array_like, shape (n,)
         Distance of the estimate's samples (m).
     posterior : Posterior
-        The estimate's posterior.
+        The estimate's posterior (or a drive's
+        :class:`~roadfrf.estimation.posterior.JoinedPosterior`).
     segment_m : float
         Nominal segment length (m).
     last_segment : {"merge", "keep", "drop"}
@@ -219,19 +154,24 @@ def iri_interval(
 
     Returns
     -------
-    low, high : ndarray, shape (n_segment,)
-        The interval's ends (m/km); NaN in rows without data.
-    values : ndarray, shape (n_draws, n_segment)
+    low, high : ndarray, shape (n_segment,) or (p, n_segment)
+        The interval's ends (m/km), per path for ``p`` paths; NaN in rows
+        without data.
+    values : ndarray, shape (n_draws, n_segment) or (n_draws, p, n_segment)
         Each draw's IRI (m/km).
     """
-    values = iri_draws(
-        distance_m,
-        posterior.draw(n_draws, seed),
-        segment_m=segment_m,
-        last_segment=last_segment,
-    )
-    low, high = central_interval(values, level)
-    return low, high, values
+    draws = posterior.draw_tracks(n_draws, seed)
+    options = dict(segment_m=segment_m, last_segment=last_segment)
+    values = [
+        iri_draws(distance_m, np.ascontiguousarray(draws[:, i]), **options)
+        for i in range(draws.shape[1])
+    ]
+    ends = [central_interval(v, level) for v in values]
+    if posterior.n_tracks == 1:  # one path: its arrays as they are
+        return ends[0][0], ends[0][1], values[0]
+    low = np.stack([e[0] for e in ends])
+    high = np.stack([e[1] for e in ends])
+    return low, high, np.stack(values, axis=1)
 
 
 def with_iri_interval(
@@ -244,13 +184,20 @@ def with_iri_interval(
     seed=0,
     level: float = DEFAULT_LEVEL,
 ):
-    """An IRI report of the estimate with its interval (``iri_low_m_km``, ``iri_high_m_km``).
+    """An IRI report of the estimate with its intervals, one path or ``p`` and their mean.
+
+    One path: ``iri_low_m_km``, ``iri_high_m_km`` of its IRI. ``p`` paths:
+    each path's report (``report.path_reports``) gets its own, and the
+    report's own row values, the mean of the paths' IRI (MRI for two), the
+    interval of the mean of each draw's paths' IRI (:func:`iri_interval`).
 
     Parameters
     ----------
     report : roadfrf.assessment.roughness.IRIReport
-        The estimate's report, from :func:`roadfrf.estimation.stretches.stretch_iri` or
-        :func:`roadfrf.iri` with the same ``last_segment``.
+        The estimate's report, from :func:`roadfrf.iri` (of a profile, or
+        :func:`roadfrf.estimation.stretches.stretch_iri`,
+        :func:`~roadfrf.assessment.iri_paths.iri_wheel_paths`) with the same
+        ``last_segment`` and as many paths as the posterior.
     distance_m : array_like, shape (n,)
         Distance of the estimate's samples (m).
     posterior : Posterior
@@ -268,9 +215,16 @@ def with_iri_interval(
     -------
     roadfrf.assessment.roughness.IRIReport
         The same report with ``iri_low_m_km``, ``iri_high_m_km`` and
-        ``interval_level`` set.
+        ``interval_level`` set, on it and on each path's report.
     """
-    low, high, _ = iri_interval(
+    p = posterior.n_tracks
+    if len(report.path_reports) != (p if p > 1 else 0):
+        raise InputError(
+            f"The report rates {max(len(report.path_reports), 1)} wheel path(s) and the "
+            f"posterior holds {p}; the report of this profile is required.",
+            parameter="report",
+        )
+    low, high, values = iri_interval(
         distance_m,
         posterior,
         segment_m=report.segment_m,
@@ -279,8 +233,27 @@ def with_iri_interval(
         seed=seed,
         level=level,
     )
-    if low.shape != report.iri_m_km.shape:
-        raise _report_mismatch(report.iri_m_km.size, low.size)
-    return dataclasses.replace(
-        report, iri_low_m_km=low, iri_high_m_km=high, interval_level=float(level)
+    if low.shape[-1] != len(report):
+        raise _report_mismatch(len(report), low.shape[-1])
+    level = float(level)
+    if p == 1:
+        return dataclasses.replace(
+            report, iri_low_m_km=low, iri_high_m_km=high, interval_level=level
+        )
+    paths = tuple(
+        dataclasses.replace(rep, iri_low_m_km=lo, iri_high_m_km=hi, interval_level=level)
+        for rep, lo, hi in zip(report.path_reports, low, high, strict=True)
     )
+    mean_low, mean_high = central_interval(np.mean(values, axis=1), level)  # MRI for two
+    return dataclasses.replace(
+        report,
+        iri_low_m_km=mean_low,
+        iri_high_m_km=mean_high,
+        interval_level=level,
+        path_reports=paths,
+    )
+
+
+#: The two-path report's intervals: :func:`with_iri_interval`, which takes any
+#: number of paths (this name kept for one release).
+with_wheel_paths_interval = with_iri_interval

@@ -20,10 +20,9 @@ import numpy as np
 
 from ..errors import InputError
 from ..estimation.posterior import DEFAULT_DRAWS, DEFAULT_LEVEL, check_draws
-from ..estimation.posterior_paths import WheelPathsPosterior
 from ..records import Profile
 from . import roughness
-from .intervals import with_iri_interval, with_wheel_paths_interval
+from .intervals import with_iri_interval
 from .iri_paths import iri_wheel_paths
 from .stretches import stretch_iri
 
@@ -157,9 +156,8 @@ def report(
         )
     posterior = profile.posterior if intervals else None
     draws = dict(last_segment=last_segment, n_draws=n_draws, seed=seed, level=level)
-    if isinstance(posterior, WheelPathsPosterior):  # iri_left_low ... mri_high
-        table = with_wheel_paths_interval(table, profile.distance_m, posterior, **draws)
-    elif posterior is not None and not profile.is_two_track:  # iri_low, iri_high
+    if posterior is not None and posterior.n_tracks == profile.tracks_m.shape[0]:
+        # iri_low, iri_high; or iri_left_low ... mri_high for two paths
         table = with_iri_interval(table, profile.distance_m, posterior, **draws)
     if profile.lat_deg is not None and profile.lon_deg is not None:
         positions = segment_positions(

@@ -29,11 +29,18 @@ interval.
 
 A :class:`Posterior` draws profiles from this posterior (the estimate plus
 stationary Gaussian noise of spectrum ``G_e``, by one inverse FFT of complex
-Gaussian coefficients per draw, seeded), gives the per-sample standard
-deviation ``sqrt(integral G_e dn)``, and :func:`iri_draws` /
-:func:`central_interval` turn draws into IRI intervals per segment, for one
-wheel path at a time (a mean of two paths, MRI, from the mean of their draws'
-IRI).
+Gaussian coefficients per draw, seeded) and gives the per-sample standard
+deviation ``sqrt(integral G_e dn)``; :mod:`roadfrf.assessment.intervals`
+turns draws into IRI intervals per segment.
+
+**Several tracks.** ``p`` tracks estimated together (a full car's two wheel
+paths, :mod:`roadfrf.estimation.tracks`) have per bin the ``p x p`` error
+covariance ``P = n (S G + n I)^{-1} S`` and ``G_e = 2 |v| P / (n f_s)``: each
+track's error spectrum on the diagonal, their cross-spectra off it. The same
+class holds them, its mean ``(p, n)`` and its spectrum ``(p, p, nf)``, and
+draws the tracks jointly (:func:`roadfrf.estimation.posterior_draws.correlated_errors`),
+so that the mean of a draw's paths' IRI (MRI) has the right spread. A
+one-track posterior (mean ``(n,)``) keeps its scalar draws.
 
 **The calibration's error.** ``S_e`` takes the FRF as exact. A calibrated
 FRF that carries its parameters' covariance (:mod:`roadfrf.calibration.uncertainty`)
@@ -63,6 +70,19 @@ import scipy.fft
 from ..errors import InputError
 from ..model.frf import FRF, time_shift_frf
 from .calibration_modes import calibration_modes
+from .posterior_compat import WheelPathsViews
+from .posterior_draws import (
+    DEFAULT_DRAWS,
+    DEFAULT_LEVEL,
+    MAX_DRAWS,
+    _count,
+    _draw_grid,
+    _on_draw_grid,
+    _report_mismatch,
+    check_draws,
+    correlated_errors,
+)
+from .posterior_joined import JoinedPosterior, joined_posterior
 
 __all__ = [
     "DEFAULT_DRAWS",
@@ -76,13 +96,7 @@ __all__ = [
     "posterior_from_inversion",
 ]
 
-#: Profiles drawn from the posterior for an IRI interval.
-DEFAULT_DRAWS = 200
-#: Most profiles drawn for an interval: each is a whole profile, and a 90 %
-#: interval's quantiles are settled to a fraction of a percent long before.
-MAX_DRAWS = 10_000
-#: Probability of the central IRI interval.
-DEFAULT_LEVEL = 0.9
+_MOVED = (_report_mismatch,)  # its former home, still imported from here
 
 
 class _ModesOnFirstUse:
@@ -105,35 +119,35 @@ class _ModesOnFirstUse:
             return None  # the field's default
         value = instance.__dict__[self._slot]
         if callable(value):
-            value = _checked_modes(value(), instance.mean_m.size)
+            value = _checked_modes(value(), instance.mean_m.shape)
             instance.__dict__[self._slot] = value  # once: later reads take these
         return value
 
     def __set__(self, instance, value) -> None:
         if value is not None and not callable(value):
-            value = _checked_modes(value, np.size(instance.mean_m))
+            value = _checked_modes(value, np.shape(instance.mean_m))
         instance.__dict__[self._slot] = value
 
 
-def _checked_modes(modes, n: int) -> np.ndarray | None:
-    """Calibration modes as a read-only ``(m, n)`` float array, or ``None``.
+def _checked_modes(modes, shape: tuple[int, ...]) -> np.ndarray | None:
+    """Calibration modes as a read-only ``(m,) + shape`` float array, or ``None``.
 
     Parameters
     ----------
-    modes : array_like, shape (m, n), or None
+    modes : array_like, shape (m,) + shape, or None
         ``Delta r_k`` (m).
-    n : int
-        Samples of the estimate.
+    shape : tuple of int
+        Shape of the estimate, ``(n,)`` or ``(p, n)``.
 
     Returns
     -------
-    ndarray, shape (m, n), or None
+    ndarray, shape (m,) + shape, or None
         A read-only copy.
     """
     if modes is None:
         return None
     out = np.array(modes, dtype=float)
-    if out.ndim != 2 or out.shape[1] != n:
+    if out.ndim != len(shape) + 1 or out.shape[1:] != tuple(shape):
         raise InputError("A posterior needs its calibration modes on the estimate's samples.")
     out.setflags(write=False)
     return out
@@ -164,23 +178,26 @@ def error_spectrum(g: np.ndarray, road_psd: np.ndarray, n_samples: float) -> np.
 
 
 @dataclass(frozen=True, eq=False)
-class Posterior:
-    """Posterior of a uniformly spaced road estimate: its mean and its error spectrum.
+class Posterior(WheelPathsViews):
+    """Posterior of a uniformly spaced road estimate of one track or ``p``: mean and error spectrum.
 
     Attributes
     ----------
-    mean_m : ndarray, shape (n,)
-        The estimate, the posterior mean (m).
+    mean_m : ndarray, shape (n,) or (p, n)
+        The estimate, the posterior mean (m): one track, or ``p`` tracks
+        estimated together, one per row.
     spacing_m : float
         Distance between its samples (m), > 0.
     wavenumber_cyc_m : ndarray, shape (nf,)
         Ascending spatial frequencies the error spectrum is given at (cycles/m).
-    error_psd_m2_cyc_m : ndarray, shape (nf,)
+    error_psd_m2_cyc_m : ndarray, shape (nf,) or (p, p, nf)
         One-sided spatial PSD of the estimate's error there, ``G_e``
-        (m^2 per cycle/m); zero outside ``wavenumber_cyc_m``.
+        (m^2 per cycle/m), zero outside ``wavenumber_cyc_m``: real for one
+        track; for ``p`` tracks the Hermitian cross-spectral matrix of their
+        errors (complex), each track's spectrum on its diagonal.
     band_m : (float, float) or None
         The band of waves estimated (m), which the figures refer to.
-    calibration_modes_m : ndarray, shape (m, n), or None
+    calibration_modes_m : ndarray, shape (m,) + mean_m.shape, or None
         The estimate's change along each principal direction of the FRF's
         calibration error (m), ``Delta r_k`` of the module docstring;
         ``None`` when the FRF carries no covariance. It may be given as a
@@ -196,32 +213,114 @@ class Posterior:
     calibration_modes_m: np.ndarray | Callable[[], np.ndarray | None] | None = _ModesOnFirstUse()
 
     def __post_init__(self) -> None:
-        for name in ("mean_m", "wavenumber_cyc_m", "error_psd_m2_cyc_m"):
-            a = np.array(getattr(self, name), dtype=float)
+        mean = np.array(self.mean_m, dtype=float)
+        psd = np.array(self.error_psd_m2_cyc_m, dtype=float if mean.ndim == 1 else complex)
+        for name, a in (("mean_m", mean), ("error_psd_m2_cyc_m", psd)):
             a.setflags(write=False)
             object.__setattr__(self, name, a)
-        if self.wavenumber_cyc_m.shape != self.error_psd_m2_cyc_m.shape:
-            raise InputError("A posterior needs one error PSD value per wavenumber.")
+        k = np.array(self.wavenumber_cyc_m, dtype=float)
+        k.setflags(write=False)
+        object.__setattr__(self, "wavenumber_cyc_m", k)
+        if mean.ndim not in (1, 2) or (mean.ndim == 2 and mean.shape[0] < 1):
+            raise InputError("A posterior needs a mean of one track (n,) or of p tracks (p, n).")
+        want = k.shape if mean.ndim == 1 else (mean.shape[0], mean.shape[0], k.size)
+        if psd.shape != want:
+            raise InputError(
+                "A posterior needs one error PSD value per wavenumber"
+                + ("." if mean.ndim == 1 else ", a p x p matrix of them for p tracks.")
+            )
         if not (np.isfinite(self.spacing_m) and self.spacing_m > 0):
             raise InputError(f"spacing_m = {self.spacing_m!r}; a spacing > 0 m is required.")
 
     @property
-    def std_m(self) -> float:
-        """Stationary standard deviation of the error, ``sqrt(integral G_e dn)`` (m)."""
+    def n_tracks(self) -> int:
+        """Number of tracks ``p`` (1 for a one-track mean of shape ``(n,)``)."""
+        return 1 if self.mean_m.ndim == 1 else self.mean_m.shape[0]
+
+    @property
+    def tracks_m(self) -> np.ndarray:
+        """The mean as ``(p, n)``, one track per row (m)."""
+        return self.mean_m.reshape(self.n_tracks, -1)
+
+    def track(self, i: int) -> Posterior:
+        """The marginal posterior of track ``i``: its mean and the ``i``-th diagonal spectrum.
+
+        Parameters
+        ----------
+        i : int
+            The track, ``0 <= i < p``.
+
+        Returns
+        -------
+        Posterior
+            A one-track posterior (itself for a one-track posterior and ``i = 0``).
+        """
+        if self.mean_m.ndim == 1 and i == 0:
+            return self
+        modes = self.calibration_modes_m
+        return Posterior(
+            mean_m=self.mean_m[i],
+            spacing_m=self.spacing_m,
+            wavenumber_cyc_m=self.wavenumber_cyc_m,
+            error_psd_m2_cyc_m=np.real(self.error_psd_m2_cyc_m[i, i]),
+            band_m=self.band_m,
+            calibration_modes_m=None if modes is None else modes[:, i],
+        )
+
+    def averaged(self) -> Posterior:
+        """The posterior of the mean of the tracks (a full car's ``elevation_m``).
+
+        The mean ``(1 / p) sum_i r_i`` has the error spectrum
+        ``(sum_i G_ii + 2 sum_{i<j} Re G_ij) / p^2``.
+
+        Returns
+        -------
+        Posterior
+            A one-track posterior (itself for one track).
+        """
+        if self.mean_m.ndim == 1:
+            return self
+        G, p = self.error_psd_m2_cyc_m, self.n_tracks
+        total = np.real(G[0, 0])
+        for i in range(1, p):
+            total = total + np.real(G[i, i])
+        for i in range(p):
+            for j in range(i + 1, p):
+                total = total + 2.0 * np.real(G[i, j])
+        modes = self.calibration_modes_m
+        return Posterior(
+            mean_m=np.mean(self.mean_m, axis=0),
+            spacing_m=self.spacing_m,
+            wavenumber_cyc_m=self.wavenumber_cyc_m,
+            error_psd_m2_cyc_m=np.clip(total / p**2, 0.0, None),
+            band_m=self.band_m,
+            calibration_modes_m=None if modes is None else np.mean(modes, axis=1),
+        )
+
+    @property
+    def std_m(self) -> float | np.ndarray:
+        """Stationary standard deviation of the error, ``sqrt(integral G_e dn)`` (m).
+
+        A float for one track, one value per track ``(p,)`` for ``p``.
+        """
         n = self.wavenumber_cyc_m
+        if self.mean_m.ndim == 2:
+            return np.array([self.track(i).std_m for i in range(self.n_tracks)])
         if n.size < 2:
             return 0.0
         return float(np.sqrt(np.trapezoid(self.error_psd_m2_cyc_m, n)))
 
     @property
     def elevation_std_m(self) -> np.ndarray:
-        """Standard deviation of the error at each sample (m).
+        """Standard deviation of the error at each sample (m), of the shape of ``mean_m``.
 
         :attr:`std_m` everywhere, with the calibration's part
         ``sum_k Delta r_k^2`` added in quadrature when there is one. The
         noise's part is taken as stationary over the record; at the record's
         ends, where the data stop, the actual error is larger.
         """
+        if self.mean_m.ndim == 2:
+            return np.stack([self.track(i).elevation_std_m for i in range(self.n_tracks)])
         var = np.full(self.mean_m.size, self.std_m**2)
         if self.calibration_modes_m is not None:
             var += np.sum(self.calibration_modes_m**2, axis=0)
@@ -230,11 +329,13 @@ class Posterior:
     def draw_errors(self, n_draws: int, seed, calibration_z=None) -> np.ndarray:
         """Stationary Gaussian errors of spectrum ``G_e`` on the estimate's samples.
 
-        Per draw, complex Gaussian coefficients ``X_k`` with
+        One track: per draw, complex Gaussian coefficients ``X_k`` with
         ``E |X_k|^2 = N G_e(n_k) / (2 dx)`` on the ``N``-point grid
         ``n_k = k / (N dx)`` (``N`` the record padded by a quarter, fast for
         the FFT), and ``e = irfft(X)[:n]``: the discrete process whose power
-        per sample is ``G_e / (2 dx)``, variance ``integral G_e dn``. With
+        per sample is ``G_e / (2 dx)``, variance ``integral G_e dn``. ``p``
+        tracks: ``X = L z`` per bin, ``L L^H = N G_e / (2 dx)``
+        (:func:`roadfrf.estimation.posterior_draws.correlated_errors`). With
         calibration modes, ``z @ calibration_modes_m`` is added, ``z`` one
         standard normal vector per draw (drawn after ``X``).
 
@@ -251,23 +352,31 @@ class Posterior:
 
         Returns
         -------
-        ndarray, shape (n_draws, n)
+        ndarray, shape (n_draws,) + mean_m.shape
             Errors (m).
         """
         count = _count(n_draws)
         rng = np.random.default_rng(seed)
-        n = self.mean_m.size
-        n_fft, k_cyc_m = _draw_grid(n, self.spacing_m)
-        psd = _on_draw_grid(k_cyc_m, self.wavenumber_cyc_m, self.error_psd_m2_cyc_m, n_fft)
-        scale = np.sqrt(n_fft * psd / (2.0 * self.spacing_m) / 2.0)
-        shape = (count, k_cyc_m.size)
-        X = scale * (rng.standard_normal(shape) + 1j * rng.standard_normal(shape))
-        errors = scipy.fft.irfft(X, n=n_fft, axis=-1)[:, :n]
+        n = self.mean_m.shape[-1]
+        if self.n_tracks > 1:  # p tracks drawn jointly
+            errors = correlated_errors(
+                count, rng, n, self.spacing_m, self.wavenumber_cyc_m, self.error_psd_m2_cyc_m
+            )
+        else:  # the scalar form of one track, whether its mean is (n,) or (1, n)
+            g_e = self.error_psd_m2_cyc_m
+            g_e = g_e if g_e.ndim == 1 else np.real(g_e[0, 0])
+            n_fft, k_cyc_m = _draw_grid(n, self.spacing_m)
+            psd = _on_draw_grid(k_cyc_m, self.wavenumber_cyc_m, g_e, n_fft)
+            scale = np.sqrt(n_fft * psd / (2.0 * self.spacing_m) / 2.0)
+            shape = (count, k_cyc_m.size)
+            X = scale * (rng.standard_normal(shape) + 1j * rng.standard_normal(shape))
+            errors = scipy.fft.irfft(X, n=n_fft, axis=-1)[:, :n].reshape(count, *self.mean_m.shape)
         modes = self.calibration_modes_m
         if modes is not None and modes.shape[0]:  # one calibration error per draw
             m = modes.shape[0]
             z = rng.standard_normal((count, m)) if calibration_z is None else calibration_z
-            errors += np.asarray(z, dtype=float)[:, :m] @ modes
+            shift = np.asarray(z, dtype=float)[:, :m] @ modes.reshape(m, -1)
+            errors += shift.reshape(errors.shape)
         return errors
 
     def draw(self, n_draws: int = DEFAULT_DRAWS, seed=0, calibration_z=None) -> np.ndarray:
@@ -284,48 +393,14 @@ class Posterior:
 
         Returns
         -------
-        ndarray, shape (n_draws, n)
-            Elevations (m).
+        ndarray, shape (n_draws,) + mean_m.shape
+            Elevations (m): ``(n_draws, n)`` for one track, ``(n_draws, p, n)``
+            for ``p``.
         """
         return self.mean_m + self.draw_errors(n_draws, seed, calibration_z)
 
-
-@dataclass(frozen=True, eq=False)
-class JoinedPosterior:
-    """Posteriors of the moving stretches of a drive with stops, on the drive's samples.
-
-    Each stretch was estimated on its own (:func:`roadfrf.estimation.stretches.join_profiles`),
-    so its errors are drawn on their own, but with one calibration error per
-    draw shared by all stretches (one FRF made them all); outside the
-    stretches there is no estimate and the draws are NaN, as the profile is.
-
-    Attributes
-    ----------
-    n_samples : int
-        Samples of the drive.
-    pieces : tuple of (int, int, Posterior)
-        ``(start, stop, posterior)`` of each stretch, samples ``start:stop``.
-    """
-
-    n_samples: int
-    pieces: tuple
-
-    @property
-    def band_m(self) -> tuple[float, float] | None:
-        """The narrowest band of waves over the stretches (m)."""
-        bands = [q.band_m for _, _, q in self.pieces if q.band_m is not None]
-        return (max(b[0] for b in bands), min(b[1] for b in bands)) if bands else None
-
-    @property
-    def elevation_std_m(self) -> np.ndarray:
-        """Standard deviation per sample (m): each stretch's, NaN between them."""
-        out = np.full(self.n_samples, np.nan)
-        for start, stop, q in self.pieces:
-            out[start:stop] = q.elevation_std_m
-        return out
-
-    def draw(self, n_draws: int = DEFAULT_DRAWS, seed=0) -> np.ndarray:
-        """Profiles drawn from each stretch's posterior, NaN between the stretches.
+    def draw_tracks(self, n_draws: int = DEFAULT_DRAWS, seed=0, calibration_z=None) -> np.ndarray:
+        """Draws as ``(n_draws, p, n)`` whatever the mean's shape (:meth:`draw`).
 
         Parameters
         ----------
@@ -333,156 +408,16 @@ class JoinedPosterior:
             Number of draws, >= 1.
         seed : int or numpy.random.Generator
             Source of the random numbers: the same seed, the same draws.
+        calibration_z : ndarray, shape (n_draws, >= m), optional
+            The calibration's coefficients, as in :meth:`draw_errors`.
 
         Returns
         -------
-        ndarray, shape (n_draws, n_samples)
-            Elevations (m).
+        ndarray, shape (n_draws, p, n)
+            Elevations (m); for one track the draws of :meth:`draw`, bit for bit.
         """
-        count = _count(n_draws)
-        rng = np.random.default_rng(seed)
-        out = np.full((count, self.n_samples), np.nan)
-        modes = [q.calibration_modes_m for _, _, q in self.pieces]
-        m = max((0 if c is None else c.shape[0] for c in modes), default=0)
-        z = rng.standard_normal((count, m)) if m else None  # one calibration for the drive
-        for start, stop, q in self.pieces:  # one stretch after the other, one generator
-            out[:, start:stop] = q.draw(count, rng, z)
-        return out
-
-
-def joined_posterior(n_samples: int, stretches, profiles) -> JoinedPosterior | None:
-    """Every stretch's posterior on a drive's samples, when each stretch has one; else None.
-
-    Parameters
-    ----------
-    n_samples : int
-        Samples of the drive.
-    stretches : sequence of slice
-        Each stretch's samples of the drive.
-    profiles : sequence of roadfrf.records.Profile
-        Each stretch's estimate.
-
-    Returns
-    -------
-    JoinedPosterior or None
-        None when a stretch has no posterior: no interval rather than a wrong one.
-    """
-    if not profiles or any(p.posterior is None for p in profiles):
-        return None
-    index = np.arange(n_samples)
-    pieces = []
-    for sl, p in zip(stretches, profiles, strict=True):
-        idx = index[sl]
-        pieces.append((int(idx[0]), int(idx[-1]) + 1, p.posterior))
-    return JoinedPosterior(int(n_samples), tuple(pieces))
-
-
-def check_draws(n_draws) -> int:
-    """``n_draws`` as an int from 1 to :data:`MAX_DRAWS`, or an :class:`InputError` naming it.
-
-    Parameters
-    ----------
-    n_draws : int
-        Profiles to draw.
-
-    Returns
-    -------
-    int
-        The same number.
-    """
-    if isinstance(n_draws, bool) or not isinstance(n_draws, int | np.integer) or n_draws < 1:
-        raise InputError(
-            f"n_draws = {n_draws!r}; a whole number of draws >= 1 is required.",
-            parameter="n_draws",
-        )
-    if n_draws > MAX_DRAWS:
-        raise InputError(
-            f"n_draws = {n_draws}; at most {MAX_DRAWS:,} profiles are drawn for an interval "
-            "(its quantiles are settled long before).",
-            parameter="n_draws",
-        )
-    return int(n_draws)
-
-
-_count = check_draws
-
-
-def _draw_grid(n: int, spacing_m: float) -> tuple[int, np.ndarray]:
-    """The FFT grid errors of an ``n``-sample estimate are drawn on.
-
-    ``N`` is the fast FFT length of at least ``n + max(n // 4, 16)``
-    samples (the record padded by a quarter), its bins ``n_k = k / (N dx)``.
-
-    Parameters
-    ----------
-    n : int
-        Samples of the estimate.
-    spacing_m : float
-        Their spacing ``dx`` (m).
-
-    Returns
-    -------
-    n_fft : int
-        ``N``.
-    k_cyc_m : ndarray, shape (N // 2 + 1,)
-        The bins' spatial frequencies (cycles/m).
-    """
-    n_fft = scipy.fft.next_fast_len(n + max(n // 4, 16), real=True)
-    return n_fft, np.arange(n_fft // 2 + 1) / (n_fft * spacing_m)
-
-
-def _on_draw_grid(
-    k_cyc_m: np.ndarray, wavenumber_cyc_m: np.ndarray, values: np.ndarray, n_fft: int
-) -> np.ndarray:
-    """A real spectrum interpolated onto the draw grid of :func:`_draw_grid`.
-
-    Linear between ``wavenumber_cyc_m``, zero outside them, and zero in the
-    mean (``k = 0``) bin and, for an even ``N``, the Nyquist bin (it would be
-    real: left empty, as it is out of band).
-
-    Parameters
-    ----------
-    k_cyc_m : ndarray, shape (N // 2 + 1,)
-        The grid's spatial frequencies (cycles/m).
-    wavenumber_cyc_m : ndarray, shape (nf,)
-        Ascending spatial frequencies the spectrum is given at (cycles/m).
-    values : ndarray, shape (nf,)
-        The spectrum there.
-    n_fft : int
-        ``N``.
-
-    Returns
-    -------
-    ndarray, shape (N // 2 + 1,)
-        The spectrum on the grid.
-    """
-    out = np.interp(k_cyc_m, wavenumber_cyc_m, values, 0.0, 0.0)
-    out[0] = 0.0
-    if n_fft % 2 == 0:
-        out[-1] = 0.0
-    return out
-
-
-def _report_mismatch(n_report: int, n_drawn: int) -> InputError:
-    """The error for a report whose segments are not those of the draws.
-
-    Parameters
-    ----------
-    n_report : int
-        Segments of the report.
-    n_drawn : int
-        Segments of the draws' IRI.
-
-    Returns
-    -------
-    InputError
-        The error to raise, naming both counts.
-    """
-    return InputError(
-        f"The report has {n_report} segments and the draws {n_drawn}; the "
-        "report of this profile with the same last_segment rule is required.",
-        parameter="report",
-    )
+        draws = self.draw(n_draws, seed, calibration_z)
+        return draws.reshape(draws.shape[0], self.n_tracks, -1)
 
 
 def posterior_from_inversion(

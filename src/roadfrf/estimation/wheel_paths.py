@@ -90,8 +90,8 @@ def estimate_wheel_paths(
         Left and right rear wheel paths (m).
     diagnostics : Diagnostics
         ``form="wheel-paths"``; ``settings`` name the paths and the prior.
-    posterior : roadfrf.estimation.posterior_paths.WheelPathsPosterior or None
-        The two paths' joint posterior at constant speed; ``None`` for the
+    posterior : roadfrf.estimation.posterior.Posterior or None
+        The two paths' joint posterior at constant speed (mean ``(2, n)``); ``None`` for the
         windows of a varying speed (no interval rather than a wrong one).
     """
     _check(frf, sensors, coherence)
