@@ -61,3 +61,53 @@ def test_what_one_wheel_path_only_has_is_refused_for_two_in_one_place(options, m
         check_options(*args, tracks=2)
     if "is unknown" not in match:
         check_options(*args, tracks=1)  # a half car takes them
+
+
+def test_options_are_resolved_once_into_one_frozen_value():
+    import dataclasses
+
+    from roadfrf.estimation.options import EstimateOptions, resolve_options
+
+    options = resolve_options("tsvd", online=True, online_method="paper", settings={"step_s": 2.0})
+    assert isinstance(options, EstimateOptions)
+    assert (options.regularization, options.parameter_choice) == ("tsvd", "gcv")
+    assert dict(options.settings) == {"step_s": 2.0}
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        options.form = "two-track"
+    with pytest.raises(TypeError):
+        options.settings["step_s"] = 1.0  # read-only
+    assert resolve_options(form="two-track").regularization == "tikhonov"
+    # Given resolved, they come back as they are, and nothing else may be given beside them.
+    assert resolve_options(resolved=options) is options
+    with pytest.raises(roadfrf.InputError, match="beside options="):
+        resolve_options("wiener", resolved=options)
+    # Resolved for one path, checked again for a full car's two.
+    with pytest.raises(roadfrf.InputError, match="offline only"):
+        options.for_tracks(2)
+    assert resolve_options().for_tracks(2).tracks == 2
+
+
+@pytest.fixture(scope="module")
+def fast_drive():
+    from roadfrf.model.frf import model_frf
+    from roadfrf.model.roads import iso8608_road
+    from roadfrf.model.vehicle import HalfCar
+    from roadfrf.simulation.recordings import simulate_drive
+
+    car = HalfCar()
+    road = iso8608_road("B", road_length_m=320.0, seed=1)
+    rec, _ = simulate_drive(car, road, road_length_m=300.0, speed_m_s=10.0, fs_hz=200.0, seed=2)
+    return rec, model_frf(car.matrices(), car.wheelbase_m)
+
+
+def test_estimate_takes_its_options_resolved_as_one_by_one(fast_drive):
+    # roadfrf.estimate(options=...) is roadfrf.estimate(regularization=...), bit for bit.
+    from roadfrf.estimation.options import resolve_options
+
+    rec, frf = fast_drive
+    a = roadfrf.estimate(rec, frf, regularization="tikhonov")
+    b = roadfrf.estimate(rec, frf, options=resolve_options("tikhonov"))
+    assert (a.elevation_m == b.elevation_m).all()
+    assert b.diagnostics.regularization == "tikhonov"
+    with pytest.raises(roadfrf.InputError, match="beside options="):
+        roadfrf.estimate(rec, frf, form="two-track", options=resolve_options())

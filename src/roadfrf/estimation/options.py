@@ -1,8 +1,10 @@
 """The options of a road estimate: their vocabularies and their one check.
 
-Every estimator takes its options resolved here, once: the regularisation
-and its parameter choice, the form, online or not and how
-(:func:`check_options`). Each vocabulary is one tuple
+Every estimator takes its options resolved here, once, into one frozen
+value (:func:`resolve_options`, an :class:`EstimateOptions`): the
+regularisation and its parameter choice, the form, online or not and how,
+and the online estimator's settings. :func:`roadfrf.estimate` resolves them
+and passes the value down to every stretch and estimator. Each vocabulary is one tuple
 (:data:`~roadfrf.estimation.kernel.REGULARIZATIONS`,
 :data:`~roadfrf.estimation.kernel.PARAMETER_CHOICES`,
 :data:`~roadfrf.estimation.kernel.FORMS`, :data:`ONLINE_METHODS`), which
@@ -10,6 +12,9 @@ the command line's choices read too.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import numpy as np
 
@@ -20,11 +25,18 @@ from .kernel import (
     FORMS,
     PARAMETER_CHOICES,
     REGULARIZATIONS,
+    Form,
     ParameterChoice,
     Regularization,
 )
 
-__all__ = ["ONLINE_METHODS", "STREAM_SETTINGS", "check_options"]
+__all__ = [
+    "ONLINE_METHODS",
+    "STREAM_SETTINGS",
+    "EstimateOptions",
+    "resolve_options",
+    "check_options",
+]
 
 #: Settings the streaming estimator takes (:class:`roadfrf.estimation.online.StreamingEstimator`).
 STREAM_SETTINGS = (
@@ -37,6 +49,122 @@ STREAM_SETTINGS = (
     "design",
     "speed_tolerance",
 )
+
+
+@dataclass(frozen=True)
+class EstimateOptions:
+    """The options of one estimate, resolved and checked (:func:`resolve_options`).
+
+    Attributes
+    ----------
+    regularization : {"wiener", "tikhonov", "tsvd"}
+        The regularisation, resolved (``"tikhonov"`` for the two-track form).
+    parameter_choice : {"gcv", "discrepancy"} or None
+        Its parameter choice; None for the Wiener filter.
+    form : {"track", "two-track"}
+        Eq. 16 with the time-shift constraint, or Eq. 11.
+    online : bool
+        An online estimate.
+    online_method : {"stream", "paper"}
+        Its method.
+    settings : mapping of str to object
+        The online estimator's settings by name (read-only), empty offline.
+    tracks : int
+        Wheel paths the options were checked for (1, or 2 for a full car).
+    """
+
+    regularization: Regularization = "wiener"
+    parameter_choice: ParameterChoice | None = None
+    form: Form = "track"
+    online: bool = False
+    online_method: OnlineMethod = "stream"
+    settings: MappingProxyType = field(default_factory=lambda: MappingProxyType({}))
+    tracks: int = 1
+
+    def for_tracks(self, tracks: int) -> EstimateOptions:
+        """These options checked for a car of ``tracks`` wheel paths.
+
+        Parameters
+        ----------
+        tracks : int
+            Wheel paths of the car's FRF.
+
+        Returns
+        -------
+        EstimateOptions
+            Itself when already checked for them; else the same options with
+            ``tracks`` set, after the check of what holds for one path only.
+        """
+        if tracks == self.tracks or tracks <= 1:
+            return self
+        _check_tracks_options(self.regularization, self.form, self.online)
+        return EstimateOptions(**{**self.__dict__, "tracks": int(tracks)})
+
+
+def resolve_options(
+    regularization=None,
+    parameter_choice=None,
+    form="track",
+    online=False,
+    online_method="stream",
+    settings: dict | None = None,
+    *,
+    tracks: int = 1,
+    resolved: EstimateOptions | None = None,
+) -> EstimateOptions:
+    """Every option of an estimate checked and resolved, once, into one frozen value.
+
+    Given options already ``resolved``, they are returned (checked for
+    ``tracks``) and every other option must be left at its default: the
+    options come resolved or one by one, not both.
+
+    Parameters
+    ----------
+    regularization : {"wiener", "tikhonov", "tsvd"} or None
+        As :func:`roadfrf.estimate` takes it; None for the form's default.
+    parameter_choice : {"gcv", "discrepancy"} or None
+        As :func:`roadfrf.estimate` takes it; None for the default.
+    form : {"track", "two-track"}
+        Eq. 16 with the time-shift constraint, or Eq. 11.
+    online : bool
+        An online estimate.
+    online_method : {"stream", "paper"}
+        Its method.
+    settings : dict, optional
+        The online estimator's settings (:func:`check_options`).
+    tracks : int
+        Wheel paths of the car's FRF.
+    resolved : EstimateOptions, optional
+        Options resolved before, such as :func:`roadfrf.estimate` passes down.
+
+    Returns
+    -------
+    EstimateOptions
+        The options as every estimator takes them.
+
+    Examples
+    --------
+    >>> from roadfrf.estimation.options import resolve_options
+    >>> options = resolve_options("tikhonov")
+    >>> options.regularization, options.parameter_choice
+    ('tikhonov', 'gcv')
+    """
+    given = dict(settings or {})
+    if resolved is not None:
+        _alone(regularization, parameter_choice, form, online, online_method, given)
+        return resolved.for_tracks(tracks)
+    reg, choice = check_options(
+        regularization, parameter_choice, form, online, online_method, given, tracks=tracks
+    )
+    return EstimateOptions(
+        regularization=reg,
+        parameter_choice=choice,
+        form=form,
+        online=bool(online),
+        online_method=online_method,
+        settings=MappingProxyType(given),
+        tracks=max(int(tracks), 1),
+    )
 
 
 def check_options(
@@ -133,6 +261,25 @@ def check_options(
             parameter=unknown[0],
         )
     return regularization, parameter_choice
+
+
+def _alone(regularization, parameter_choice, form, online, online_method, settings) -> None:
+    """Refuse options given one by one beside options already resolved."""
+    loose = dict(
+        regularization=regularization is not None,
+        parameter_choice=parameter_choice is not None,
+        form=form != "track",
+        online=online is not False,
+        online_method=online_method != "stream",
+        **dict.fromkeys(settings, True),
+    )
+    given = [name for name, is_set in loose.items() if is_set]
+    if given:
+        raise InputError(
+            f"{given[0]} is given beside options=; pass the options resolved or one by one, "
+            "not both.",
+            parameter=given[0],
+        )
 
 
 def _check_tracks_options(regularization, form, online) -> None:

@@ -1,8 +1,9 @@
 """The road estimate as users call it: check once at the boundary, then dispatch.
 
 :func:`estimate` takes a :class:`~roadfrf.records.Recording`,
-:func:`estimate_profile` the same data as arrays. Both check every option
-here, once, and hand valid ones to the estimator that fits the drive:
+:func:`estimate_profile` the same data as arrays. Both resolve every option
+once (:func:`roadfrf.estimation.options.resolve_options`) and hand the
+resolved value to the estimator that fits the drive:
 
 - constant speed, offline: one inversion of the whole record by the kernel
   (:func:`roadfrf.estimation.blocks.invert_block`);
@@ -37,7 +38,7 @@ from .consistency import check_drive, check_form, with_checks
 from .ends import TAPERED_WARNING, detrend, edge_taper
 from .kernel import EVALUATION_BAND_M, Form, ParameterChoice, Regularization
 from .online import stream_batch
-from .options import ONLINE_METHODS, OnlineMethod, check_options
+from .options import ONLINE_METHODS, EstimateOptions, OnlineMethod, resolve_options
 from .posterior import joined_posterior, posterior_from_inversion
 from .spatial import invert_spatial
 from .speed_check import SpeedCheck
@@ -67,6 +68,7 @@ def estimate_profile(
     form: Form = "track",
     band_m: tuple[float, float] | None = EVALUATION_BAND_M,
     measured: np.ndarray | None = None,
+    options: EstimateOptions | None = None,
     **settings,
 ) -> Profile:
     """Road profile under the rear wheel from accelerations given as arrays.
@@ -101,6 +103,9 @@ def estimate_profile(
         Which samples are measurements (``Recording.measured``); the
         varying-speed inversion leaves the others out, the other forms use
         them as they are and say so.
+    options : EstimateOptions, optional
+        The options already resolved (:func:`~roadfrf.estimation.options.resolve_options`),
+        in place of ``online`` .. ``form`` and ``settings``, which are then left out.
     **settings
         Settings of the online estimator: those of
         :class:`roadfrf.estimation.online.StreamingEstimator` for the stream,
@@ -112,15 +117,11 @@ def estimate_profile(
         ``elevation_m[k]`` is the road at ``time_s[k]``; ``distance_m`` the
         integral of the speed.
     """
-    regularization, parameter_choice = check_options(
-        regularization,
-        parameter_choice,
-        form,
-        online,
-        online_method,
-        settings,
-        tracks=2 if is_full_car(frf) else 1,
-    )
+    given = (regularization, parameter_choice, form, online, online_method, settings)
+    options = resolve_options(*given, tracks=2 if is_full_car(frf) else 1, resolved=options)
+    regularization, parameter_choice = options.regularization, options.parameter_choice
+    form, online, online_method = options.form, options.online, options.online_method
+    settings = dict(options.settings)
     y = np.atleast_2d(np.asarray(accel, dtype=float))
     t = np.asarray(time_s, dtype=float)
     names = tuple(sensors)
@@ -388,6 +389,7 @@ def estimate(
     form: Form = "track",
     speed_check: SpeedCheck | None = "refuse",
     force: bool = False,
+    options: EstimateOptions | None = None,
 ) -> Profile:
     """Road profile under the rear wheel from a drive's accelerations.
 
@@ -424,6 +426,10 @@ def estimate(
         Use an FRF its calibration's verdict refused, with a warning
         (:func:`roadfrf.calibration.verdict.check_refused`); such an FRF is
         refused otherwise.
+    options : EstimateOptions, optional
+        The options already resolved (:func:`~roadfrf.estimation.options.resolve_options`),
+        in place of ``online`` .. ``form``, which are then left out; every
+        stretch and estimator of the drive takes this one value.
 
     Returns
     -------
@@ -449,7 +455,9 @@ def estimate(
     >>> profile.elevation_m.shape == drive.time_s.shape
     True
     """
-    check_options(regularization, parameter_choice, form, online, online_method, {})
+    tracks = 2 if isinstance(frf, FRF) and is_full_car(frf) else 1
+    given = (regularization, parameter_choice, form, online, online_method)
+    options = resolve_options(*given, tracks=tracks, resolved=options)  # once, for the drive
     if not isinstance(recording, Recording):
         raise InputError(
             f"recording is a {type(recording).__name__}; a roadfrf.Recording is required "
@@ -546,13 +554,9 @@ def estimate(
                 frf,
                 speed_m_s=None if speed_m_s is None else float(checked.speed_m_s[0]),
                 sensors=names,
-                online=online,
-                online_method=online_method,
-                regularization=regularization,
-                parameter_choice=parameter_choice,
-                form=form,
                 speed_check=None,
                 force=True,  # judged above
+                options=options,
             )
             return with_checks(profile, checked)
     if speed_m_s is None and np.any(slow):
@@ -560,12 +564,8 @@ def estimate(
             recording,
             frf,
             names,
-            online=online,
-            online_method=online_method,
-            regularization=regularization,
-            parameter_choice=parameter_choice,
-            form=form,
             speed_check=None,  # checked above, on the whole drive
+            options=options,
         )
     t = recording.time_s
     longest_s = EVALUATION_BAND_M[0] / slowest_m_s
@@ -588,12 +588,8 @@ def estimate(
         v,
         frf,
         names,
-        online=online,
-        online_method=online_method,
-        regularization=regularization,
-        parameter_choice=parameter_choice,
-        form=form,
         measured=recording.measured(BRIDGE_MARGIN_S) if recording.bridged_s else None,
+        options=options,
     )
     if recording.lat_deg is not None and recording.lon_deg is not None:  # the drive's positions
         profile = dataclasses.replace(profile, lat_deg=recording.lat_deg, lon_deg=recording.lon_deg)
