@@ -179,7 +179,7 @@ def run() -> list[dict]:
         frf_body, _ = calibrate_drive(
             rec, wheelbase_m=car.wheelbase_m, hump_shape=HUMP, sensors=["body"], force=True
         )
-        accepted = frf_body.info["verdict"]["accepted"]
+        accepted = frf_body.info.verdict["accepted"]
         body_rows = _rows(
             f"{name}, body alone, --find-humps ({'accepted' if accepted else 'refused, forced'})",
             car,
@@ -213,7 +213,7 @@ def run() -> list[dict]:
         frf_ref = calibrate_reference(
             ref_rec, truth.distance_m + 123.4, truth.elevation_m, wheelbase_m=car.wheelbase_m
         )
-        offset = frf_ref.info["reference"]["offset_m"]
+        offset = frf_ref.info.reference["offset_m"]
         rows += _rows(
             f"{name}, --reference-profile 500 m (offset {offset:.3f} of 123.4 m)",
             car,

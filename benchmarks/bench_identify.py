@@ -65,7 +65,7 @@ def run() -> list[dict]:
                 force=True,
             )
             seconds = time.perf_counter() - start
-            refused = "" if frf.info["verdict"]["accepted"] else ", refused by the verdict"
+            refused = "" if frf.info.verdict["accepted"] else ", refused by the verdict"
             H = frf.response(f)
             frf_err = float(np.linalg.norm(H - exact_H) / np.linalg.norm(exact_H))
             road = errors(estimate(rec, frf, force=True).elevation_m, truth, 10.0)

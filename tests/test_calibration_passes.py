@@ -138,7 +138,7 @@ def test_trapezoid_hump_calibrates_with_its_own_spectrum(trapezoid_tests):
     frf = roadfrf.calibrate(trapezoid_tests, wheelbase_m=L, hump_shape=TRAPEZOID)
     f = np.linspace(0.2, 30.0, 2000)
     assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.03
-    assert frf.info["verdict"]["accepted"] and frf.info["hump_ramp_m"] == 0.6
+    assert frf.info.verdict["accepted"] and frf.info.hump_ramp_m == 0.6
 
 
 def test_verdict_weighs_the_residual_against_the_noise():
@@ -202,7 +202,7 @@ def test_record_ending_a_little_early_is_used_once_settled():
     # 1.9 s of settling instead of 2 s (the phone snippet of the report): used.
     tests = [simulate_hump(CAR, v, decay_s=1.9, seed=s) for v, s in ((15.0, 1), (11.0, 2))]
     frf = roadfrf.calibrate(tests, wheelbase_m=L, hump_height_m=0.02, hump_length_m=0.5)
-    assert frf.info["verdict"]["accepted"]
+    assert frf.info.verdict["accepted"]
     short = [simulate_hump(CAR, 15.0, decay_s=0.8, seed=1), tests[1]]
     with pytest.raises(InputError, match="settling"):
         roadfrf.calibrate(short, wheelbase_m=L, hump_height_m=0.02, hump_length_m=0.5)
@@ -328,8 +328,8 @@ def test_find_humps_through_the_cli(hump_drive, tmp_path, capsys):
     f = np.linspace(0.2, 30.0, 2000)
     assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.1
     truth = [t - L / v for t, v in zip(PASS_TIMES_S, PASS_SPEEDS, strict=True)]
-    assert frf.info["verdict"]["accepted"]
-    assert_allclose([p["time_s"] for p in frf.info["passes"]], truth, atol=0.01)
+    assert frf.info.verdict["accepted"]
+    assert_allclose([p["time_s"] for p in frf.info.passes], truth, atol=0.01)
 
 
 @pytest.mark.xdist_group("hump_drive")
@@ -337,9 +337,9 @@ def test_tyre_damping_is_held_at_none_when_the_passes_do_not_show_it(hump_drive_
     """A common shift of the passes and the tyres' phase lead are nearly one: the
     tyres' damping is held at none unless it fits better than chance would."""
     frf, _ = hump_drive_fit
-    test = frf.info["halfcar"]["tyre_damping_test"]
+    test = frf.info.halfcar["tyre_damping_test"]
     assert test["held"] and test["F"] <= test["needed"]
-    assert frf.info["halfcar"]["fixed"]["rear_tyre_damping_n_s_m"] < 1e-5
+    assert frf.info.halfcar["fixed"]["rear_tyre_damping_n_s_m"] < 1e-5
     f = np.linspace(0.2, 30.0, 2000)
     assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.02
 
@@ -350,11 +350,11 @@ def test_tyre_damping_is_fitted_when_the_passes_show_it():
     f = np.linspace(0.2, 30.0, 2000)
     damped = HalfCar(rear_tyre_damping_n_s_m=600.0, front_tyre_damping_n_s_m=600.0)  # 2 ms
     frf, _ = calibrate_drive(_drive(car=damped), wheelbase_m=L, hump_shape=HUMP)
-    test = frf.info["halfcar"]["tyre_damping_test"]
+    test = frf.info.halfcar["tyre_damping_test"]
     assert not test["held"] and test["F"] > test["needed"]
     lead_s = [
-        frf.info["halfcar"]["half_car_per_unit_body_mass"][f"{axle}_tyre_damping_n_s_m"]
-        / frf.info["halfcar"]["half_car_per_unit_body_mass"][f"{axle}_tyre_n_m"]
+        frf.info.halfcar["half_car_per_unit_body_mass"][f"{axle}_tyre_damping_n_s_m"]
+        / frf.info.halfcar["half_car_per_unit_body_mass"][f"{axle}_tyre_n_m"]
         for axle in ("rear", "front")
     ]
     assert_allclose(lead_s, 2e-3, rtol=0.1)  # 2.02 and 2.04 ms measured
@@ -377,7 +377,7 @@ def test_body_alone_from_a_drive_is_refused_when_its_passes_leave_the_body_open(
     assert "does not determine the car's body" in err and "Traceback" not in err
     assert not out.exists()
     assert main([*argv, "--force"]) == 0
-    verdict = roadfrf.load_frf(out).info["verdict"]
+    verdict = roadfrf.load_frf(out).info.verdict
     assert not verdict["accepted"] and "does not determine the car's body" in verdict["reason"]
 
 
@@ -483,10 +483,10 @@ def test_drive_without_a_speed_is_refused(hump_drive, tmp_path, capsys):
 def test_reference_profile_aligns_and_identifies(tmp_path, capsys):
     rec, truth, _ = road_drive(CAR, "A", 240.0, road_seed=11, seed=12)
     frf = calibrate_reference(rec, truth.distance_m + 50.0, truth.elevation_m, wheelbase_m=L)
-    assert frf.info["reference"]["offset_m"] == pytest.approx(50.0, abs=0.01)
+    assert frf.info.reference["offset_m"] == pytest.approx(50.0, abs=0.01)
     f = np.linspace(0.2, 30.0, 2000)
     assert _rel(frf.response(f), output_frf(CAR.matrices(), f)) < 0.02
-    assert frf.info["verdict"]["accepted"]
+    assert frf.info.verdict["accepted"]
     with pytest.raises(InputError, match="no 'speed' column"):
         calibrate_reference(
             Recording(rec.time_s, rec.channels, None),
@@ -524,6 +524,6 @@ def test_body_sensor_alone_fits_the_body_and_says_what_it_held(tmp_path, capsys)
     assert "body sensor alone" in err and "tyre stiffness 300 N/m" in err
     assert "_" not in err.split("body sensor alone")[1].splitlines()[0]  # no internal names
     frf = roadfrf.load_frf(out)
-    assert frf.sensors == ("body",) and frf.info["halfcar"]["fixed"]["rear_axle_mass_kg"] == 0.1
+    assert frf.sensors == ("body",) and frf.info.halfcar["fixed"]["rear_axle_mass_kg"] == 0.1
     f = np.linspace(0.2, 30.0, 2000)
     assert _rel(frf.response(f), output_frf(CAR.matrices(), f, ["body"])) < 0.02

@@ -98,8 +98,8 @@ def test_the_half_car_times_the_passes_it_is_fitted_to():
     )
     assert frf.method == "halfcar"
     # The record is earlier than said by the error: a negative delay.
-    assert_allclose(frf.info["halfcar"]["delays_s"], -wrong_s, atol=5e-5)
+    assert_allclose(frf.info.halfcar["delays_s"], -wrong_s, atol=5e-5)
     f = np.linspace(0.2, 30.0, 600)
     exact = output_frf(CAR.matrices(), f)
     assert np.linalg.norm(frf.response(f) - exact) / np.linalg.norm(exact) < 0.01
-    assert frf.info["verdict"]["accepted"]
+    assert frf.info.verdict["accepted"]

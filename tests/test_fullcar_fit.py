@@ -94,7 +94,7 @@ def test_fitted_full_car_reproduces_the_cars_frf(fitted):
     H, H0 = frf.response(f), exact.response(f)
     assert frf.contacts == exact.contacts and frf.method == "fullcar"
     assert np.linalg.norm(H - H0) / np.linalg.norm(H0) < 1e-2
-    per_kg = frf.info["full_car_per_unit_body_mass"]
+    per_kg = frf.info.full_car_per_unit_body_mass
     assert_allclose(per_kg["rear_distance_m"], CAR.rear_distance_m, rtol=1e-2)
     assert_allclose(per_kg["rear_spring_n_m"], CAR.rear_spring_n_m / CAR.body_mass_kg, rtol=2e-2)
 
@@ -188,7 +188,7 @@ def test_python_calibrate_takes_a_full_cars_files(tmp_path, passes):
     frf = roadfrf.calibrate(
         read, wheelbase_m=CAR.wheelbase_m, hump_height_m=0.02, hump_length_m=0.5
     )
-    assert frf.method == "fullcar" and frf.info["hump_under"] == under
+    assert frf.method == "fullcar" and frf.info.hump_under == under
     with pytest.raises(InputError, match="do not apply"):
         roadfrf.calibrate(
             read,
@@ -205,18 +205,18 @@ def test_a_full_car_that_does_not_explain_its_passes_is_refused(passes, fitted):
     recs, under = passes
     geometry = dict(wheelbase_m=CAR.wheelbase_m, hump_length_m=0.5)
     good = fitted
-    assert good.info["verdict"]["accepted"]
-    assert 0.8 < good.info["verdict"]["residual_ratio"] < 1.3
+    assert good.info.verdict["accepted"]
+    assert 0.8 < good.info.verdict["residual_ratio"] < 1.3
     # the verdict names the height the passes hold (roadfrf.calibration.hump_height)
     with pytest.raises(UnexplainedData, match="the data say the hump is 0.02 m high") as refused:
         calibrate_full_car(recs, under, hump_height_m=0.07, **geometry)
     assert refused.value.verdict.residual_ratio > 20
     forced = calibrate_full_car(recs, under, hump_height_m=0.07, force=True, **geometry)
-    assert not forced.info["verdict"]["accepted"]
+    assert not forced.info.verdict["accepted"]
     # roadfrf.calibrate hands force to the full car's fit as to every other
     with pytest.raises(UnexplainedData):
         roadfrf.calibrate(recs, hump_height_m=0.07, **geometry)
-    assert not roadfrf.calibrate(recs, hump_height_m=0.07, force=True, **geometry).info["verdict"][
+    assert not roadfrf.calibrate(recs, hump_height_m=0.07, force=True, **geometry).info.verdict[
         "accepted"
     ]
 

@@ -116,12 +116,12 @@ def _close_to_truth(height_m: float, std_m: float) -> bool:
 def test_a_replaced_half_car_is_said_and_its_modal_fit_refused_for_the_height(forced_tall):
     frf, seen = forced_tall
     assert frf.method == "modal"
-    assert frf.info["replaced"]["fit"] == "halfcar" and frf.info["replaced"]["by"] == "modal"
+    assert frf.info.replaced["fit"] == "halfcar" and frf.info.replaced["by"] == "modal"
     replaced = [w for w in seen if issubclass(w.category, FitReplaced)]
     assert len(replaced) == 1 and "\n" not in str(replaced[0].message)
-    verdict = frf.info["verdict"]
+    verdict = frf.info.verdict
     assert not verdict["accepted"]
-    found = frf.info["hump_height_from_data"]
+    found = frf.info.hump_height_from_data
     assert found["by"] == "modal" and _close_to_truth(found["height_m"], found["std_m"])
     assert f"{found['height_m']:.3g} m high" in verdict["reason"]
 
@@ -183,8 +183,8 @@ def test_no_false_alarm_on_good_hump_tests_of_several_cars(which, paper_humps):
     frf = roadfrf.calibrate(
         recs, wheelbase_m=car.wheelbase_m, hump_height_m=HEIGHT_M, hump_length_m=0.5
     )
-    assert frf.info["verdict"]["accepted"]
-    found = frf.info["hump_height_from_data"]
+    assert frf.info.verdict["accepted"]
+    found = frf.info.hump_height_from_data
     assert _close_to_truth(found["height_m"], found["std_m"]) or (
         abs(found["height_m"] / HEIGHT_M - 1) <= HEIGHT_TOLERANCE
     )
@@ -227,9 +227,9 @@ def test_estimate_command_exits_2_on_a_refused_frf_and_warns_once_with_force(
 
 def test_an_edited_verdict_is_refused(forced_tall, drive):
     frf, _ = forced_tall
-    verdict = {**frf.info["verdict"], "accepted": True}  # the residual still above its limit
+    verdict = {**frf.info.verdict, "accepted": True}  # the residual still above its limit
     verdict["residual_ratio"] = 2 * verdict["max_residual_ratio"]
-    edited = dataclasses.replace(frf, info={**frf.info, "verdict": verdict})
+    edited = dataclasses.replace(frf, info=frf.info.replace(verdict=verdict))
     with pytest.raises(RefusedFRF, match="above"):
         roadfrf.estimate(drive, edited)
 

@@ -120,7 +120,7 @@ def test_modal_fit_from_clean_humps_is_exact(clean_humps, paper_car):
     assert _rel(frf.response(f), output_frf(paper_car, f)) < 2e-3
     # method.md's reference poles; the bounce mode (damping 0.47) is so broad
     # that the simulator's 1e-4 discretisation error moves it by 0.4 %.
-    assert_allclose(sorted(frf.info["poles_hz"]), REFERENCE_POLES_HZ, rtol=5e-3)
+    assert_allclose(sorted(frf.info.poles_hz), REFERENCE_POLES_HZ, rtol=5e-3)
 
 
 def test_fit_modal_returns_a_frozen_result_with_the_modes(clean_humps):

@@ -347,6 +347,47 @@ def test_bad_profile(tmp_path, text, needle):
 # FRF files
 
 
+def test_frf_info_is_typed_and_its_file_text_unchanged(tmp_path):
+    # FRF.info holds one typed field per record; a record of no field is kept
+    # in extra, and the file keeps the records in their order: read and
+    # written again, the same text.
+    frf = FRFS["modal"]
+    info = frf.info
+    assert info.speeds_m_s == [20.0, -3.0] and info.n_fft == 4096 and info.verdict is None
+    assert dict(info.extra) == {"note": "test"}
+    text = frf_to_json(frf)
+    assert list(json.loads(text)["info"]) == ["speeds_m_s", "note", "n_fft"]
+    path = tmp_path / "a.frf"
+    path.write_text(text)
+    assert frf_to_json(load_frf(path)) == text
+    # Records are read-only; a new one comes last, in a new record.
+    with pytest.raises(TypeError):
+        info["n_fft"] = 1
+    later = info.replace(verdict={"accepted": True})
+    assert info.verdict is None and list(later) == ["speeds_m_s", "note", "n_fft", "verdict"]
+
+
+def test_an_older_files_info_reads_into_the_typed_fields(tmp_path):
+    # A file as earlier versions wrote it (its info a free dict) reads into the
+    # fields, and its mapping view still answers, with a deprecation warning.
+    doc = json.loads(frf_to_json(FRFS["tabulated"]))
+    doc["info"] = {
+        "verdict": {"accepted": True, "reason": "fits"},
+        "halfcar": {"delays_s": [0.01, -0.02]},
+        "poles_hz": [1.2, 11.0],
+        "written_by": "a newer version",
+    }
+    path = tmp_path / "old.frf"
+    path.write_text(json.dumps(doc, indent=1))
+    frf = load_frf(path)
+    assert frf.info.verdict["accepted"] and frf.info.poles_hz == [1.2, 11.0]
+    assert frf.info.halfcar["delays_s"] == [0.01, -0.02]
+    assert frf.info.extra["written_by"] == "a newer version"
+    with pytest.warns(DeprecationWarning, match=r"use frf\.info\.verdict"):
+        assert frf.info["verdict"]["reason"] == "fits"
+    assert json.loads(frf_to_json(frf))["info"] == doc["info"]
+
+
 @pytest.mark.parametrize("kind", sorted(FRFS))
 def test_frf_round_trip_is_bit_exact(tmp_path, kind):
     frf = FRFS[kind]

@@ -234,7 +234,7 @@ def calibrate(
         ``hump_height_m`` and ``hump_length_m`` when omitted.
     force : bool, default False
         Return an FRF that does not explain its data (:mod:`roadfrf.calibration.verdict`)
-        instead of raising; the verdict is in its ``info["verdict"]``.
+        instead of raising; the verdict is in its ``info.verdict``.
 
     Returns
     -------
@@ -268,7 +268,7 @@ def calibrate(
     ...          for k, v in enumerate((20.0, 11.0, 5.0))]
     >>> frf = roadfrf.calibrate(humps, wheelbase_m=car.wheelbase_m,
     ...                         hump_height_m=0.02, hump_length_m=0.5)
-    >>> frf.method, frf.info["verdict"]["accepted"]
+    >>> frf.method, frf.info.verdict["accepted"]
     ('halfcar', True)
     """
     check_option("method", method, METHODS)
@@ -357,7 +357,7 @@ def fit_passes(
         fitted with them by the half car (:func:`roadfrf.calibration.halfcar_fit.fit_halfcar`).
     delays : bool, default False
         Fit a time shift of each pass with the half car; when the half car
-        is kept, ``info["halfcar"]["delays_s"]`` holds them (s, positive when
+        is kept, ``info.halfcar["delays_s"]`` holds them (s, positive when
         a pass's record is later than its timing said) and the verdict
         judges the passes so shifted.
     car_start : dict, optional

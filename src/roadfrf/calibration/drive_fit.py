@@ -30,6 +30,7 @@ road's while the FRF's scale follows the odd pass.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
@@ -151,7 +152,7 @@ def calibrate_drive(
     Returns
     -------
     frf : FRF
-        The identified FRF; ``info["passes"]`` lists every candidate pass.
+        The identified FRF; ``info.passes`` lists every candidate pass.
     search : HumpSearch
         The passes, as finally timed and kept.
 
@@ -217,7 +218,7 @@ def calibrate_drive(
             f"{recording.source}: the passes used are all at {data.speeds_m_s[0]:.3g} m/s; "
             "passes at two or more different speeds are required."
         )
-    verdict = Verdict.from_info(frf.info["verdict"])
+    verdict = Verdict.from_info(frf.info.verdict)
     if names == ("body",) and frf.method != "halfcar" and verdict.accepted:
         verdict = refused(
             verdict,
@@ -226,10 +227,10 @@ def calibrate_drive(
             "against the physics; calibrate with the axle channels too, or over humps on a "
             "smooth road",
         )
-        frf.info["verdict"] = verdict.as_info()
+        frf = dataclasses.replace(frf, info=frf.info.replace(verdict=verdict.as_info()))
     if road_free is not None and frf.method == "halfcar":
-        frf.info["drive_ratios"] = road_free.as_info()
-    frf.info["passes"] = [
+        frf = dataclasses.replace(frf, info=frf.info.replace(drive_ratios=road_free.as_info()))
+    found = [
         {
             "time_s": r.time_s,
             "speed_m_s": r.speed_m_s,
@@ -239,6 +240,7 @@ def calibrate_drive(
         }
         for r in reports
     ]
+    frf = dataclasses.replace(frf, info=frf.info.replace(passes=found))
     if not verdict.accepted and not force:
         raise UnexplainedData(f"Calibration refused: {verdict.reason}.", verdict)
     final = HumpSearch(
@@ -313,9 +315,9 @@ def _fit_rounds(
             delays=timed,
             car_start=_car(frf),
         )
-        ratios = np.array(frf.info["verdict"]["pass_ratios"])
+        ratios = np.array(frf.info.verdict["pass_ratios"])
         if last:
-            fitted = frf.info.get("halfcar", {}).get("delays_s")
+            fitted = (frf.info.halfcar or {}).get("delays_s")
             if frf.method == "halfcar" and fitted is not None:  # the timing the FRF was fitted with
                 passes = _shifted(passes, fitted)
             break
@@ -334,7 +336,7 @@ def _fit_rounds(
         H = frf.response(data.freq_hz)
         # The first re-timing may move a pass by up to half a second: a body
         # channel alone times a pass no better than its slow response.
-        fitted = frf.info.get("halfcar", {}).get("delays_s") if frf.method == "halfcar" else None
+        fitted = (frf.info.halfcar or {}).get("delays_s") if frf.method == "halfcar" else None
         if round_ > 0 and fitted is not None:  # timed with the car, not against it
             shift = np.asarray(fitted)
         else:
@@ -393,14 +395,14 @@ def modes(frf) -> tuple:
     tuple
         ``(natural frequencies (Hz), damping ratios)``, each a tuple.
     """
-    return tuple(frf.info["poles_hz"]), tuple(frf.info["damping_ratio"])
+    return tuple(frf.info.poles_hz), tuple(frf.info.damping_ratio)
 
 
 def _car(frf) -> dict | None:
     """A fitted half car's parameters per kg of body mass, as the next search's start."""
     if frf is None or frf.method != "halfcar":
         return None
-    return frf.info["halfcar"]["half_car_per_unit_body_mass"]
+    return frf.info.halfcar["half_car_per_unit_body_mass"]
 
 
 def _searched(search: HumpSearch, passes) -> HumpSearch:

@@ -238,7 +238,7 @@ def calibrate_full_car(
         from accelerations (module docstring), so it is given.
     force : bool, default False
         Return an FRF the verdict refuses instead of raising; the verdict is
-        in its ``info["verdict"]`` either way.
+        in its ``info.verdict`` either way.
 
     Returns
     -------

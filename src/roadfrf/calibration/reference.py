@@ -33,6 +33,7 @@ reference profiler, and fit the car's response to that known road.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
@@ -219,7 +220,7 @@ def calibrate_reference(
     Returns
     -------
     FRF
-        The identified FRF; ``info["reference"]`` holds the offset found,
+        The identified FRF; ``info.reference`` holds the offset found,
         the alignment's peak, and the H1 comparison.
 
     Raises
@@ -316,14 +317,15 @@ def calibrate_reference(
         band = (data.freq_hz > 0.5) & (data.freq_hz <= 30.0)
         dt = float(retime(data, frf.response(data.freq_hz), noise, band)[0])
         x0 -= dt * float(np.mean(v[seg]))
-    frf.info["reference"] = {
+    reference = {
         "profile": source,
         "offset_m": float(x0),
         "alignment_peak": peak,
         "seconds_used": float(data.Y.shape[-1] and cut.time_s.size / fs),
         **_h1_comparison(frf, h1, float(np.mean(v[seg])), names),
     }
-    verdict = frf.info["verdict"]
+    frf = dataclasses.replace(frf, info=frf.info.replace(reference=reference))
+    verdict = frf.info.verdict
     if not verdict["accepted"] and not force:
         from .verdict import Verdict
 

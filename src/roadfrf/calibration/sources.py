@@ -64,7 +64,7 @@ def calibrate(
         The hump's shape (:mod:`roadfrf.model.hump_shapes`).
     force : bool, default False
         Return an FRF the verdict refuses instead of raising; the verdict is
-        in its ``info["verdict"]`` either way.
+        in its ``info.verdict`` either way.
     source : {"humps", "drive", "reference"}
         What the recordings are (module docstring).
     reference_profile : (array_like, array_like), optional
@@ -78,8 +78,8 @@ def calibrate(
     -------
     FRF
         The identified FRF with its verdict (:func:`roadfrf.calibration.dispatch.calibrate`;
-        from a drive, ``info["passes"]`` lists the passes found; from a
-        profiled road, ``info["reference"]`` the alignment).
+        from a drive, ``info.passes`` lists the passes found; from a
+        profiled road, ``info.reference`` the alignment).
 
     Raises
     ------
@@ -97,7 +97,7 @@ def calibrate(
     ...                                       speed_m_s=10.0, seed=12)
     >>> frf = roadfrf.calibrate(drive, wheelbase_m=car.wheelbase_m, source="reference",
     ...                         reference_profile=(truth.distance_m, truth.elevation_m))
-    >>> frf.info["verdict"]["accepted"]
+    >>> frf.info.verdict["accepted"]
     True
     """
     check_option("source", source, SOURCES)

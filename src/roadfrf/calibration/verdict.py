@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..errors import InputError
+from ..model.frf_info import CalibrationInfo
 
 __all__ = [
     "MAX_BODY_LOG_STD",
@@ -176,15 +177,18 @@ def refusal_of(info: dict) -> str | None:
 
     Parameters
     ----------
-    info : dict
-        The FRF's ``info``; its ``"verdict"`` as :meth:`Verdict.as_info` wrote it.
+    info : roadfrf.model.frf_info.CalibrationInfo or dict
+        The FRF's ``info``; its ``verdict`` as :meth:`Verdict.as_info` wrote it.
 
     Returns
     -------
     str or None
         The verdict's reason (one phrase), or ``None``.
     """
-    verdict = info.get("verdict") if isinstance(info, dict) else None
+    if isinstance(info, CalibrationInfo):
+        verdict = info.verdict
+    else:
+        verdict = info.get("verdict") if isinstance(info, dict) else None
     if not isinstance(verdict, dict) or "accepted" not in verdict:
         return None
     reason = str(verdict.get("reason", "its calibration was refused"))

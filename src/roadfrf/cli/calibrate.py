@@ -94,7 +94,7 @@ def calibrate_command(args, recordings):
     Returns
     -------
     FRF
-        The identified FRF, its verdict in ``info["verdict"]``.
+        The identified FRF, its verdict in ``info.verdict``.
 
     Raises
     ------
@@ -131,9 +131,9 @@ def calibrate_command(args, recordings):
                 speed_m_s=args.speed,
                 force=args.force,
             )
-            _report_passes(frf.info.get("passes", []))
-            _report_ratios(frf.info.get("drive_ratios"))
-            _report_tyres(frf.info.get("halfcar", {}).get("tyre_damping_test"))
+            _report_passes(frf.info.passes or [])
+            _report_ratios(frf.info.drive_ratios)
+            _report_tyres((frf.info.halfcar or {}).get("tyre_damping_test"))
         else:
             if args.speed is not None:
                 raise InputError(
@@ -177,9 +177,9 @@ def warn_if_forced(frf) -> None:
     Parameters
     ----------
     frf : FRF
-        The calibrated FRF, its verdict in ``info["verdict"]``.
+        The calibrated FRF, its verdict in ``info.verdict``.
     """
-    verdict = frf.info.get("verdict", {})
+    verdict = frf.info.verdict or {}
     if verdict and not verdict["accepted"]:
         print(
             f"{PROG}: warning: written with --force although {verdict['reason']}.",
@@ -285,7 +285,7 @@ def _from_profile(args, recordings, sensors):
         raise refusal(exc) from None
     except InputError as exc:
         raise InputError(in_flags(exc), parameter=exc.parameter) from None
-    ref = frf.info["reference"]
+    ref = frf.info.reference
     h1 = ref.get("h1_difference")
     print(
         f"{PROG}: {recordings[0].source} placed on {ref['profile']} at offset "

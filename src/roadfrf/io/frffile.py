@@ -183,7 +183,7 @@ def frf_to_json(frf: FRF) -> str:
                 key=lambda s: frf.sensors.index(s) if s in frf.sensors else len(frf.sensors),
             )
         },
-        "info": frf.info,
+        "info": frf.info.as_dict(),
     }
     if not half_car:
         doc["contacts"] = list(frf.contacts)

@@ -33,6 +33,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import InputError
+from .frf_info import CalibrationInfo
 from .state_space import state_space
 from .vehicle import DERIVATIVE_ORDER, Quantity, VehicleMatrices, derivative_order
 
@@ -465,8 +466,10 @@ class FRF:
         tests (1 = perfect).
     noise_std_m_s2 : dict of str to float
         Sensor noise estimated during calibration (m/s^2), when known.
-    info : dict
-        Anything else worth keeping (speeds used, iterations, ...); JSON-able.
+    info : roadfrf.model.frf_info.CalibrationInfo
+        What the calibration recorded (speeds used, the hump, the fit, its
+        verdict, ...), one typed field each; given as a dict (a .frf file's
+        ``info``), it is made one.
     contacts : tuple of str
         Names of the road inputs, in the order of the second axis:
         ``("rear", "front")`` for a half car; a full car's
@@ -487,7 +490,7 @@ class FRF:
     quality_freq_hz: np.ndarray = field(default_factory=lambda: np.zeros(0))
     quality: np.ndarray = field(default_factory=lambda: np.zeros(0))
     noise_std_m_s2: dict = field(default_factory=dict)
-    info: dict = field(default_factory=dict)
+    info: CalibrationInfo = field(default_factory=CalibrationInfo)
     contacts: tuple[str, ...] = ("rear", "front")
     covariance: object | None = None
 
@@ -499,6 +502,7 @@ class FRF:
         object.__setattr__(self, "sensors", tuple(self.sensors))
         object.__setattr__(self, "contacts", tuple(str(c) for c in self.contacts))
         object.__setattr__(self, "band_hz", (float(self.band_hz[0]), float(self.band_hz[1])))
+        object.__setattr__(self, "info", CalibrationInfo.of(self.info))
 
     def response(self, freq_hz, sensors: tuple[str, ...] | list[str] | None = None) -> np.ndarray:
         """``Hyr`` at ``freq_hz`` for the named sensors (all when ``None``).
