@@ -15,6 +15,7 @@ MODULES = (
     "roadfrf.assessment.report",
     "roadfrf.calibration.dispatch",
     "roadfrf.calibration.sources",
+    "roadfrf.estimation.options",
     "roadfrf.estimation.pipeline",
     "roadfrf.limits",
 )
