@@ -78,6 +78,14 @@ import scipy.linalg
 
 from ..errors import InputError
 from ..limits import float_array, real
+from ..model.golden_quarter import (
+    GOLDEN_CAR_C_PER_S,
+    GOLDEN_CAR_K1_PER_S2,
+    GOLDEN_CAR_K2_PER_S2,
+    GOLDEN_CAR_MU,
+    IRI_SPEED_M_S,
+    golden_car_state_space,
+)
 
 __all__ = [
     "GOLDEN_CAR_K1_PER_S2",
@@ -95,16 +103,6 @@ __all__ = [
     "first_order_recursion",
 ]
 
-#: Golden car tyre stiffness over sprung mass, k1 (s^-2).
-GOLDEN_CAR_K1_PER_S2 = 653.0
-#: Golden car suspension stiffness over sprung mass, k2 (s^-2).
-GOLDEN_CAR_K2_PER_S2 = 63.3
-#: Golden car suspension damping over sprung mass, c (s^-1).
-GOLDEN_CAR_C_PER_S = 6.0
-#: Golden car unsprung over sprung mass, mu (-).
-GOLDEN_CAR_MU = 0.15
-#: Simulated speed, 80 km/h (m/s).
-IRI_SPEED_M_S = 80.0 / 3.6
 #: Base length of the moving average standing for the tyre footprint (m).
 TYRE_BASE_M = 0.25
 #: Length of profile whose slope initialises the quarter car (m).
@@ -113,34 +111,6 @@ INIT_LENGTH_M = 11.0
 #: TP46's test table; below 11 m the car starts with the slope of the whole
 #: profile.
 MIN_LENGTH_M = 5.0
-
-
-def golden_car_state_space() -> tuple[np.ndarray, np.ndarray]:
-    """Continuous state-space matrices of the golden quarter car.
-
-    ``x' = A x + B y`` with ``x = [z_s, z_s', z_u, z_u']`` (m, m/s) and the
-    profile elevation ``y`` (m) under the tyre; the equations are those in the
-    module docstring (per unit sprung mass).
-
-    Returns
-    -------
-    A : ndarray, shape (4, 4)
-        System matrix (s^-1, s^-2).
-    B : ndarray, shape (4,)
-        Input vector (s^-2): only the unsprung acceleration, ``k1 / mu``.
-    """
-    k1, k2 = GOLDEN_CAR_K1_PER_S2, GOLDEN_CAR_K2_PER_S2
-    c, mu = GOLDEN_CAR_C_PER_S, GOLDEN_CAR_MU
-    A = np.array(
-        [
-            [0.0, 1.0, 0.0, 0.0],
-            [-k2, -c, k2, c],
-            [0.0, 0.0, 0.0, 1.0],
-            [k2 / mu, c / mu, -(k1 + k2) / mu, -c / mu],
-        ]
-    )
-    B = np.array([0.0, 0.0, 0.0, k1 / mu])
-    return A, B
 
 
 def _check_spacing(spacing_m) -> float:

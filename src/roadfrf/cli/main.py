@@ -75,8 +75,7 @@ def _warning_lines(caught: list) -> list[str]:
     if numerical:
         lines.append(
             f"{PROG}: warning: the computation met {'; '.join(numerical[:3])}"
-            f"{' and more' if len(numerical) > 3 else ''}; an input may hold extreme values, "
-            "so check the result."
+            f"{' and more' if len(numerical) > 3 else ''}; check the inputs and the result."
         )
     return lines
 

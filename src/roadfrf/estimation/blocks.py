@@ -347,6 +347,7 @@ def invert_block(
     taper_ends: bool = True,
     long_waves: bool = False,
     coherence: Coherence = "independent",
+    noise_floor_m_s2: np.ndarray | None = None,
 ) -> tuple[np.ndarray, Inversion | TracksInversion]:
     """The road under the rear wheels (m) of one constant-speed block of accelerations.
 
@@ -392,6 +393,9 @@ def invert_block(
     coherence : {"independent", "estimated"}
         Several roads: the prior on their cross-spectrum
         (:func:`roadfrf.estimation.tracks.road_spectra_from_data`).
+    noise_floor_m_s2 : ndarray, shape (q,), optional
+        Least noise of each channel (m/s^2, its resolution's,
+        :mod:`roadfrf.estimation.sensor_band`) the estimated noise is bounded by.
 
     Returns
     -------
@@ -407,6 +411,8 @@ def invert_block(
     )
     if noise_std_m_s2 is None:
         sigma = _noise(sp, fs_hz, speed_m_s)
+        if noise_floor_m_s2 is not None:
+            sigma = np.maximum(sigma, noise_floor_m_s2)
     else:
         sigma = np.asarray(noise_std_m_s2, dtype=float)
     cols = sp.idx[sp.inband]

@@ -306,14 +306,23 @@ def _whittle_nll(x: np.ndarray, shape: np.ndarray, log_n: np.ndarray, periodogra
     ``r_k = shape_k e^{x_1 - (x_2 - 2) log_n_k}`` and
     ``l = sum_k log lambda_k + p_k / lambda_k``:
     ``dl/dx = sum_k (lambda_k - p_k) / lambda_k^2 (e^{x_0}, r_k, -r_k log_n_k)``.
-    Sums only, no BLAS call.
+    Sums only, no BLAS call. A trial step of the optimiser far from the
+    minimum may overflow or vanish: the likelihood there is infinite (the
+    step is refused by the line search), and numpy is not let to warn of it,
+    which would read as a remark about the input.
     """
-    floor = np.exp(x[0])
-    road = shape * np.exp(x[1] - (x[2] - 2.0) * log_n)
-    lam = floor + road
-    slope = (lam - periodogram) / lam**2  # d/d lambda of log lambda + p / lambda
-    grad = np.array([floor * np.sum(slope), np.sum(road * slope), -np.sum(road * log_n * slope)])
-    return float(np.sum(np.log(lam) + periodogram / lam)), grad
+    with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
+        floor = np.exp(x[0])
+        road = shape * np.exp(x[1] - (x[2] - 2.0) * log_n)
+        lam = floor + road
+        slope = (lam - periodogram) / lam**2  # d/d lambda of log lambda + p / lambda
+        grad = np.array(
+            [floor * np.sum(slope), np.sum(road * slope), -np.sum(road * log_n * slope)]
+        )
+        value = float(np.sum(np.log(lam) + periodogram / lam))
+    if not (np.isfinite(value) and np.all(np.isfinite(grad))):
+        return np.inf, np.zeros(3)
+    return value, grad
 
 
 def single_channel_noise(

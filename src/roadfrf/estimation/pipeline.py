@@ -32,13 +32,15 @@ from ..errors import InputError
 from ..limits import dead_channel
 from ..model.frf import FRF
 from ..records import Diagnostics, Profile, Recording, travel_m
-from .blocks import USABLE_NYQUIST_FRACTION, invert_block, narrowed_band_m
+from .blocks import invert_block
 from .consistency import check_drive, check_form, with_checks
 from .ends import TAPERED_WARNING, detrend, edge_taper
 from .kernel import EVALUATION_BAND_M, Form, ParameterChoice, Regularization
 from .online import stream_batch
 from .options import ONLINE_METHODS, OnlineMethod, check_options
 from .posterior import joined_posterior, posterior_from_inversion
+from .rates import check_rate, narrowing_warning
+from .sensor_band import sensor_band
 from .spatial import invert_spatial
 from .speed_check import SpeedCheck
 from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
@@ -144,18 +146,30 @@ def estimate_profile(
             parameter="measured",
         )
     fs = float((n - 1) / (t[-1] - t[0]))
+    frf_band_hz = frf.band_hz
+    warnings = []
+    top_v = max(-v_min, v_max)
+    sensor = sensor_band(y, fs, names, frf, v) if np.all(np.isfinite(y)) else None
+    wanted = band_m
     if band_m is not None:
-        _check_rate(fs, max(-v_min, v_max), band_m)
+        check_rate(fs, top_v, band_m)  # the one rate rule (estimation.rates)
+        if sensor is not None:  # the sensor as it is (estimation.sensor_band)
+            band_m = sensor.narrowed(band_m, top_v)
+    if sensor is not None:
+        frf = sensor.within(frf)  # no bin above where the channels carry road
+        said = sensor.warning(top_v, wanted)
+        if said:
+            warnings.append(said)
+    floor = None if sensor is None else sensor.noise_floor_m_s2
     common = dict(
         sensors=names,
         frf_method=frf.method,
-        frf_band_hz=frf.band_hz,
+        frf_band_hz=frf_band_hz,
         regularization=regularization,
         parameter_choice=parameter_choice,
         form=form,
         band_m=band_m,
     )
-    warnings = []
     mean_v = float(np.mean(v))
     varying = v_max - v_min > SPEED_VARIATION * abs(mean_v)
     spatial_path = (
@@ -230,7 +244,9 @@ def estimate_profile(
         elevation = win.elevation_m
         resolved = win.band_m
     elif spatial_path:
-        spatial = invert_spatial(y, fs, v, frf, names, band_m=band_m, measured=measured)
+        spatial = invert_spatial(
+            y, fs, v, frf, names, band_m=band_m, measured=measured, noise_floor_m_s2=floor
+        )
         measured = None  # used
         elevation = spatial.elevation_m
         resolved = spatial.band_m
@@ -282,6 +298,7 @@ def estimate_profile(
             form=form,
             band_m=band_m,
             long_waves=True,  # a whole record: cut from a drive, its longest waves estimated
+            noise_floor_m_s2=floor,
         )
         if any(inv.tapered_ends):
             warnings.append(TAPERED_WARNING)
@@ -311,26 +328,6 @@ def estimate_profile(
     return Profile(t, travel_m(t, v), elevation, diagnostics=diag, posterior=posterior)
 
 
-#: Shortest wave a record must resolve for an estimate to be made (m): the
-#: golden car of IRI responds most to waves of about 2.4 m and 15 m, so a
-#: profile without waves shorter than this misses much of its IRI.
-LONGEST_SHORTEST_WAVE_M = 2.5
-
-
-def _check_rate(fs_hz: float, top_speed_m_s: float, band_m: tuple[float, float]) -> None:
-    """Refuse a record whose rate resolves no road waves shorter than 2.5 m at its speed."""
-    shortest = narrowed_band_m(band_m, top_speed_m_s, USABLE_NYQUIST_FRACTION * fs_hz)[0]
-    if shortest > LONGEST_SHORTEST_WAVE_M:
-        lowest = top_speed_m_s / (USABLE_NYQUIST_FRACTION * LONGEST_SHORTEST_WAVE_M)
-        full = top_speed_m_s / (USABLE_NYQUIST_FRACTION * band_m[0])
-        raise InputError(
-            f"a sampling rate of {fs_hz:.3g} Hz resolves road waves down to {shortest:.3g} m "
-            f"at {top_speed_m_s:g} m/s; at least {lowest:.3g} Hz is required "
-            f"({full:.3g} Hz for waves down to {band_m[0]:g} m).",
-            parameter="accel",
-        )
-
-
 def _narrowing(
     diag: Diagnostics,
     band_m: tuple[float, float],
@@ -342,12 +339,9 @@ def _narrowing(
     if resolved_m is None:
         return diag
     warnings = list(diag.warnings)
-    if resolved_m[0] > band_m[0] * (1 + 1e-9):
-        warnings.append(
-            f"at {top_speed_m_s:g} m/s and {fs_hz:.3g} Hz the record resolves road waves down "
-            f"to {resolved_m[0]:.3g} m, not {band_m[0]:g} m; the profile (and its IRI) lacks "
-            "the shorter waves."
-        )
+    said = narrowing_warning(fs_hz, top_speed_m_s, resolved_m[0], band_m)
+    if said is not None:
+        warnings.append(said)
     return dataclasses.replace(diag, band_m=resolved_m, warnings=tuple(warnings))
 
 

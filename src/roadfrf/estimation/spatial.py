@@ -335,6 +335,7 @@ def invert_spatial(
     noise_std_m_s2: np.ndarray | None = None,
     prior: RoadPrior | None = None,
     measured: np.ndarray | None = None,
+    noise_floor_m_s2: np.ndarray | None = None,
 ) -> SpatialInversion:
     """Rear-track elevation of a drive at varying speed (module docstring).
 
@@ -360,6 +361,9 @@ def invert_spatial(
         Which samples are measurements; the others (bridged across dropped
         samples) are left out of the fit (``S`` keeps only the measured
         ones), and the road there follows from its neighbours and the prior.
+    noise_floor_m_s2 : ndarray, shape (q,), optional
+        Least noise of each channel (m/s^2, its resolution's,
+        :mod:`roadfrf.estimation.sensor_band`) the estimate is bounded by.
 
     Returns
     -------
@@ -373,6 +377,8 @@ def invert_spatial(
     top_hz = USABLE_NYQUIST_FRACTION * fs_hz
     if noise_std_m_s2 is None:
         noise = drive_noise(y, fs_hz, v, frf, sensors, band_m=band_m, measured=measured)
+        if noise_floor_m_s2 is not None:
+            noise = np.maximum(noise, noise_floor_m_s2)
     else:
         noise = np.asarray(noise_std_m_s2, dtype=float)
     if prior is None:

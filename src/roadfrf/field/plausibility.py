@@ -85,11 +85,13 @@ def accel_warnings(name: str, values, *, source: str = "<memory>") -> list[str]:
 
 
 def rate_warnings(fs_hz: float, speed_m_s, *, source: str = "<memory>") -> list[str]:
-    """A sampling rate too low for the road waves down to 0.7 m at the record's speed.
+    """A sampling rate too low for the road waves down to 0.7 m at the record's top speed.
 
-    A wave of length ``w`` passes at ``v / w`` Hz; the record resolves it
-    when that is below half the sampling rate, so 0.7 m waves need
-    ``fs >= 2 v / 0.7``.
+    The estimate's own rule (:mod:`roadfrf.estimation.rates`): the record is
+    used up to 0.4 of its rate, so at the top speed ``v`` it resolves waves
+    down to ``v / (0.4 fs)``; the sentence says the rate 0.7 m waves need,
+    the IRI's expected bias without the shorter ones, and whether the
+    estimate will refuse the record (no wave shorter than 2.5 m).
 
     Parameters
     ----------
@@ -105,22 +107,40 @@ def rate_warnings(fs_hz: float, speed_m_s, *, source: str = "<memory>") -> list[
     list of str
         Zero or one sentence.
     """
+    from ..estimation.rates import (
+        LONGEST_SHORTEST_WAVE_M,
+        iri_band_bias,
+        rate_needed_hz,
+        resolved_wave_m,
+    )
+
     v = np.abs(np.asarray(speed_m_s, dtype=float))
     v = v[np.isfinite(v)]
     if v.size == 0:
         return []
-    fast = float(np.percentile(v, 95))
-    needed = 2 * fast / _SHORTEST_WAVE_M
-    if fs_hz < needed:
-        shortest = 2 * fast / fs_hz
-        return [
-            f"{source}: {fs_hz:.3g} Hz is a low rate for {fast:.3g} m/s: it resolves road waves "
-            f"down to {shortest:.2g} m only, not {_SHORTEST_WAVE_M:g} m (that needs "
-            f"{needed:.3g} Hz): filtered before its rate was lowered, the profile lacks the "
-            "shorter waves and its IRI is low; sampled without an anti-alias filter, they fold "
-            "into the record and its IRI is high (the estimate tells which from the spectrum)."
-        ]
-    return []
+    fast = float(np.max(v))
+    shortest = resolved_wave_m(fs_hz, fast)
+    if shortest <= _SHORTEST_WAVE_M:
+        return []
+    needed = rate_needed_hz(fast, _SHORTEST_WAVE_M)
+    if shortest > LONGEST_SHORTEST_WAVE_M:
+        outcome = (
+            f"the estimate refuses it (it needs waves down to {LONGEST_SHORTEST_WAVE_M:g} m, "
+            f"{rate_needed_hz(fast, LONGEST_SHORTEST_WAVE_M):.3g} Hz)"
+        )
+    else:
+        bias = iri_band_bias(shortest, (_SHORTEST_WAVE_M, 50.0))
+        outcome = (
+            f"filtered before its rate was lowered, the profile lacks the shorter waves and "
+            f"its IRI is low, by about {-100 * bias:.0f} % on a road of ISO 8608's slope; "
+            "sampled without an anti-alias filter, they fold into the record and its IRI is "
+            "high (the estimate tells which from the spectrum)"
+        )
+    return [
+        f"{source}: {fs_hz:.3g} Hz is a low rate for {fast:.3g} m/s: it resolves road waves "
+        f"down to {shortest:.3g} m only, not {_SHORTEST_WAVE_M:g} m (that needs "
+        f"{needed:.3g} Hz): {outcome}."
+    ]
 
 
 def recording_warnings(recording: Recording, *, sensors=None) -> list[str]:
