@@ -40,5 +40,5 @@ def test_gravity_left_in_and_g_units():
 
 def test_a_rate_low_for_the_speed():
     (w,) = recording_warnings(_rec(VIB[:500], np.full(500, 12.0), fs=16.7))
-    assert "16.7 Hz" in w and "34.3 Hz" in w  # 2 x 12 / 0.7
-    assert recording_warnings(_rec(VIB, np.full(3000, 12.0), fs=40.0)) == []
+    assert "16.7 Hz" in w and "42.9 Hz" in w  # the estimate's rule: 12 / (0.4 x 0.7)
+    assert recording_warnings(_rec(VIB, np.full(3000, 12.0), fs=43.0)) == []
