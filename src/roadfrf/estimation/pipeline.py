@@ -39,8 +39,9 @@ from .kernel import EVALUATION_BAND_M, Form, ParameterChoice, Regularization
 from .online import stream_batch
 from .options import ONLINE_METHODS, OnlineMethod, check_options
 from .posterior import joined_posterior, posterior_from_inversion
-from .rates import check_rate, narrowing_warning
+from .rates import check_rate, with_narrowing
 from .sensor_band import sensor_band
+from .sensor_noise import equalised_noise
 from .spatial import invert_spatial
 from .speed_check import SpeedCheck
 from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
@@ -155,6 +156,7 @@ def estimate_profile(
         check_rate(fs, top_v, band_m)  # the one rate rule (estimation.rates)
         if sensor is not None:  # the sensor as it is (estimation.sensor_band)
             band_m = sensor.narrowed(band_m, top_v)
+    calibrated = frf
     if sensor is not None:
         frf = sensor.within(frf)  # no bin above where the channels carry road
         said = sensor.warning(top_v, wanted)
@@ -180,6 +182,9 @@ def estimate_profile(
         and form == "track"
     )  # it models the ends (roadfrf.estimation.spatial) and tapers nothing
     block_path = not online and not varying  # says if it tapered
+    noise = sensor and equalised_noise(  # a channel its filter cut: with the filter undone
+        sensor, y, fs, v, calibrated, names, band_m=band_m, varying=varying, measured=measured
+    )
     if not (online or spatial_path or block_path) and np.any(edge_taper(detrend(y), fs) < 1):
         warnings.append(TAPERED_WARNING)
     posterior = None  # only the offline Wiener estimates have one
@@ -195,7 +200,7 @@ def estimate_profile(
             warnings=warnings,
         )
         if band_m is not None:
-            diag = _narrowing(diag, band_m, diag.band_m, fs, max(-v_min, v_max))
+            diag = with_narrowing(diag, band_m, diag.band_m, fs, max(-v_min, v_max))
         return Profile.two_track(
             t, travel_m(t, v), paths[0], paths[1], diagnostics=diag, posterior=posterior
         )
@@ -245,8 +250,9 @@ def estimate_profile(
         resolved = win.band_m
     elif spatial_path:
         spatial = invert_spatial(
-            y, fs, v, frf, names, band_m=band_m, measured=measured, noise_floor_m_s2=floor
-        )
+            y, fs, v, frf, names, band_m=band_m, measured=measured, noise_floor_m_s2=floor,
+            noise_std_m_s2=noise,
+        )  # fmt: skip
         measured = None  # used
         elevation = spatial.elevation_m
         resolved = spatial.band_m
@@ -299,6 +305,7 @@ def estimate_profile(
             band_m=band_m,
             long_waves=True,  # a whole record: cut from a drive, its longest waves estimated
             noise_floor_m_s2=floor,
+            noise_std_m_s2=noise,
         )
         if any(inv.tapered_ends):
             warnings.append(TAPERED_WARNING)
@@ -314,7 +321,7 @@ def estimate_profile(
         if form == "track":  # the Wiener estimate's posterior (roadfrf.estimation.posterior)
             posterior = posterior_from_inversion(elevation, inv, frf, names, mean_v, fs, n)
     if not (online and online_method == "stream") and band_m is not None:
-        diag = _narrowing(diag, band_m, resolved, fs, max(-v_min, v_max))
+        diag = with_narrowing(diag, band_m, resolved, fs, max(-v_min, v_max))
     if measured is not None and not np.all(measured):
         bridged_s = float(np.sum(~np.asarray(measured, dtype=bool))) / fs
         diag = dataclasses.replace(
@@ -326,23 +333,6 @@ def estimate_profile(
             ),
         )
     return Profile(t, travel_m(t, v), elevation, diagnostics=diag, posterior=posterior)
-
-
-def _narrowing(
-    diag: Diagnostics,
-    band_m: tuple[float, float],
-    resolved_m: tuple[float, float] | None,
-    fs_hz: float,
-    top_speed_m_s: float,
-) -> Diagnostics:
-    """The diagnostics with the band actually estimated, and a warning when it was narrowed."""
-    if resolved_m is None:
-        return diag
-    warnings = list(diag.warnings)
-    said = narrowing_warning(fs_hz, top_speed_m_s, resolved_m[0], band_m)
-    if said is not None:
-        warnings.append(said)
-    return dataclasses.replace(diag, band_m=resolved_m, warnings=tuple(warnings))
 
 
 def _by_stretches(recording: Recording, frf: FRF, names, **options) -> Profile:

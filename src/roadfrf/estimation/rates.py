@@ -29,6 +29,8 @@ the slope's standard deviation).
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from ..errors import InputError
@@ -42,6 +44,7 @@ __all__ = [
     "iri_band_bias",
     "check_rate",
     "narrowing_warning",
+    "with_narrowing",
 ]
 
 #: Shortest wave a record must resolve for an estimate to be made (m): the
@@ -172,3 +175,39 @@ def narrowing_warning(
         f"would): the profile lacks the shorter waves and its IRI is low, by about "
         f"{-100 * bias:.0f} % on a road of ISO 8608's slope."
     )
+
+
+def with_narrowing(
+    diag,
+    band_m: tuple[float, float],
+    resolved_m: tuple[float, float] | None,
+    fs_hz: float,
+    top_speed_m_s: float,
+):
+    """The diagnostics with the band actually estimated, and a warning when it was narrowed.
+
+    Parameters
+    ----------
+    diag : roadfrf.records.Diagnostics
+        An estimate's diagnostics.
+    band_m : (float, float)
+        Band of waves wanted (m).
+    resolved_m : (float, float) or None
+        Band estimated (m); ``None`` leaves ``diag`` as it is.
+    fs_hz : float
+        Sampling rate (Hz).
+    top_speed_m_s : float
+        Fastest speed (m/s).
+
+    Returns
+    -------
+    roadfrf.records.Diagnostics
+        With ``band_m`` the band estimated and :func:`narrowing_warning`'s sentence.
+    """
+    if resolved_m is None:
+        return diag
+    warnings = list(diag.warnings)
+    said = narrowing_warning(fs_hz, top_speed_m_s, resolved_m[0], band_m)
+    if said is not None:
+        warnings.append(said)
+    return dataclasses.replace(diag, band_m=resolved_m, warnings=tuple(warnings))

@@ -128,6 +128,9 @@ class ChannelBand:
         Level its values are clipped at (m/s^2, signed).
     clipped_fraction : float
         Share of its samples at that level.
+    corner_hz, order : float or None, int or None
+        The Butterworth-like gain ``|B(f)|^2 = 1 / (1 + (f / f_c)^(2 N))``
+        fitted to the roll-off (:func:`fit_roll_off`).
     """
 
     sensor: str
@@ -138,6 +141,8 @@ class ChannelBand:
     quantised: bool
     clipped_at_m_s2: float | None = None
     clipped_fraction: float = 0.0
+    corner_hz: float | None = None
+    order: int | None = None
 
     @property
     def noise_floor_m_s2(self) -> float:
@@ -361,6 +366,57 @@ def _resonance(
     return float(centres[k]), float(centres[flank])
 
 
+#: Filter orders and corners (as multiples of where the fall starts) tried by
+#: :func:`fit_roll_off`.
+FIT_ORDERS = tuple(range(2, 11))
+FIT_CORNERS = 2.0 ** np.linspace(-0.5, 1.0, 31)
+#: Depth (dB) of the fall :func:`fit_roll_off` fits down to.
+FIT_DEPTH_DB = 20.0
+
+
+def fit_roll_off(centres: np.ndarray, level_db: np.ndarray, start_hz: float) -> tuple[float, int]:
+    """The corner ``f_c`` and order ``N`` of the low-pass a channel's fall shows.
+
+    Over the fall, from half an octave below ``start_hz`` to where the
+    spectrum is :data:`FIT_DEPTH_DB` below its level there, least squares
+    of ``L(f) - (a + b log2 f) + 10 log10(1 + (f / f_c)^(2 N))`` with the
+    line ``a + b log2 f`` fitted to the octave below ``start_hz`` (the
+    spectrum the filter fell from), over :data:`FIT_ORDERS` and
+    :data:`FIT_CORNERS` times ``start_hz``.
+
+    Parameters
+    ----------
+    centres, level_db : ndarray
+        The spectrum's bands (Hz) and levels (dB), as measured.
+    start_hz : float
+        Where the fall starts (:func:`channel_band`).
+
+    Returns
+    -------
+    corner_hz : float
+        ``f_c`` (Hz).
+    order : int
+        ``N``.
+    """
+    below = (centres >= start_hz / 2) & (centres < start_hz)
+    if np.count_nonzero(below) < 3:
+        return start_hz, FIT_ORDERS[-1]
+    line = np.polyfit(np.log2(centres[below]), level_db[below], 1)
+    trend = np.polyval(line, np.log2(centres))
+    deficit = level_db - trend
+    lo = start_hz * 2.0**-0.5
+    deep = np.flatnonzero((centres >= start_hz) & (deficit <= -FIT_DEPTH_DB))
+    hi = centres[deep[0]] if deep.size else centres[-1]
+    fit = (centres >= lo) & (centres <= hi)
+    f = centres[fit][None, None, :]
+    fc = (start_hz * FIT_CORNERS)[:, None, None]
+    order = np.array(FIT_ORDERS)[None, :, None]
+    model = -10.0 * np.log10(1.0 + (f / fc) ** (2 * order))
+    cost = np.sum((deficit[fit][None, None, :] - model) ** 2, axis=-1)
+    i, j = np.unravel_index(int(np.argmin(cost)), cost.shape)
+    return float(start_hz * FIT_CORNERS[i]), int(FIT_ORDERS[j])
+
+
 def _resolution(x: np.ndarray) -> tuple[float, bool]:
     """The step of the values (m/s^2) and whether they show one."""
     levels = np.unique(x)
@@ -449,6 +505,7 @@ def channel_band(values, fs_hz: float, sensor: str = "channel", road_response=No
         )
     else:
         roll = None  # beyond what the record is used to anyway
+    corner, order = (None, None) if roll is None else fit_roll_off(centres, level_db, roll)
     return ChannelBand(
         sensor=sensor,
         top_hz=top,
@@ -458,6 +515,8 @@ def channel_band(values, fs_hz: float, sensor: str = "channel", road_response=No
         quantised=quantised,
         clipped_at_m_s2=clipped_at,
         clipped_fraction=clipped_share,
+        corner_hz=corner,
+        order=order,
     )
 
 
