@@ -161,3 +161,13 @@ def test_the_iri_bias_of_a_narrowed_band_falls_with_the_band():
     assert iri_band_bias(0.7, (0.7, 50.0)) == 0.0
     biases = [iri_band_bias(w, (0.7, 50.0)) for w in (1.0, 1.5, 2.0, 2.5)]
     assert all(b < 0 for b in biases) and np.all(np.diff(biases) < 0)
+
+
+def test_the_noise_of_a_low_passed_drive_is_the_noise_it_had_before_its_filter():
+    # the filter scales road and noise alike: with the fitted roll-off divided
+    # out the channel's noise is that of the drive before it (same order, not 0)
+    rec = _drive("B", 10.0, 14.0)
+    before = roadfrf.estimate(rec, FRF).diagnostics.noise_std_m_s2["body"]
+    filtered = dataclasses.replace(rec, channels={"body": _low_passed(rec.channels["body"], 20.0)})
+    after = roadfrf.estimate(filtered, FRF).diagnostics.noise_std_m_s2["body"]
+    assert 0.5 < after / before < 2.0

@@ -505,6 +505,8 @@ def estimate(
             f"{src}: no 'speed' column and no speed_m_s given; the speed is required.",
             parameter="speed_m_s",
         )
+    if recording.time_s.size > 1 and np.all(np.isfinite(v)):  # the rule import warns by
+        check_rate(recording.fs_hz, float(np.max(np.abs(v))), EVALUATION_BAND_M, source=src)
     accel = recording.matrix(names)  # the channels, built once
     for name, row in zip(names, accel, strict=True):
         dead = dead_channel(row)  # the one rule of a dead channel (roadfrf.limits)

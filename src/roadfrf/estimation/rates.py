@@ -116,7 +116,9 @@ def iri_band_bias(shortest_m: float, band_m: tuple[float, float]) -> float:
     return float(np.sqrt(np.sum(weight[kept]) / whole) - 1.0) if whole > 0 else 0.0
 
 
-def check_rate(fs_hz: float, top_speed_m_s: float, band_m: tuple[float, float]) -> None:
+def check_rate(
+    fs_hz: float, top_speed_m_s: float, band_m: tuple[float, float], source: str | None = None
+) -> None:
     """Refuse a record whose rate resolves no road waves shorter than 2.5 m at its speed.
 
     Parameters
@@ -127,6 +129,8 @@ def check_rate(fs_hz: float, top_speed_m_s: float, band_m: tuple[float, float]) 
         Fastest speed (m/s).
     band_m : (float, float)
         Band of waves wanted (m).
+    source : str, optional
+        The file, named first in the message.
 
     Raises
     ------
@@ -137,9 +141,10 @@ def check_rate(fs_hz: float, top_speed_m_s: float, band_m: tuple[float, float]) 
     if shortest > LONGEST_SHORTEST_WAVE_M:
         v = abs(top_speed_m_s)
         raise InputError(
-            f"a sampling rate of {fs_hz:.3g} Hz resolves road waves down to {shortest:.3g} m "
-            f"at {v:g} m/s; at least {rate_needed_hz(v, LONGEST_SHORTEST_WAVE_M):.3g} Hz is "
-            f"required ({rate_needed_hz(v, band_m[0]):.3g} Hz for waves down to {band_m[0]:g} m).",
+            f"{'' if source is None else source + ': '}a sampling rate of {fs_hz:.3g} Hz "
+            f"resolves road waves down to {shortest:.3g} m at {v:.3g} m/s; at least "
+            f"{rate_needed_hz(v, LONGEST_SHORTEST_WAVE_M):.3g} Hz is required "
+            f"({rate_needed_hz(v, band_m[0]):.3g} Hz for waves down to {band_m[0]:g} m).",
             parameter="accel",
         )
 

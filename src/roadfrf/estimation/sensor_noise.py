@@ -36,7 +36,7 @@ from .spatial import drive_noise
 __all__ = ["EQUALISED_DB", "equalised_noise"]
 
 #: Depth (dB) of the fitted filter's gain down to which it is divided out.
-EQUALISED_DB = 20.0
+EQUALISED_DB = 45.0
 
 
 def equalised_noise(
