@@ -13,7 +13,9 @@ channel with the fitted gain ``|B(f)|^2 = 1 / (1 + (f / f_c)^(2 N))``
     \\tilde Y(f) = Y(f) / |B(f)|, \\qquad |B(f)|^2 \\ge 10^{-\\text{EQUALISED\\_DB} / 10},
 
 has the noise it had before the filter up to where the gain falls
-:data:`EQUALISED_DB` below one: :func:`equalised_noise` estimates it there,
+:data:`EQUALISED_DB` below one, or the channel to :data:`FLOOR_MARGIN` times
+its resolution's floor ``q^2 / 12`` (rounding after the filter is not
+divided out): :func:`equalised_noise` estimates it there,
 as the estimate would (one block, or the varying-speed drive's windows),
 bounded below by each channel's resolution. A channel whose band a
 resonance ends keeps the FRF's whole band for its noise: cut below the
@@ -37,6 +39,10 @@ __all__ = ["EQUALISED_DB", "equalised_noise"]
 
 #: Depth (dB) of the fitted filter's gain down to which it is divided out.
 EQUALISED_DB = 45.0
+#: Nor beyond where the filtered channel's power, averaged over this width
+#: (Hz), falls below this many times its resolution's white floor.
+FLOOR_WINDOW_HZ = 0.5
+FLOOR_MARGIN = 10.0
 
 
 def equalised_noise(
@@ -93,12 +99,16 @@ def equalised_noise(
         if c.corner_hz is None:
             continue
         gain2 = 1.0 / (1.0 + (f / c.corner_hz) ** (2 * c.order))
-        keep = gain2 >= 10.0 ** (-EQUALISED_DB / 10.0)
         spectrum = scipy.fft.rfft(row - np.mean(row))
+        # not where the filtered channel is down to its rounding's floor, n q^2 / 12 per bin
+        width = max(1, int(round(FLOOR_WINDOW_HZ * n / fs_hz)))
+        power = np.convolve(np.abs(spectrum) ** 2, np.ones(width) / width, mode="same")
+        above = power > FLOOR_MARGIN * n * c.noise_floor_m_s2**2
+        keep = (gain2 >= 10.0 ** (-EQUALISED_DB / 10.0)) & np.minimum.accumulate(above)
         spectrum[keep] /= np.sqrt(gain2[keep])
         spectrum[~keep] = 0.0
         row[:] = scipy.fft.irfft(spectrum, n=n)
-        tops.append(c.corner_hz * (10.0 ** (EQUALISED_DB / 10.0) - 1.0) ** (1.0 / (2 * c.order)))
+        tops.append(float(f[np.flatnonzero(keep)[-1]]) if np.any(keep) else c.corner_hz)
     top = min([*tops, frf.band_hz[1]])
     within = dataclasses.replace(frf, band_hz=(frf.band_hz[0], max(top, frf.band_hz[0])))
     v = np.asarray(speed_m_s, dtype=float)
