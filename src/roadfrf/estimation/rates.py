@@ -92,7 +92,7 @@ def rate_needed_hz(top_speed_m_s: float, shortest_wave_m: float) -> float:
     return abs(top_speed_m_s) / (USABLE_NYQUIST_FRACTION * shortest_wave_m)
 
 
-def iri_band_bias(shortest_m: float, band_m: tuple[float, float]) -> float:
+def iri_band_bias(shortest_m: float, band_m: tuple[float, float], exponent: float = 2.0) -> float:
     """Expected relative change of the IRI when waves below ``shortest_m`` are left out.
 
     Parameters
@@ -101,6 +101,9 @@ def iri_band_bias(shortest_m: float, band_m: tuple[float, float]) -> float:
         Shortest wave estimated (m).
     band_m : (float, float)
         The band of waves a full estimate covers (m).
+    exponent : float
+        ``w`` of the road's PSD ``G_d ~ n^-w``: ISO 8608's 2, or the drive's
+        own fit.
 
     Returns
     -------
@@ -110,7 +113,7 @@ def iri_band_bias(shortest_m: float, band_m: tuple[float, float]) -> float:
     if shortest_m <= band_m[0]:
         return 0.0
     n = np.geomspace(1.0 / band_m[1], 1.0 / band_m[0], _BIAS_POINTS)
-    weight = np.abs(slope_response(n)) ** 2 * n**-2.0 * n  # per unit of log n
+    weight = np.abs(slope_response(n)) ** 2 * n**-exponent * n  # per unit of log n
     kept = n <= 1.0 / shortest_m
     whole = float(np.sum(weight))
     return float(np.sqrt(np.sum(weight[kept]) / whole) - 1.0) if whole > 0 else 0.0
@@ -150,7 +153,11 @@ def check_rate(
 
 
 def narrowing_warning(
-    fs_hz: float, top_speed_m_s: float, shortest_m: float, band_m: tuple[float, float]
+    fs_hz: float,
+    top_speed_m_s: float,
+    shortest_m: float,
+    band_m: tuple[float, float],
+    exponent: float | None = None,
 ) -> str | None:
     """The warning of a band narrowed by the rate, with the IRI's expected bias; ``None``.
 
@@ -164,6 +171,8 @@ def narrowing_warning(
         Shortest wave resolved (m).
     band_m : (float, float)
         Band of waves wanted (m).
+    exponent : float, optional
+        The road PSD's exponent the drive showed; ISO 8608's 2 when omitted.
 
     Returns
     -------
@@ -173,12 +182,15 @@ def narrowing_warning(
     if shortest_m <= band_m[0] * (1 + 1e-9):
         return None
     v = abs(top_speed_m_s)
-    bias = iri_band_bias(shortest_m, band_m)
+    bias = iri_band_bias(shortest_m, band_m, 2.0 if exponent is None else exponent)
+    road = "ISO 8608's slope"
+    if exponent is not None:
+        road = f"this drive's slope (G_d ~ n^-{exponent:.2g})"
     return (
-        f"at {v:g} m/s and {fs_hz:.3g} Hz the record resolves road waves down to "
+        f"at {v:.3g} m/s and {fs_hz:.3g} Hz the record resolves road waves down to "
         f"{shortest_m:.3g} m, not {band_m[0]:g} m ({rate_needed_hz(v, band_m[0]):.3g} Hz "
         f"would): the profile lacks the shorter waves and its IRI is low, by about "
-        f"{-100 * bias:.0f} % on a road of ISO 8608's slope."
+        f"{-100 * bias:.0f} % on a road of {road}."
     )
 
 
@@ -212,7 +224,8 @@ def with_narrowing(
     if resolved_m is None:
         return diag
     warnings = list(diag.warnings)
-    said = narrowing_warning(fs_hz, top_speed_m_s, resolved_m[0], band_m)
+    exponent = (diag.settings or {}).get("road_psd_exponent")
+    said = narrowing_warning(fs_hz, top_speed_m_s, resolved_m[0], band_m, exponent)
     if said is not None:
         warnings.append(said)
     return dataclasses.replace(diag, band_m=resolved_m, warnings=tuple(warnings))
