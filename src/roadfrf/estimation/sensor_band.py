@@ -371,7 +371,7 @@ def _resonance(
 FIT_ORDERS = tuple(range(2, 11))
 FIT_CORNERS = 2.0 ** np.linspace(-0.5, 1.0, 31)
 #: Depth (dB) of the fall :func:`fit_roll_off` fits down to.
-FIT_DEPTH_DB = 20.0
+FIT_DEPTH_DB = 45.0
 
 
 def fit_roll_off(centres: np.ndarray, level_db: np.ndarray, start_hz: float) -> tuple[float, int]:
