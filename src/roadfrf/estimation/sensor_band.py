@@ -92,7 +92,7 @@ CLIP_PILE = 3.0
 CLIP_MIN_SAMPLES = 4
 #: Largest drop (dB) between neighbouring bands of a filter's fall: a road
 #: that stops at its shortest wave (a generated one) drops at once.
-ROLL_OFF_MAX_STEP_DB = 20.0
+ROLL_OFF_MAX_STEP_DB = 14.0
 #: The drops looked at for a cliff start this close (dB) to the fall's start.
 CLIFF_WITHIN_DB = 40.0
 #: Ratio of the road response with the wheelbase's delay to the contacts' sum
