@@ -33,13 +33,16 @@ from ..errors import InputError
 from ..limits import dead_channel
 from ..model.frf import FRF
 from ..records import Diagnostics, Profile, Recording, travel_m
-from .blocks import USABLE_NYQUIST_FRACTION, invert_block, narrowed_band_m
+from .blocks import invert_block
 from .consistency import check_drive, check_form, with_checks
 from .ends import TAPERED_WARNING, detrend, edge_taper
 from .kernel import EVALUATION_BAND_M, Form, ParameterChoice, Regularization
 from .online import stream_batch
 from .options import ONLINE_METHODS, EstimateOptions, OnlineMethod, resolve_options
 from .posterior import joined_posterior, posterior_from_inversion
+from .rates import check_rate, with_narrowing
+from .sensor_band import sensor_band
+from .sensor_noise import equalised_noise
 from .spatial import invert_spatial
 from .speed_check import SpeedCheck
 from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
@@ -145,18 +148,31 @@ def estimate_profile(
             parameter="measured",
         )
     fs = float((n - 1) / (t[-1] - t[0]))
+    frf_band_hz = frf.band_hz
+    warnings = []
+    top_v = max(-v_min, v_max)
+    sensor = sensor_band(y, fs, names, frf, v) if np.all(np.isfinite(y)) else None
+    wanted = band_m
     if band_m is not None:
-        _check_rate(fs, max(-v_min, v_max), band_m)
+        check_rate(fs, top_v, band_m)  # the one rate rule (estimation.rates)
+        if sensor is not None:  # the sensor as it is (estimation.sensor_band)
+            band_m = sensor.narrowed(band_m, top_v)
+    calibrated = frf
+    if sensor is not None:
+        frf = sensor.within(frf)  # no bin above where the channels carry road
+        said = sensor.warning(top_v, wanted)
+        if said:
+            warnings.append(said)
+    floor = None if sensor is None else sensor.noise_floor_m_s2
     common = dict(
         sensors=names,
         frf_method=frf.method,
-        frf_band_hz=frf.band_hz,
+        frf_band_hz=frf_band_hz,
         regularization=regularization,
         parameter_choice=parameter_choice,
         form=form,
         band_m=band_m,
     )
-    warnings = []
     mean_v = float(np.mean(v))
     varying = v_max - v_min > SPEED_VARIATION * abs(mean_v)
     spatial_path = (
@@ -167,6 +183,9 @@ def estimate_profile(
         and form == "track"
     )  # it models the ends (roadfrf.estimation.spatial) and tapers nothing
     block_path = not online and not varying  # says if it tapered
+    noise = sensor and equalised_noise(  # a channel its filter cut: with the filter undone
+        sensor, y, fs, v, calibrated, names, band_m=band_m, varying=varying, measured=measured
+    )
     if not (online or spatial_path or block_path) and np.any(edge_taper(detrend(y), fs) < 1):
         warnings.append(TAPERED_WARNING)
     posterior = None  # only the offline Wiener estimates have one
@@ -182,7 +201,7 @@ def estimate_profile(
             warnings=warnings,
         )
         if band_m is not None:
-            diag = _narrowing(diag, band_m, diag.band_m, fs, max(-v_min, v_max))
+            diag = with_narrowing(diag, band_m, diag.band_m, fs, max(-v_min, v_max))
         return Profile.two_track(
             t, travel_m(t, v), paths[0], paths[1], diagnostics=diag, posterior=posterior
         )
@@ -231,7 +250,10 @@ def estimate_profile(
         elevation = win.elevation_m
         resolved = win.band_m
     elif spatial_path:
-        spatial = invert_spatial(y, fs, v, frf, names, band_m=band_m, measured=measured)
+        spatial = invert_spatial(
+            y, fs, v, frf, names, band_m=band_m, measured=measured, noise_floor_m_s2=floor,
+            noise_std_m_s2=noise,
+        )  # fmt: skip
         measured = None  # used
         elevation = spatial.elevation_m
         resolved = spatial.band_m
@@ -283,6 +305,8 @@ def estimate_profile(
             form=form,
             band_m=band_m,
             long_waves=True,  # a whole record: cut from a drive, its longest waves estimated
+            noise_floor_m_s2=floor,
+            noise_std_m_s2=noise,
         )
         if any(inv.tapered_ends):
             warnings.append(TAPERED_WARNING)
@@ -298,7 +322,7 @@ def estimate_profile(
         if form == "track":  # the Wiener estimate's posterior (roadfrf.estimation.posterior)
             posterior = posterior_from_inversion(elevation, inv, frf, names, mean_v, fs, n)
     if not (online and online_method == "stream") and band_m is not None:
-        diag = _narrowing(diag, band_m, resolved, fs, max(-v_min, v_max))
+        diag = with_narrowing(diag, band_m, resolved, fs, max(-v_min, v_max))
     if measured is not None and not np.all(measured):
         bridged_s = float(np.sum(~np.asarray(measured, dtype=bool))) / fs
         diag = dataclasses.replace(
@@ -310,46 +334,6 @@ def estimate_profile(
             ),
         )
     return Profile(t, travel_m(t, v), elevation, diagnostics=diag, posterior=posterior)
-
-
-#: Shortest wave a record must resolve for an estimate to be made (m): the
-#: golden car of IRI responds most to waves of about 2.4 m and 15 m, so a
-#: profile without waves shorter than this misses much of its IRI.
-LONGEST_SHORTEST_WAVE_M = 2.5
-
-
-def _check_rate(fs_hz: float, top_speed_m_s: float, band_m: tuple[float, float]) -> None:
-    """Refuse a record whose rate resolves no road waves shorter than 2.5 m at its speed."""
-    shortest = narrowed_band_m(band_m, top_speed_m_s, USABLE_NYQUIST_FRACTION * fs_hz)[0]
-    if shortest > LONGEST_SHORTEST_WAVE_M:
-        lowest = top_speed_m_s / (USABLE_NYQUIST_FRACTION * LONGEST_SHORTEST_WAVE_M)
-        full = top_speed_m_s / (USABLE_NYQUIST_FRACTION * band_m[0])
-        raise InputError(
-            f"a sampling rate of {fs_hz:.3g} Hz resolves road waves down to {shortest:.3g} m "
-            f"at {top_speed_m_s:g} m/s; at least {lowest:.3g} Hz is required "
-            f"({full:.3g} Hz for waves down to {band_m[0]:g} m).",
-            parameter="accel",
-        )
-
-
-def _narrowing(
-    diag: Diagnostics,
-    band_m: tuple[float, float],
-    resolved_m: tuple[float, float] | None,
-    fs_hz: float,
-    top_speed_m_s: float,
-) -> Diagnostics:
-    """The diagnostics with the band actually estimated, and a warning when it was narrowed."""
-    if resolved_m is None:
-        return diag
-    warnings = list(diag.warnings)
-    if resolved_m[0] > band_m[0] * (1 + 1e-9):
-        warnings.append(
-            f"at {top_speed_m_s:g} m/s and {fs_hz:.3g} Hz the record resolves road waves down "
-            f"to {resolved_m[0]:.3g} m, not {band_m[0]:g} m; the profile (and its IRI) lacks "
-            "the shorter waves."
-        )
-    return dataclasses.replace(diag, band_m=resolved_m, warnings=tuple(warnings))
 
 
 def _by_stretches(recording: Recording, frf: FRF, names, **options) -> Profile:
@@ -529,6 +513,8 @@ def estimate(
             f"{src}: no 'speed' column and no speed_m_s given; the speed is required.",
             parameter="speed_m_s",
         )
+    if recording.time_s.size > 1 and np.all(np.isfinite(v)):  # the rule import warns by
+        check_rate(recording.fs_hz, float(np.max(np.abs(v))), EVALUATION_BAND_M, source=src)
     accel = recording.matrix(names)  # the channels, built once
     for name, row in zip(names, accel, strict=True):
         dead = dead_channel(row)  # the one rule of a dead channel (roadfrf.limits)
