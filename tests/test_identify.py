@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import inspect
 
 import numpy as np
 import pytest
@@ -198,27 +199,74 @@ def test_sensors_must_be_channels_of_every_recording(clean_humps):
     assert info.value.parameter == "sensors"
 
 
-def test_one_calibrate_for_every_source():
+def _handed_to(monkeypatch, module, name: str):
+    """``module.name``, and the list of its calls from now on as (bound arguments, what it
+    returned)."""
+    real = getattr(module, name)
+    signature = inspect.signature(real)
+    calls = []
+
+    def spy(*args, **kwargs):
+        out = real(*args, **kwargs)
+        bound = signature.bind(*args, **kwargs)
+        bound.apply_defaults()
+        calls.append((bound.arguments, out))
+        return out
+
+    monkeypatch.setattr(module, name, spy)
+    return real, calls
+
+
+def _bound(function, *args, **kwargs) -> dict:
+    bound = inspect.signature(function).bind(*args, **kwargs)
+    bound.apply_defaults()
+    return bound.arguments
+
+
+def _same_arguments(got: dict, expected: dict) -> None:
+    assert got.keys() == expected.keys()
+    for key, value in expected.items():
+        if isinstance(value, (list, tuple)):
+            assert len(got[key]) == len(value) and all(
+                a is b for a, b in zip(got[key], value, strict=True)
+            ), key
+        elif isinstance(value, (float, str, bool, type(None))):
+            assert got[key] == value and type(got[key]) is type(value), key
+        else:
+            assert got[key] is value, key
+
+
+def test_one_calibrate_for_every_source(monkeypatch):
     # roadfrf.calibrate hands hump tests, a drive over humps and a drive over a
     # profiled road to the calibration that fits each: the same FRF as the
     # specific function gives, and options of another source refused. Two hump
     # tests, the fewest a fit takes: the dispatch does not depend on how many.
-    from roadfrf.calibration import dispatch
-    from roadfrf.calibration.reference import calibrate_reference
+    # The specific function is not run a second time on the same input: it is
+    # deterministic, so its FRF is the one roadfrf.calibrate returns when it was
+    # handed the same arguments (every one, defaults included) and that FRF came
+    # back unchanged.
+    from roadfrf.calibration import dispatch, reference
 
     car = HalfCar.paper()
     humps = [simulate_hump(car, v, fs_hz=200.0, seed=k) for k, v in enumerate((20.0, 11.0))]
     geometry = dict(wheelbase_m=car.wheelbase_m, hump_height_m=0.02, hump_length_m=0.5)
-    a, b = roadfrf.calibrate(humps, **geometry), dispatch.calibrate(humps, **geometry)
+    specific, calls = _handed_to(monkeypatch, dispatch, "calibrate")
+    a = roadfrf.calibrate(humps, **geometry)
+    assert len(calls) == 1 and calls[0][1] is a
+    _same_arguments(calls[0][0], _bound(specific, humps, **geometry))
     f = np.linspace(0.2, 30.0, 200)
-    assert_allclose(a.response(f), b.response(f), rtol=0, atol=0)
+    assert a.info["verdict"]["accepted"] and a.response(f).shape == (3, 2, f.size)
     drive, truth, _ = road_drive(car, "A", 240.0, road_length_m=250.0, road_seed=11, seed=12)
     profile = (truth.distance_m, truth.elevation_m)
+    specific, calls = _handed_to(monkeypatch, reference, "calibrate_reference")
     got = roadfrf.calibrate(
         drive, wheelbase_m=car.wheelbase_m, source="reference", reference_profile=profile
     )
-    alone = calibrate_reference(drive, *profile, wheelbase_m=car.wheelbase_m)
-    assert_allclose(got.response(f), alone.response(f), rtol=0, atol=0)
+    assert len(calls) == 1 and calls[0][1] is got
+    _same_arguments(
+        calls[0][0],
+        _bound(specific, drive, *profile, wheelbase_m=car.wheelbase_m),
+    )
     with pytest.raises(InputError, match="source='bump' is unknown; allowed: humps, drive"):
         roadfrf.calibrate(humps, source="bump", **geometry)
     with pytest.raises(InputError, match="reference_profile is for a drive"):

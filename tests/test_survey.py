@@ -271,7 +271,16 @@ def test_bad_input_is_refused_in_one_sentence(survey, tmp_path, capsys):
             ],
             "elsewhere.csv",
         ),  # fmt: skip
-        (_argv(files, *drives, extra=["--scheduler", "tcp://127.0.0.1:1", *out]), "--scheduler"),
+        # A closed port: refused once its timeout is out (1 s here, not the default 30 s;
+        # test_survey_inputs.py checks the timeout itself).
+        (
+            _argv(
+                files,
+                *drives,
+                extra=["--scheduler", "tcp://127.0.0.1:1", "--scheduler-timeout", "1", *out],
+            ),
+            "--scheduler",
+        ),  # fmt: skip
         (_argv(files, *drives, extra=["--scheduler", "cluster", *out]), "--scheduler"),
         (_argv(files, *drives, tmp_path / "missing.csv", extra=out), "missing.csv"),
         (["survey", str(drives[0]), *out], "--frf"),
