@@ -27,6 +27,10 @@ SENSORS = ("body", "rear_axle", "front_axle")
 #: The paper's car per kg of body mass, as theta (the tyres' damping, zero, left out).
 WELL_DETERMINED = [0, 1, 2, 3, 4, 5, 6, 7, 8, 11]
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("calibration_error")
+
 
 @pytest.fixture(scope="module")
 def car():

@@ -19,6 +19,10 @@ FS = 400.0
 SPEED = 10.0
 ALL = ("body", "rear_axle", "front_axle")
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("cut_records")
+
 
 @pytest.fixture(scope="module")
 def car():

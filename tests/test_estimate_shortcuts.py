@@ -40,6 +40,10 @@ from roadfrf.records import Recording, travel_m
 FS = 400.0
 SENSORS = ("body", "rear_axle", "front_axle")
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("estimate_shortcuts")
+
 
 @pytest.fixture(scope="module")
 def car():

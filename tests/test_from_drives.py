@@ -29,6 +29,10 @@ PHONE = ("body", "pitch_rate")
 FS_HZ = 100.0
 BAND_HZ = (0.5, 20.0)
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("from_drives")
+
 
 def _drives(car, speeds, *, length_m=800.0, seed=0, road_class="B"):
     out = []

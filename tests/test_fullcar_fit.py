@@ -199,26 +199,39 @@ def test_python_calibrate_takes_a_full_cars_files(tmp_path, passes):
         )
 
 
-def test_a_full_car_that_does_not_explain_its_passes_is_refused(passes, fitted):
+def test_a_full_car_that_does_not_explain_its_passes_is_refused(passes, fitted, monkeypatch):
     # The same verdict as the half car's: the residual against the noise of the passes' still
     # parts. The true hump (2 cm) leaves about the noise; a 7 cm hump given for it, hundreds.
+    # Each wrong-hump fit runs once, through roadfrf.calibrate, which hands the passes,
+    # their hump-under and force to calibrate_full_car as to every other fit: watched as
+    # they are handed on, the refusal and the FRF are calibrate_full_car's own.
+    from roadfrf.calibration import fullcar_fit
+
     recs, under = passes
     geometry = dict(wheelbase_m=CAR.wheelbase_m, hump_length_m=0.5)
     good = fitted
     assert good.info["verdict"]["accepted"]
     assert 0.8 < good.info["verdict"]["residual_ratio"] < 1.3
+    calls = []
+
+    def watched(recordings, under_, **options):
+        calls.append({"recordings": recordings, "under": under_, "options": options})
+        calls[-1]["frf"] = calibrate_full_car(recordings, under_, **options)
+        return calls[-1]["frf"]
+
+    monkeypatch.setattr(fullcar_fit, "calibrate_full_car", watched)
     # the verdict names the height the passes hold (roadfrf.calibration.hump_height)
     with pytest.raises(UnexplainedData, match="the data say the hump is 0.02 m high") as refused:
-        calibrate_full_car(recs, under, hump_height_m=0.07, **geometry)
-    assert refused.value.verdict.residual_ratio > 20
-    forced = calibrate_full_car(recs, under, hump_height_m=0.07, force=True, **geometry)
-    assert not forced.info["verdict"]["accepted"]
-    # roadfrf.calibrate hands force to the full car's fit as to every other
-    with pytest.raises(UnexplainedData):
         roadfrf.calibrate(recs, hump_height_m=0.07, **geometry)
-    assert not roadfrf.calibrate(recs, hump_height_m=0.07, force=True, **geometry).info["verdict"][
-        "accepted"
-    ]
+    assert refused.value.verdict.residual_ratio > 20
+    forced = roadfrf.calibrate(recs, hump_height_m=0.07, force=True, **geometry)
+    assert not forced.info["verdict"]["accepted"]
+    assert len(calls) == 2 and "frf" not in calls[0] and calls[1]["frf"] is forced
+    for call, force in zip(calls, (False, True), strict=True):
+        assert len(call["recordings"]) == len(recs)
+        assert all(a is b for a, b in zip(call["recordings"], recs, strict=True))
+        assert call["under"] == under
+        assert call["options"] == dict(hump_height_m=0.07, force=force, **geometry)
 
 
 def test_cli_refuses_a_full_car_its_verdict_refuses_unless_forced(tmp_path, capsys, cli_humps):

@@ -18,6 +18,10 @@ from roadfrf.assessment.report import segment_positions
 from roadfrf.errors import FileFormatError
 from roadfrf.field.gps import read_gps
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("gps")
+
 
 @pytest.fixture(scope="module", params=["moving", "stops"])
 def drive(request):

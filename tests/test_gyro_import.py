@@ -21,6 +21,10 @@ from roadfrf.model.vehicle import HalfCar, PhoneCar
 PLAN = [(0, 8), (30, 14), (30, 9), (30, 15), (30, 10)]
 pytest.importorskip("pyproj", reason="a GPS track needs pyproj (the field extra)")
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("gyro_import")
+
 
 @pytest.fixture(scope="module")
 def logs(tmp_path_factory):

@@ -69,6 +69,10 @@ OTHER_CARS = (
     ),
 )
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("hump_height")
+
 
 def _humps(car, seed: int):
     seeds = np.random.SeedSequence(seed).spawn(len(SPEEDS))

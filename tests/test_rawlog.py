@@ -42,6 +42,10 @@ from roadfrf.field.accel import G_M_S2, accel_columns, read_accel_log
 from roadfrf.field.logimport import import_log, output_paths
 from roadfrf.field.rawlog import normalise, read_table, time_in_seconds
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("rawlog")
+
 
 @pytest.fixture(scope="module")
 def drive():

@@ -37,6 +37,10 @@ SMALL = Scenario(
 BASE = Reading("roadfrf")
 GEOMETRY = dict(wheelbase_m=3.2, hump_height_m=0.02, hump_length_m=0.5)
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("readings")
+
 
 @pytest.fixture(scope="module")
 def humps():

@@ -28,6 +28,10 @@ from roadfrf.records import Recording
 FS = 100.0
 SENSORS = ("body", "rear_axle", "front_axle")
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("spatial")
+
 
 @pytest.fixture(scope="module")
 def car():

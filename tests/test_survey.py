@@ -54,6 +54,10 @@ OUTPUTS = (
     "map.png",
 )
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("survey")
+
 
 def _inputs(result, files) -> dict:
     return survey_inputs(result, frf_map=files["frf_map"])

@@ -42,6 +42,10 @@ PLANS = (
 )
 DETOUR_M = (300.0, 420.0)  # its positions 150 m off the road between these chainages
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("survey_directions")
+
 
 def _simulate(folder) -> dict:
     road = synthetic_road(LENGTH_M, bends=((200.0, 150.0, 200.0, 1),), seed=3)

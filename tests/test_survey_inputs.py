@@ -25,6 +25,10 @@ from roadfrf.survey.core import drive_labels, read_frf_map, run_survey  # noqa: 
 from roadfrf.survey.outputs import spreadsheet_safe  # noqa: E402
 from roadfrf.survey.synthetic import simulate_survey  # noqa: E402
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("survey_inputs")
+
 
 @pytest.fixture(scope="module")
 def small(tmp_path_factory):

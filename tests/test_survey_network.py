@@ -40,6 +40,10 @@ ROADS = {
     "E": ((500.0, 0.0), 135.0, 400.0),
 }
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("survey_network")
+
 
 def _network(folder) -> dict:
     roads = {

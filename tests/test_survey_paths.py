@@ -37,6 +37,10 @@ from roadfrf.survey.outputs import survey_inputs  # noqa: E402
 LENGTH_M = 600.0
 RADIUS_M = 500.0
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("survey_paths")
+
 
 def _shifted(road: RoadSeries, x0_m: float) -> RoadSeries:
     """The road seen from ``x0_m`` on: ``r'(x) = r(x + x0)``."""

@@ -42,6 +42,10 @@ from roadfrf.records import Profile, Recording
 from roadfrf.simulation.fullcar import simulate_fullcar_drive, two_track_roads
 from roadfrf.simulation.recordings import simulate_drive
 
+# The tests share the module's fixtures: one xdist group, one worker computes
+# them once (make test's --dist loadgroup).
+pytestmark = pytest.mark.xdist_group("wheel_paths")
+
 CAR = FullCar()
 FS_HZ = 200.0
 SPEED_M_S = 10.0
