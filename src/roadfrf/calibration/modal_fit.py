@@ -111,6 +111,14 @@ class _ModalProblem:
         self.sqrt_w = np.sqrt(weights)  # (q,)
         y = np.concatenate([self.Y.real, self.Y.imag], axis=-1)  # (k, q, 2nf)
         self.y = np.moveaxis(y, 1, 0).reshape(self.Y.shape[1], -1).T  # (rows, q)
+        self._s2 = self.s**2
+        self._js2 = 1j * self._s2
+        # Free residues: the contact combinations do not depend on the poles.
+        self._u = None if rank_one else self._contact_sums(self._combinations(None)[0])
+
+    def _contact_sums(self, l: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``u = l . R_t`` and ``ubar = conj(l) . R_t`` of every group, each (k, groups, nf)."""
+        return np.einsum("gi,tif->tgf", l, self.R), np.einsum("gi,tif->tgf", np.conj(l), self.R)
 
     def _combinations(self, theta: np.ndarray):
         """Participation vectors, shape (n_groups, 2), and the mode of each group."""
@@ -127,13 +135,18 @@ class _ModalProblem:
         s = self.s
         g1 = 1.0 / (s[None, :] - p[mode, None])  # (groups, nf)
         g2 = 1.0 / (s[None, :] - np.conj(p)[mode, None])
-        u = np.einsum("gi,tif->tgf", l, self.R)  # (k, groups, nf)
-        ubar = np.einsum("gi,tif->tgf", np.conj(l), self.R)
-        phi = s**2 * (g1 * u + g2 * ubar)
-        psi = 1j * s**2 * (g1 * u - g2 * ubar)
-        cols = np.concatenate([phi, psi], axis=1)  # (k, 2 groups, nf): a-columns then b-columns
-        A = np.concatenate([cols.real, cols.imag], axis=-1)  # (k, n_x, 2nf)
-        return np.moveaxis(A, 1, -1).reshape(-1, cols.shape[1])  # (rows, n_x)
+        u, ubar = self._contact_sums(l) if self._u is None else self._u  # (k, groups, nf)
+        a, b = g1 * u, g2 * ubar
+        phi = self._s2 * (a + b)
+        psi = self._js2 * (a - b)
+        # Rows: test, then real parts of the bins, then imaginary parts; columns: the
+        # a-columns (phi) then the b-columns (psi).
+        k, groups, nf = phi.shape
+        A = np.empty((k, 2 * nf, 2 * groups))
+        for rows, part in ((slice(None, nf), np.real), (slice(nf, None), np.imag)):
+            A[:, rows, :groups] = part(phi).transpose(0, 2, 1)
+            A[:, rows, groups:] = part(psi).transpose(0, 2, 1)
+        return A.reshape(-1, 2 * groups)  # (rows, n_x)
 
     def constraint(self, theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Linear constraints ``G x_c = e`` shared by every sensor.
