@@ -255,7 +255,7 @@ def test_one_calibrate_for_every_source(monkeypatch):
     assert len(calls) == 1 and calls[0][1] is a
     _same_arguments(calls[0][0], _bound(specific, humps, **geometry))
     f = np.linspace(0.2, 30.0, 200)
-    assert a.info["verdict"]["accepted"] and a.response(f).shape == (3, 2, f.size)
+    assert a.info.verdict["accepted"] and a.response(f).shape == (3, 2, f.size)
     drive, truth, _ = road_drive(car, "A", 240.0, road_length_m=250.0, road_seed=11, seed=12)
     profile = (truth.distance_m, truth.elevation_m)
     specific, calls = _handed_to(monkeypatch, reference, "calibrate_reference")
