@@ -32,13 +32,14 @@ from ..errors import InputError
 from ..limits import dead_channel
 from ..model.frf import FRF
 from ..records import Diagnostics, Profile, Recording, travel_m
-from .blocks import USABLE_NYQUIST_FRACTION, invert_block, narrowed_band_m
-from .consistency import check_drive, check_form, with_checks
+from .blocks import invert_block
+from .consistency import check_drive, check_form, frf_fit, with_checks
 from .ends import TAPERED_WARNING, detrend, edge_taper
 from .kernel import EVALUATION_BAND_M, Form, ParameterChoice, Regularization
 from .online import stream_batch
 from .options import ONLINE_METHODS, OnlineMethod, check_options
 from .posterior import joined_posterior, posterior_from_inversion
+from .rate import check_rate
 from .spatial import invert_spatial
 from .speed_check import SpeedCheck
 from .stretches import MIN_SPEED_M_S, join_profiles, moving_stretches, sub_recording
@@ -145,7 +146,7 @@ def estimate_profile(
         )
     fs = float((n - 1) / (t[-1] - t[0]))
     if band_m is not None:
-        _check_rate(fs, max(-v_min, v_max), band_m)
+        check_rate(fs, max(-v_min, v_max), band_m)
     common = dict(
         sensors=names,
         frf_method=frf.method,
@@ -230,7 +231,9 @@ def estimate_profile(
         elevation = win.elevation_m
         resolved = win.band_m
     elif spatial_path:
-        spatial = invert_spatial(y, fs, v, frf, names, band_m=band_m, measured=measured)
+        spatial = invert_spatial(
+            y, fs, v, frf, names, band_m=band_m, measured=measured, start_s=t[0]
+        )
         measured = None  # used
         elevation = spatial.elevation_m
         resolved = spatial.band_m
@@ -243,6 +246,10 @@ def estimate_profile(
                 "iterations": spatial.iterations,
                 "road_psd_m3": spatial.prior.psd_m3,
                 "road_psd_exponent": spatial.prior.exponent,
+                "noise_changes_s": spatial.noise_changes_s,  # the noise is each sample's
+                "noise_range_m_s2": dict(
+                    zip(names, spatial.noise_range_m_s2.tolist(), strict=True)
+                ),
             },
             warnings=warnings,
             **common,
@@ -311,26 +318,6 @@ def estimate_profile(
     return Profile(t, travel_m(t, v), elevation, diagnostics=diag, posterior=posterior)
 
 
-#: Shortest wave a record must resolve for an estimate to be made (m): the
-#: golden car of IRI responds most to waves of about 2.4 m and 15 m, so a
-#: profile without waves shorter than this misses much of its IRI.
-LONGEST_SHORTEST_WAVE_M = 2.5
-
-
-def _check_rate(fs_hz: float, top_speed_m_s: float, band_m: tuple[float, float]) -> None:
-    """Refuse a record whose rate resolves no road waves shorter than 2.5 m at its speed."""
-    shortest = narrowed_band_m(band_m, top_speed_m_s, USABLE_NYQUIST_FRACTION * fs_hz)[0]
-    if shortest > LONGEST_SHORTEST_WAVE_M:
-        lowest = top_speed_m_s / (USABLE_NYQUIST_FRACTION * LONGEST_SHORTEST_WAVE_M)
-        full = top_speed_m_s / (USABLE_NYQUIST_FRACTION * band_m[0])
-        raise InputError(
-            f"a sampling rate of {fs_hz:.3g} Hz resolves road waves down to {shortest:.3g} m "
-            f"at {top_speed_m_s:g} m/s; at least {lowest:.3g} Hz is required "
-            f"({full:.3g} Hz for waves down to {band_m[0]:g} m).",
-            parameter="accel",
-        )
-
-
 def _narrowing(
     diag: Diagnostics,
     band_m: tuple[float, float],
@@ -388,6 +375,7 @@ def estimate(
     form: Form = "track",
     speed_check: SpeedCheck | None = "refuse",
     force: bool = False,
+    strict: bool = False,
 ) -> Profile:
     """Road profile under the rear wheel from a drive's accelerations.
 
@@ -424,6 +412,9 @@ def estimate(
         Use an FRF its calibration's verdict refused, with a warning
         (:func:`roadfrf.calibration.verdict.check_refused`); such an FRF is
         refused otherwise.
+    strict : bool, default False
+        Refuse a drive the FRF does not fit
+        (:func:`roadfrf.estimation.consistency.frf_fit`) instead of warning.
 
     Returns
     -------
@@ -553,6 +544,13 @@ def estimate(
                 form=form,
                 speed_check=None,
                 force=True,  # judged above
+            )
+            noise = profile.diagnostics.noise_std_m_s2  # what no road explains through this FRF
+            t, v = recording.time_s, checked.speed_m_s
+            said, fit = frf_fit(accel, t, v, frf, names, noise, strict=strict, source=src)
+            fits = {**checked.figures, "frf_fit": fit}
+            checked = dataclasses.replace(
+                checked, warnings=(*checked.warnings, *said), figures=fits
             )
             return with_checks(profile, checked)
     if speed_m_s is None and np.any(slow):

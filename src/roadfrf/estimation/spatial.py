@@ -45,9 +45,12 @@ The prior. ``G_d(n) = G_0 (n / n_0)^{-w}`` (an ISO 8608 power law, flat
 beyond :data:`LONGEST_PRIOR_WAVE_M`), fitted in log-log to the road
 spectrum the Wiener filter takes from the data
 (:func:`roadfrf.estimation.blocks.block_road_spectrum`) on windows of the drive,
-each at its own mean speed. The noise is the drive's
-(:func:`roadfrf.estimation.blocks.block_noise`), a property of the sensors. Both
-are taken where every sample was measured when the drive allows.
+each at its own mean speed and noise. The noise is each sample's own,
+``Sigma = diag(sigma_c(t_k)^2)``, from the windows around it
+(:func:`roadfrf.estimation.local_noise.local_noise`): what a real car adds
+changes along a drive, and one level per file would make a stretch's
+estimate depend on how much of the drive the file holds. The prior's
+windows are taken where every sample was measured when the drive allows.
 """
 
 from __future__ import annotations
@@ -65,6 +68,7 @@ from ..threads import one_blas_thread
 from .blocks import USABLE_NYQUIST_FRACTION, block_noise, block_road_spectrum, narrowed_band_m
 from .ends import detrend
 from .kernel import BAND_EDGE_TOLERANCE, EVALUATION_BAND_M
+from .local_noise import local_noise, noise_changes
 
 __all__ = [
     "PRE_S",
@@ -145,9 +149,14 @@ class SpatialInversion:
     elevation_m : ndarray, shape (n,)
         Rear-track elevation at each sample (m), in ``band_m``.
     noise_std_m_s2 : ndarray, shape (q,)
-        Noise of each channel (m/s^2).
+        Noise of each channel (m/s^2), the median over the samples.
     prior : RoadPrior
         The road spectrum assumed.
+    noise_changes_s : list of float
+        Times (s, on the record's clock) where the noise changes along the drive
+        (:func:`roadfrf.estimation.local_noise.noise_changes`).
+    noise_range_m_s2 : ndarray, shape (q, 2)
+        Least and greatest noise of each channel along the drive (m/s^2).
     iterations : int
         Conjugate-gradient iterations.
     grid_step_m : float
@@ -160,6 +169,8 @@ class SpatialInversion:
     elevation_m: np.ndarray
     noise_std_m_s2: np.ndarray
     prior: RoadPrior
+    noise_changes_s: list
+    noise_range_m_s2: np.ndarray
     iterations: int
     grid_step_m: float
     band_m: tuple[float, float] | None
@@ -199,8 +210,9 @@ def road_prior(
         Calibrated FRF.
     sensors : tuple of str
         Names of the rows of ``accel``.
-    noise_std_m_s2 : ndarray, shape (q,)
-        Noise of each channel (m/s^2).
+    noise_std_m_s2 : ndarray, shape (q,) or (q, n)
+        Noise of each channel (m/s^2), or of each channel at each sample (a
+        window's is then the RMS over it).
     band_m : (float, float) or None
         Road's band of waves (m).
     measured : ndarray of bool, shape (n,), optional
@@ -215,9 +227,12 @@ def road_prior(
     waves, psds = [], []
     for w in _steady_windows(np.asarray(speed_m_s, dtype=float), fs_hz, measured):
         v_window = float(np.mean(speed_m_s[w]))
+        noise = np.asarray(noise_std_m_s2, dtype=float)
+        if noise.ndim == 2:  # each sample's: the window's RMS
+            noise = np.sqrt(np.mean(noise[:, w] ** 2, axis=1))
         try:
             k, psd = block_road_spectrum(
-                accel[:, w], fs_hz, v_window, frf, sensors, noise_std_m_s2, band_m=band_m
+                accel[:, w], fs_hz, v_window, frf, sensors, noise, band_m=band_m
             )
         except InputError:  # no road wave resolvable in this window
             continue
@@ -335,6 +350,7 @@ def invert_spatial(
     noise_std_m_s2: np.ndarray | None = None,
     prior: RoadPrior | None = None,
     measured: np.ndarray | None = None,
+    start_s: float = 0.0,
 ) -> SpatialInversion:
     """Rear-track elevation of a drive at varying speed (module docstring).
 
@@ -353,13 +369,17 @@ def invert_spatial(
     band_m : (float, float) or None
         Road's band of waves the profile keeps (m); ``None``: all the grid holds.
     noise_std_m_s2 : ndarray, shape (q,), optional
-        Known noise (m/s^2); the drive's own estimate when omitted.
+        Known noise (m/s^2), one level per channel; each sample's own
+        (:func:`roadfrf.estimation.local_noise.local_noise`) when omitted.
     prior : RoadPrior, optional
         Known road spectrum; fitted to the drive when omitted.
     measured : ndarray of bool, shape (n,), optional
         Which samples are measurements; the others (bridged across dropped
         samples) are left out of the fit (``S`` keeps only the measured
         ones), and the road there follows from its neighbours and the prior.
+    start_s : float
+        Time of the first sample on the record's clock (s): the local
+        noise's windows are placed on that clock.
 
     Returns
     -------
@@ -371,15 +391,19 @@ def invert_spatial(
     y = detrend(np.asarray(accel, dtype=float), measured=keep_mask)
     q, n = y.shape
     top_hz = USABLE_NYQUIST_FRACTION * fs_hz
-    if noise_std_m_s2 is None:
-        noise = drive_noise(y, fs_hz, v, frf, sensors, band_m=band_m, measured=measured)
-    else:
+    changes = []
+    if noise_std_m_s2 is None:  # each sample's, from the windows around it
+        sigma_t, windows = local_noise(y, fs_hz, v, frf, sensors, start_s=start_s, band_m=band_m)
+        changes = noise_changes(windows)
+    else:  # no channel is cleaner than NOISE_FLOOR of its RMS (sensor and model error)
         noise = np.asarray(noise_std_m_s2, dtype=float)
+        sigma = np.maximum(noise, NOISE_FLOOR * np.sqrt(np.mean(y**2, axis=1)))
+        sigma_t = np.repeat(sigma[:, None], n, axis=1)
+    noise = np.median(sigma_t, axis=1)
     if prior is None:
-        prior = road_prior(y, fs_hz, v, frf, sensors, noise, band_m=band_m, measured=measured)
-    # no channel is cleaner than NOISE_FLOOR of its RMS (sensor and model error)
-    sigma = np.maximum(noise, NOISE_FLOOR * np.sqrt(np.mean(y**2, axis=1)))
+        prior = road_prior(y, fs_hz, v, frf, sensors, sigma_t, band_m=band_m, measured=measured)
     keep = np.ones(n) if measured is None else np.asarray(measured, dtype=float)
+    weight = keep / sigma_t  # Sigma^-1/2 S, sample by sample
 
     # positions of the rear contact, PRE_S before the record at its first speed
     n_pre = int(round(PRE_S * fs_hz))
@@ -408,7 +432,7 @@ def invert_spatial(
     lowest_hz = max(frf.band_hz[0], float(np.min(np.abs(v))) / LONGEST_PRIOR_WAVE_M)
     usable = (f >= lowest_hz) & (f <= min(frf.band_hz[1], top_hz))
     h = np.zeros((q, 2, f.size), dtype=complex)
-    h[..., usable] = frf.response(f[usable], sensors) / sigma[:, None, None]  # Sigma^-1/2 M H
+    h[..., usable] = frf.response(f[usable], sensors)  # M H
 
     def _c_half(w):
         return scipy.fft.irfft(c_sqrt * scipy.fft.rfft(w), n=n_x)
@@ -417,11 +441,11 @@ def invert_spatial(
         r = _c_half(w)
         U = scipy.fft.rfft(np.stack([m @ r for m in interp]), n=n_t, axis=-1)  # (2, nf)
         out = scipy.fft.irfft(np.einsum("cjf,jf->cf", h, U), n=n_t, axis=-1)
-        return out[:, n_pre : n_pre + n] * keep
+        return out[:, n_pre : n_pre + n] * weight
 
     def _adjoint(z):  # Phi^T z: (q, n) -> (n_x,)
         padded = np.zeros((q, n_t))
-        padded[:, n_pre : n_pre + n] = z * keep
+        padded[:, n_pre : n_pre + n] = z * weight
         Z = scipy.fft.rfft(padded, axis=-1)
         u = scipy.fft.irfft(np.einsum("cjf,cf->jf", np.conj(h), Z), n=n_t, axis=-1)
         return _c_half(interp_t[0] @ u[0, : n_pre + n] + interp_t[1] @ u[1, : n_pre + n])
@@ -434,7 +458,9 @@ def invert_spatial(
 
     operator = scipy.sparse.linalg.LinearOperator((n_x, n_x), matvec=_normal, dtype=float)
     # Preconditioner: the normal operator at the mean speed, diagonal in the grid's
-    # Fourier basis: 1 + lambda_k g(|v| n_k) dx fs / |v| (samples per grid step).
+    # Fourier basis: 1 + lambda_k g(|v| n_k) dx fs / |v| (samples per grid step), with
+    # each channel's noise the harmonic mean of its samples' variances.
+    sigma = 1.0 / np.sqrt(np.mean(1.0 / sigma_t**2, axis=1))
     v_mean = float(np.mean(np.abs(v)))
     f_k = v_mean * wavenumber
     g_k = np.zeros(f_k.size)
@@ -449,7 +475,7 @@ def invert_spatial(
     preconditioner = scipy.sparse.linalg.LinearOperator(
         (n_x, n_x), matvec=_precondition, dtype=float
     )
-    rhs = _adjoint(y / sigma[:, None])
+    rhs = _adjoint(y / sigma_t)
     with one_blas_thread():  # its dot products and norms: threads would only wait for each other
         w, _ = scipy.sparse.linalg.cg(
             operator, rhs, rtol=CG_RTOL, maxiter=CG_MAXITER, M=preconditioner
@@ -461,4 +487,5 @@ def invert_spatial(
         R[(wavenumber * slack < 1.0 / band_m[1]) | (wavenumber > slack / band_m[0])] = 0.0
     road = scipy.fft.irfft(R, n=n_x)
     elevation = interp[0][n_pre:] @ road
-    return SpatialInversion(elevation, noise, prior, count[0], step, resolved)
+    noise_range = np.column_stack([np.min(sigma_t, axis=1), np.max(sigma_t, axis=1)])
+    return SpatialInversion(elevation, noise, prior, changes, noise_range, count[0], step, resolved)
