@@ -117,6 +117,7 @@ def run_estimate(args) -> int:
             form=args.form,
             speed_check=args.speed_check,
             force=True,
+            strict=args.strict,
         )
     for warning in profile.diagnostics.warnings:
         print(f"{PROG}: warning: {args.drive}: {warning}", file=sys.stderr)

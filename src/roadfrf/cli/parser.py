@@ -344,6 +344,12 @@ def _add_analysis_commands(sub) -> None:
         help="use an FRF its calibration's verdict refused (with a warning)",
     )
     est.add_argument(
+        "--strict",
+        action="store_true",
+        help="refuse a drive the FRF does not fit (default: a warning): beyond 25 %% of a "
+        "channel's variance, or 10 times the FRF's calibration noise, left as noise",
+    )
+    est.add_argument(
         "--online-method",
         choices=ONLINE_METHODS,
         default="stream",

@@ -12,10 +12,18 @@ contradicts what) or a warning kept in the estimate's diagnostics:
 - the speed against the front-rear axle delay (km/h, mph, a wrong sign, a
   speedometer off: refused or corrected, :mod:`roadfrf.estimation.speed_check`);
 - the spectrum against aliasing (a rate without an anti-alias filter:
-  warned, :mod:`roadfrf.estimation.aliasing`).
+  warned, :mod:`roadfrf.estimation.aliasing`);
+- after the estimate, the FRF against the drive (:func:`frf_fit`): what the
+  drive leaves where no road explains it through this FRF: the shape of
+  each channel's spectrum against the FRF's
+  (:func:`roadfrf.estimation.frf_misfit.spectral_misfit`), and the noise
+  ``sigma_c`` the estimate fitted against the FRF's calibration noise when
+  the FRF holds it; beyond :data:`MISFIT_SHAPE` or :data:`MISFIT_RATIO`
+  one warning (a refusal with ``strict``).
 
-:func:`check_drive` runs them once per estimate; its figures go to
-``Diagnostics.settings["checks"]``.
+:func:`check_drive` runs the first once per estimate; its figures go to
+``Diagnostics.settings["checks"]``, :func:`frf_fit`'s to
+``Diagnostics.settings["checks"]["frf_fit"]``.
 """
 
 from __future__ import annotations
@@ -31,9 +39,27 @@ from .aliasing import aliasing_fit
 from .axle_delay import MIN_DELAY_SPEED_M_S, measure_axle_delays
 from .channel_paths import score_path_hypotheses
 from .channel_ratios import contradiction, score_hypotheses
+from .ends import detrend
+from .frf_misfit import spectral_misfit
 from .speed_check import SpeedCheck, judge_speed, measured_ratio
 
-__all__ = ["Checked", "check_drive", "check_form", "with_checks"]
+__all__ = [
+    "MISFIT_RATIO",
+    "MISFIT_SHAPE",
+    "Checked",
+    "check_drive",
+    "check_form",
+    "frf_fit",
+    "with_checks",
+]
+
+#: Spectral misfit ``D`` beyond which the FRF is taken not to fit the drive
+#: (measured on simulated phone drives with an engine's and the cabin's
+#: vibration: 0.09-0.36 through the car's own FRF, 0.45-0.96 through another
+#: car's, which moved the IRI by 22-100 %).
+MISFIT_SHAPE = 0.4
+#: Drive's noise over the FRF's calibration noise beyond which the same is said.
+MISFIT_RATIO = 10.0
 
 #: The axle channels of each car's form, by the FRF's number of contacts.
 FORM_CHANNELS = {
@@ -180,6 +206,107 @@ def check_drive(
                 "IRI high; a log filtered before its rate was lowered is required for a right IRI."
             )
     return Checked(verdict.speed_m_s, tuple(warnings), figures)
+
+
+def frf_fit(
+    accel: np.ndarray,
+    time_s: np.ndarray,
+    speed_m_s: np.ndarray,
+    frf: FRF,
+    names,
+    noise_std_m_s2: dict,
+    *,
+    strict: bool = False,
+    source: str = "<memory>",
+) -> tuple[tuple[str, ...], dict]:
+    """Does the FRF fit this drive? What no road explains through it, against its own figures.
+
+    For each channel ``c``: the misfit ``D_c`` of its spectrum's shape to
+    the FRF's (:func:`roadfrf.estimation.frf_misfit.spectral_misfit`), the
+    share of its variance the estimate left as noise
+    ``s_c = sigma_c^2 / var(y_c)`` and, when the FRF holds its calibration
+    noise ``sigma_c^cal``, the ratio ``sigma_c / sigma_c^cal``; ``D_c``
+    beyond :data:`MISFIT_SHAPE` or the ratio beyond :data:`MISFIT_RATIO`
+    give one warning naming them.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2), one row per name, finite.
+    time_s : ndarray, shape (n,)
+        Uniform sample times (s).
+    speed_m_s : ndarray, shape (n,)
+        Signed speed (m/s).
+    frf : FRF
+        The FRF the drive was estimated with.
+    names : sequence of str
+        The rows of ``accel``.
+    noise_std_m_s2 : dict of str to float
+        The estimate's noise per channel (``Diagnostics.noise_std_m_s2``).
+    strict : bool
+        Refuse instead of warning.
+    source : str
+        The file, for messages.
+
+    Returns
+    -------
+    warnings : tuple of str
+        None or one sentence.
+    figures : dict
+        Per channel: ``shape_misfit`` (``None`` for a full car), ``noise_m_s2``,
+        ``share``, ``calibration_noise_m_s2`` and ``ratio`` (``None`` without
+        one); ``misfit`` (bool).
+
+    Raises
+    ------
+    InputError
+        With ``strict``, when the FRF does not fit the drive.
+    """
+    y = detrend(np.asarray(accel, dtype=float))
+    v = np.asarray(speed_m_s, dtype=float)
+    fs = float((time_s.size - 1) / (time_s[-1] - time_s[0]))
+    moving = np.abs(v) >= MIN_DELAY_SPEED_M_S
+    shapes = (spectral_misfit(y, fs, v, frf, names) if np.all(moving) else None) or {}
+    figures, worst = {}, None
+    for name, row in zip(names, y, strict=True):
+        sigma = noise_std_m_s2.get(name)
+        finite = row[np.isfinite(row)]
+        if sigma is None or finite.size < 2 or not np.var(finite) > 0:
+            continue
+        share = float(sigma) ** 2 / float(np.var(finite))
+        cal = frf.noise_std_m_s2.get(name)
+        ratio = float(sigma) / float(cal) if cal else None
+        shape = shapes.get(name)
+        figures[name] = {
+            "shape_misfit": shape,
+            "noise_m_s2": float(sigma),
+            "share": share,
+            "calibration_noise_m_s2": None if cal is None else float(cal),
+            "ratio": ratio,
+        }
+        if (shape or 0.0) > MISFIT_SHAPE or (ratio is not None and ratio > MISFIT_RATIO):
+            if worst is None or (shape or 0.0) > (figures[worst]["shape_misfit"] or 0.0):
+                worst = name
+    figures["misfit"] = worst is not None
+    if worst is None:
+        return (), figures
+    w = figures[worst]
+    against = (
+        f", {w['ratio']:.3g} times the FRF's calibration noise ({w['calibration_noise_m_s2']:.3g})"
+        if w["ratio"] is not None
+        else ""
+    )
+    shape = "" if w["shape_misfit"] is None else f"misfit {w['shape_misfit']:.2g} of "
+    said = (
+        f"the FRF does not fit this drive: channel {worst!r} has a spectrum of another shape "
+        f"than the FRF gives it ({shape}limit {MISFIT_SHAPE:g}) and leaves "
+        f"{100 * w['share']:.0f} % of its variance as noise no road explains through it "
+        f"({w['noise_m_s2']:.3g} m/s^2{against}; limit {MISFIT_RATIO:g} times): an FRF of another "
+        "car, or of this car loaded otherwise; the IRI may be far off"
+    )
+    if strict:
+        raise InputError(f"{source}: {said}; an FRF calibrated on this car is required (strict).")
+    return (said + ".",), figures
 
 
 def with_checks(profile, checked: Checked):
