@@ -284,3 +284,66 @@ def test_low_rate_warning_says_which_way_the_iri_goes():
 
     (warning,) = rate_warnings(10.0, np.full(100, 8.0))
     assert "anti-alias filter" in warning and "IRI is high" in warning and "IRI is low" in warning
+
+
+# Does the FRF fit the drive? A phone's body channel at 100 Hz, at a varying speed, with what
+# a real car adds (an engine's and a cabin's vibration), through its own car's FRF and another's.
+
+
+@pytest.fixture(scope="module")
+def phone_drive():
+    from roadfrf.simulation.car_noise import car_noise
+    from roadfrf.simulation.drives import simulate_road_drive
+
+    car = HalfCar.paper()
+    road = iso8608_road("A", road_length_m=2400.0, seed=1)
+    x = np.arange(0.0, 2400.0, 0.05)
+    z = road.evaluate(x) * np.clip(x / 20.0, 0.0, 1.0)
+
+    def speed(t):
+        return 12.0 * (1 + 0.25 * np.sin(2 * np.pi * t / 70.0) + 0.1 * np.sin(t / 11.0))
+
+    _, clean, _ = simulate_road_drive(
+        car,
+        lambda s: np.interp(s, x, z - z[0], left=0.0),
+        speed,
+        duration_s=150.0,
+        fs_hz=100.0,
+        noise=0.0,
+        sensors=("body",),
+    )
+    body = clean.channels["body"] + car_noise(clean.time_s, clean.speed_m_s, seed=201)
+    rec = Recording(clean.time_s, {"body": body}, clean.speed_m_s, source="phone.csv")
+    return rec, model_frf(car.matrices(), car.wheelbase_m)
+
+
+def _misfit_said(profile):
+    return [w for w in profile.diagnostics.warnings if "does not fit this drive" in w]
+
+
+def test_the_cars_own_frf_fits_its_drive(phone_drive):
+    rec, frf = phone_drive
+    profile = roadfrf.estimate(rec, frf)
+    assert not _misfit_said(profile)
+    fit = profile.diagnostics.settings["checks"]["frf_fit"]
+    assert fit["misfit"] is False and fit["body"]["shape_misfit"] is not None
+
+
+@pytest.mark.parametrize("other", ["hatchback", "van"])
+def test_another_cars_frf_is_warned_of_and_strict_refuses_it(phone_drive, other):
+    rec, _ = phone_drive
+    car = CARS[other]
+    frf = model_frf(car.matrices(), car.wheelbase_m)
+    profile = roadfrf.estimate(rec, frf)
+    said = _misfit_said(profile)
+    assert len(said) == 1 and "'body'" in said[0]
+    assert profile.diagnostics.settings["checks"]["frf_fit"]["misfit"] is True
+    with pytest.raises(InputError, match=r"phone\.csv: the FRF does not fit this drive"):
+        roadfrf.estimate(rec, frf, strict=True)
+
+
+def test_a_drive_noisier_than_the_frfs_calibration_by_far_is_warned_of(phone_drive):
+    rec, frf = phone_drive
+    quiet = dataclasses.replace(frf, noise_std_m_s2={"body": 0.001})
+    said = _misfit_said(roadfrf.estimate(rec, quiet))
+    assert len(said) == 1 and "times the FRF's calibration noise" in said[0]

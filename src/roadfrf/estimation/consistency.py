@@ -54,10 +54,10 @@ __all__ = [
 ]
 
 #: Spectral misfit ``D`` beyond which the FRF is taken not to fit the drive
-#: (measured on simulated phone drives with an engine's and the cabin's
-#: vibration: 0.09-0.36 through the car's own FRF, 0.45-0.96 through another
-#: car's, which moved the IRI by 22-100 %).
-MISFIT_SHAPE = 0.4
+#: (measured on simulated phone drives of 150 s with an engine's and the
+#: cabin's vibration: 0.10-0.14 through the car's own FRF, 0.38-1.01 through
+#: another car's, which moved the IRI by 22-140 %).
+MISFIT_SHAPE = 0.3
 #: Drive's noise over the FRF's calibration noise beyond which the same is said.
 MISFIT_RATIO = 10.0
 

@@ -2,9 +2,10 @@
 
 Through the right FRF a channel's periodogram is noise plus a road spectrum
 seen through the car, ``E P_k = sigma^2 + |Hyr1_k|^2 fs G_d(f_k / |v|) / (2 |v|)``
-with ``G_d`` a power law (ISO 8608); through another car's FRF the body's
+with ``G_d`` a power law (ISO 8608), averaged over the speeds the window
+holds; through another car's FRF the body's
 modes sit at other frequencies, and the power law cannot take the
-difference up: the periodogram over the model, averaged per third of an
+difference up: the periodogram over the model, averaged per half
 octave, departs from one where the modes are. With one channel the noise
 fit (Whittle's) absorbs much of a wrong FRF into the road's level and
 slope, so the noise it leaves says little (measured: 2-10 % of the
@@ -21,7 +22,7 @@ engine's firing frequencies), and the misfit
     D = \\Big(\\frac{1}{B} \\sum_b \\log^2 \\bar r_b\\Big)^{1/2},
     \\qquad \\bar r_b = \\operatorname{mean}_{k \\in b} P_k / \\lambda_k,
 
-over the ``B`` third-octave bands ``b`` (the mean over every window's bins
+over the ``B`` half-octave bands ``b`` (the mean over every window's bins
 in the band). Its null value is the scatter of ``bar r_b`` alone, about
 ``(B^{-1} \\sum_b 1 / N_b)^{1/2}`` for ``N_b`` bins per band.
 """
@@ -42,6 +43,9 @@ MISFIT_BAND_HZ = (0.5, 8.0)
 #: Length of each window (s) and the number of the steadiest used.
 MISFIT_WINDOW_S = 20.48
 MISFIT_WINDOWS = 6
+#: Quantiles of a window's speed its model is averaged over (a speed that varies
+#: within the window smears the front-rear notches).
+SPEED_QUANTILES = (0.0625, 0.1875, 0.3125, 0.4375, 0.5625, 0.6875, 0.8125, 0.9375)
 #: Bands per octave.
 BANDS_PER_OCTAVE = 2
 #: Variance of a band's log-mean times its count of bins without misfit: the
@@ -111,10 +115,12 @@ def spectral_misfit(
                 continue
             speed = float(np.mean(v[w]))
             P = np.abs(np.fft.rfft((seg - np.mean(seg)) * taper)[use]) ** 2 / n_eff
-            h1 = time_shift_frf(Hyr[c : c + 1], fu, frf.wheelbase_m, speed)[0]
-            n_cyc = fu / abs(speed)
-            shape = np.abs(h1) ** 2 * fs_hz / (2 * abs(speed)) * (n_cyc / 0.1) ** -2.0
-            log_n = np.log(n_cyc / 0.1)
+            shape = np.zeros(fu.size)
+            for u in np.quantile(v[w], SPEED_QUANTILES):  # the window's speeds, weighted alike
+                h1 = time_shift_frf(Hyr[c : c + 1], fu, frf.wheelbase_m, float(u))[0]
+                shape += np.abs(h1) ** 2 * fs_hz / (2 * abs(u)) * (fu / abs(u) / 0.1) ** -2.0
+            shape /= len(SPEED_QUANTILES)
+            log_n = np.log(fu / abs(speed) / 0.1)
             road = float(np.median(P / shape))
             x0 = np.array([np.log(max(np.quantile(P, 0.1), 1e-300)), np.log(road), 2.0])
             with one_blas_thread():
