@@ -73,6 +73,7 @@ def local_noise(
     *,
     start_s: float = 0.0,
     band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+    measured: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Each channel's noise at each sample, from the windows around it (module docstring).
 
@@ -95,6 +96,10 @@ def local_noise(
         Time of the first sample on the record's clock (s).
     band_m : (float, float) or None
         Road's band of waves (m).
+    measured : ndarray of bool, shape (n,), optional
+        Which samples are measurements: windows holding others are left out
+        (their samples take the noise of the windows beside them) while any
+        window is whole.
 
     Returns
     -------
@@ -116,10 +121,13 @@ def local_noise(
         centres = np.array([(n - 1) / 2.0])
     else:
         centres = _centres(start_s, n, fs_hz)
+    spans = [int(np.clip(round(c) - win // 2, 0, max(0, n - win))) for c in centres]
+    spans = [slice(lo, min(n, lo + win)) for lo in spans]
+    whole = [measured is None or bool(np.all(measured[w])) for w in spans]
     found, kept = [], []
-    for c in centres:  # loop over windows
-        lo = int(np.clip(round(c) - win // 2, 0, max(0, n - win)))
-        w = slice(lo, min(n, lo + win))
+    for c, w, ok in zip(centres, spans, whole, strict=True):  # loop over windows
+        if any(whole) and not ok:
+            continue
         try:
             sigma = block_noise(y[:, w], fs_hz, float(np.mean(v[w])), frf, sensors, band_m=band_m)
         except InputError:  # no road wave resolvable in this window

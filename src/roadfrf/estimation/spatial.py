@@ -393,7 +393,9 @@ def invert_spatial(
     top_hz = USABLE_NYQUIST_FRACTION * fs_hz
     changes = []
     if noise_std_m_s2 is None:  # each sample's, from the windows around it
-        sigma_t, windows = local_noise(y, fs_hz, v, frf, sensors, start_s=start_s, band_m=band_m)
+        sigma_t, windows = local_noise(
+            y, fs_hz, v, frf, sensors, start_s=start_s, band_m=band_m, measured=measured
+        )
         changes = noise_changes(windows)
     else:  # no channel is cleaner than NOISE_FLOOR of its RMS (sensor and model error)
         noise = np.asarray(noise_std_m_s2, dtype=float)
