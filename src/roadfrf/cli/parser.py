@@ -346,8 +346,8 @@ def _add_analysis_commands(sub) -> None:
     est.add_argument(
         "--strict",
         action="store_true",
-        help="refuse a drive the FRF does not fit (default: a warning): beyond 25 %% of a "
-        "channel's variance, or 10 times the FRF's calibration noise, left as noise",
+        help="refuse a drive the FRF does not fit (default: a warning): a channel's spectrum "
+        "of another shape than the FRF gives it, or a noise over 10 times its calibration noise",
     )
     est.add_argument(
         "--online-method",
