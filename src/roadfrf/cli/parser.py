@@ -344,6 +344,12 @@ def _add_analysis_commands(sub) -> None:
         help="use an FRF its calibration's verdict refused (with a warning)",
     )
     est.add_argument(
+        "--strict",
+        action="store_true",
+        help="refuse a drive the FRF does not fit (default: a warning): a channel's spectrum "
+        "of another shape than the FRF gives it, or a noise over 10 times its calibration noise",
+    )
+    est.add_argument(
         "--online-method",
         choices=ONLINE_METHODS,
         default="stream",

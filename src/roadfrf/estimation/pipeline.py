@@ -34,7 +34,7 @@ from ..limits import dead_channel
 from ..model.frf import FRF
 from ..records import Diagnostics, Profile, Recording, travel_m
 from .blocks import invert_block
-from .consistency import check_drive, check_form, with_checks
+from .consistency import check_drive, check_form, frf_fit, with_checks
 from .ends import TAPERED_WARNING, detrend, edge_taper
 from .kernel import EVALUATION_BAND_M, Form, ParameterChoice, Regularization
 from .online import stream_batch
@@ -252,7 +252,7 @@ def estimate_profile(
     elif spatial_path:
         spatial = invert_spatial(
             y, fs, v, frf, names, band_m=band_m, measured=measured, noise_floor_m_s2=floor,
-            noise_std_m_s2=noise,
+            noise_std_m_s2=noise, start_s=t[0],
         )  # fmt: skip
         measured = None  # used
         elevation = spatial.elevation_m
@@ -266,6 +266,10 @@ def estimate_profile(
                 "iterations": spatial.iterations,
                 "road_psd_m3": spatial.prior.psd_m3,
                 "road_psd_exponent": spatial.prior.exponent,
+                "noise_changes_s": spatial.noise_changes_s,  # the noise is each sample's
+                "noise_range_m_s2": dict(
+                    zip(names, spatial.noise_range_m_s2.tolist(), strict=True)
+                ),
             },
             warnings=warnings,
             **common,
@@ -374,6 +378,7 @@ def estimate(
     speed_check: SpeedCheck | None = "refuse",
     force: bool = False,
     options: EstimateOptions | None = None,
+    strict: bool = False,
 ) -> Profile:
     """Road profile under the rear wheel from a drive's accelerations.
 
@@ -414,6 +419,9 @@ def estimate(
         The options already resolved (:func:`~roadfrf.estimation.options.resolve_options`),
         in place of ``online`` .. ``form``, which are then left out; every
         stretch and estimator of the drive takes this one value.
+    strict : bool, default False
+        Refuse a drive the FRF does not fit
+        (:func:`roadfrf.estimation.consistency.frf_fit`) instead of warning.
 
     Returns
     -------
@@ -543,6 +551,13 @@ def estimate(
                 speed_check=None,
                 force=True,  # judged above
                 options=options,
+            )
+            noise = profile.diagnostics.noise_std_m_s2  # what no road explains through this FRF
+            t, v = recording.time_s, checked.speed_m_s
+            said, fit = frf_fit(accel, t, v, frf, names, noise, strict=strict, source=src)
+            fits = {**checked.figures, "frf_fit": fit}
+            checked = dataclasses.replace(
+                checked, warnings=(*checked.warnings, *said), figures=fits
             )
             return with_checks(profile, checked)
     if speed_m_s is None and np.any(slow):
