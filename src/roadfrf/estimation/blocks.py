@@ -31,6 +31,7 @@ import scipy.fft
 from ..errors import InputError
 from ..model.contacts import tracks_frf
 from ..model.frf import FRF
+from .end_states import free_ends_track
 from .ends import detrend, edge_taper, moving_ends, statistics_window
 from .kernel import (
     EVALUATION_BAND_M,
@@ -443,6 +444,18 @@ def invert_block(
             parameter_choice=parameter_choice,
             road_psd=road_psd,
         )
+        if sp.long_waves and regularization == "wiener":  # a whole record, moving at an end
+            R1b, _ = free_ends_track(
+                accel,
+                sp.n_fft,
+                cols,
+                sp.H1[:, sp.inband],
+                inv.R1,
+                inv.road_psd,
+                sigma,
+                sp.tapered_ends,
+            )
+            inv = dataclasses.replace(inv, R1=R1b)
         inv = dataclasses.replace(inv, band_m=sp.band_m, tapered_ends=sp.tapered_ends)
     R1 = np.zeros(sp.freq_hz.size, dtype=complex)
     R1[cols] = inv.R1
