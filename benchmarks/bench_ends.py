@@ -3,8 +3,8 @@
 For several cars (the paper's, tyre damping, e1 != e2, a light, a heavy one
 and a van drawn from its class), ISO 8608 classes A-C and speeds at which the
 axle delay is a whole number of samples at 100 Hz, a drive is simulated at
-400 Hz, decimated to 100 Hz (as a logger records it) and a 120 s record cut
-out of it, the car moving at both ends. The rear track is estimated three
+400 Hz, decimated to 100 Hz (as a logger records it) and three 120 s records
+cut out of it back to back, the car moving at every cut. The rear track is estimated three
 ways, all with the exact car: roadfrf's estimate (exact FRF, noise and road
 spectrum its own), the stationary Wiener filter with the true spectra
 (:func:`roadfrf.assessment.accuracy.wiener_bound`, the zero-padded record),
@@ -13,7 +13,9 @@ a shaping filter fitted to its PSD, the true noise), which models the car's
 unknown state at the cut. Each is judged in the band of waves
 (0.7-50 m, FFT mask over the whole record, as
 :func:`roadfrf.assessment.accuracy.relative_error`) on the first 10 s, the
-middle and the last 10 s: ``||band(r_est - r)|| / ||band(r)||`` there.
+middle and the last 10 s: ``||band(r_est - r)|| / ||band(r)||`` there,
+pooled over the three records (one 10 s stretch alone varies by tens of
+percent from record to record).
 Rows: the estimate's ends against the smoother's (goal <= 1.2) and its
 middle against the Wiener bound (goal <= 1.15, as ``bench_cut.py``); the
 smoother's and the Wiener filter's own figures beside them.
@@ -51,7 +53,9 @@ from bench_cut import HEAVY, LIGHT  # noqa: E402
 
 FS_SIM_HZ = 400.0
 FS_HZ = 100.0
-CUT_S = (30.0, 150.0)
+CUT_S = 120.0
+CUTS = 3
+LEAD_S = 30.0
 EDGE_S = 10.0
 SENSORS = ("body", "rear_axle", "front_axle")
 #: name: (car, road class, speed m/s); each speed puts L / v on a whole number of samples.
@@ -74,10 +78,14 @@ CASES = {
 
 
 @cache
-def cut_record(label: str, seed: int):
-    """A 120 s record at 100 Hz cut from a longer drive: noisy, clean, truth, road."""
+def cut_records(label: str, seed: int) -> list[tuple]:
+    """``CUTS`` records of 120 s at 100 Hz cut from one drive: noisy, clean, truth; and the road.
+
+    The drive is simulated at 400 Hz, decimated, and cut back to back
+    after ``LEAD_S`` (the car moving at every cut).
+    """
     car, road_class, v = CASES[label]
-    length = v * (CUT_S[1] + 30.0)
+    length = v * (LEAD_S + CUTS * CUT_S + LEAD_S)
     road = iso8608_road(
         road_class,
         road_length_m=length + car.wheelbase_m,
@@ -95,38 +103,45 @@ def cut_record(label: str, seed: int):
     step = int(FS_SIM_HZ / FS_HZ)
     a = scipy.signal.decimate(a400, step, axis=-1, zero_phase=True)
     c = scipy.signal.decimate(c400, step, axis=-1, zero_phase=True)
-    k = slice(int(CUT_S[0] * FS_HZ), int(CUT_S[1] * FS_HZ))
-    return a[:, k], c[:, k], truth.elevation_m[::step][k], road
+    r = truth.elevation_m[::step]
+    cuts = []
+    for j in range(CUTS):
+        k = slice(int((LEAD_S + j * CUT_S) * FS_HZ), int((LEAD_S + (j + 1) * CUT_S) * FS_HZ))
+        cuts.append((a[:, k], c[:, k], r[k]))
+    return cuts, road
 
 
 def region_errors(estimate_m, truth_m, speed_m_s, fs_hz=FS_HZ, edge_s=EDGE_S):
-    """Band error on the first ``edge_s``, the middle and the last ``edge_s`` seconds."""
+    """``||band(r_est - r)||^2`` and ``||band(r)||^2`` on the first, middle and last part."""
     v = abs(speed_m_s)
     band = (v / EVALUATION_BAND_M[1], v / EVALUATION_BAND_M[0])
     d = band_limit(np.asarray(estimate_m) - truth_m, fs_hz, band)
     r = band_limit(np.asarray(truth_m, dtype=float), fs_hz, band)
     k = int(round(edge_s * fs_hz))
     parts = (slice(0, k), slice(k, -k), slice(-k, None))
-    return tuple(float(np.linalg.norm(d[p]) / np.linalg.norm(r[p])) for p in parts)
+    return np.array([[np.sum(d[p] ** 2), np.sum(r[p] ** 2)] for p in parts])
 
 
-def estimates(label: str, seed: int) -> dict[str, tuple[float, float, float]]:
-    """First, middle, last band errors of the estimate, the Wiener bound and the smoother."""
+def estimates(label: str, seed: int) -> dict[str, np.ndarray]:
+    """Band errors (first 10 s, middle, last 10 s) of the estimate, Wiener bound and smoother.
+
+    Pooled over the cuts: ``sqrt(sum ||band(r_est - r)||^2 / sum ||band(r)||^2)``.
+    """
     car, _, v = CASES[label]
-    a, c, r, road = cut_record(label, seed)
-    n = a.shape[1]
+    cuts, road = cut_records(label, seed)
     exact = model_frf(car.matrices(), car.wheelbase_m)
-    sigma = (a - c).std(axis=1)
-    f = scipy.fft.rfftfreq(pad_length(n, FS_HZ), 1.0 / FS_HZ)[1:]
-    spectrum = process_spectrum(f, n, FS_HZ, road, v)
-    ours = estimate_profile(a, np.arange(n) / FS_HZ, v, exact, SENSORS).elevation_m
-    wiener = wiener_bound(a, sigma, spectrum, FS_HZ, v, exact, SENSORS)
-    rts = rts_rear_road(a, car, SENSORS, road, v, FS_HZ, sigma)
-    return {
-        "estimate": region_errors(ours, r, v),
-        "wiener": region_errors(wiener, r, v),
-        "rts": region_errors(rts, r, v),
-    }
+    sums = {name: np.zeros((3, 2)) for name in ("estimate", "wiener", "rts")}
+    for a, c, r in cuts:
+        n = a.shape[1]
+        sigma = (a - c).std(axis=1)
+        f = scipy.fft.rfftfreq(pad_length(n, FS_HZ), 1.0 / FS_HZ)[1:]
+        spectrum = process_spectrum(f, n, FS_HZ, road, v)
+        ours = estimate_profile(a, np.arange(n) / FS_HZ, v, exact, SENSORS).elevation_m
+        sums["estimate"] += region_errors(ours, r, v)
+        wiener = wiener_bound(a, sigma, spectrum, FS_HZ, v, exact, SENSORS)
+        sums["wiener"] += region_errors(wiener, r, v)
+        sums["rts"] += region_errors(rts_rear_road(a, car, SENSORS, road, v, FS_HZ, sigma), r, v)
+    return {name: np.sqrt(s[:, 0] / s[:, 1]) for name, s in sums.items()}
 
 
 def _row(name, value, baseline, goal):

@@ -3,7 +3,8 @@
 ``python benchmarks/run.py [name ...]`` runs the named ones (``simulate``,
 ``identify``, ``estimate``, ``cut``, ``online``, ``iri``, ``fullcar``,
 ``uncertainty``, ``survey``, ``calibrate_drive``, ``calibrate_sweep``,
-``calibrate_unseen``, ``bad_input``, ``phone``, ``calibrate_from_drives``) or all of them.
+``calibrate_unseen``, ``bad_input``, ``phone``, ``calibrate_from_drives``, ``ends``) or all
+of them.
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ ALL = (
     "bad_input",
     "phone",
     "calibrate_from_drives",
+    "ends",
 )
 
 

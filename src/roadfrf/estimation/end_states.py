@@ -162,7 +162,7 @@ def free_ends_wiener(
         return (_back(e) + prior * R).view(float)
 
     rhs = _back(_project(y_m_s2 * w)).view(float)
-    x0 = np.ascontiguousarray(start[active]).view(float)
+    x0 = np.ascontiguousarray(start[active], dtype=complex).view(float)
     pc = np.repeat(precond, 2)
     x, iterations, _ = _pcg(_normal, lambda r: pc * r, rhs, x0, FREE_ENDS_RTOL, FREE_ENDS_MAXITER)
     R1 = np.zeros(bins.size, dtype=complex)

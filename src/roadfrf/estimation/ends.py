@@ -6,8 +6,10 @@ while it still responds to road inside it, and a phone's or logger's
 channel carries an offset (gravity), a bias or a slow drift. This module
 finds the moving ends (:func:`moving_ends`), removes a polynomial drift
 (:func:`detrend`), and gives the tapers the kernel applies: at moving ends
-to the data it inverts (:func:`edge_taper`) and, longer, to the copy its
-noise and road spectrum come from (:func:`statistics_window`).
+to the data it inverts (:func:`edge_taper`; the offline Wiener estimate
+then solves for the car's state there instead,
+:mod:`roadfrf.estimation.end_states`) and, longer, to the copy its noise
+and road spectrum come from (:func:`statistics_window`).
 """
 
 from __future__ import annotations
@@ -47,9 +49,12 @@ EDGE_TAPER_S = 2.0
 #: An end counts as "moving" when the RMS of its first 0.25 s exceeds this
 #: fraction of the record's RMS (a car at rest shows sensor noise only).
 MOVING_RMS_FRACTION = 0.3
-#: Said when an estimate that tapers (a block, windows) tapered a moving end.
+#: Said when an estimate met a moving end: the offline Wiener estimate leaves
+#: the road beyond it free (:mod:`roadfrf.estimation.end_states`), the others
+#: (windows, Tikhonov, TSVD, two tracks) taper the channels there.
 TAPERED_WARNING = (
-    f"the record starts or ends in motion; its channels were tapered over {EDGE_TAPER_S:g} s there."
+    "the record starts or ends in motion; the car's state there was solved for with the road "
+    f"beyond the record left free (offline Wiener) or its channels tapered over {EDGE_TAPER_S:g} s."
 )
 
 
