@@ -3,7 +3,8 @@
 The free-ends solve is the Wiener filter when every sample is observed, the
 padding beside a moving end is what it leaves unobserved, and on a record
 cut from a drive its first and last 10 s are closer to the truth than the
-zero-padded, tapered inversion's, while its middle stays where it was.
+zero-padded, tapered inversion's, while its middle stays where it was, and
+so are a long record's ends solved alone.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import scipy.fft
+import scipy.signal
 from numpy.testing import assert_allclose, assert_array_equal
 
 import roadfrf.estimation.end_states as end_states
@@ -39,7 +41,7 @@ def test_with_every_sample_observed_it_is_the_wiener_filter():
     z, g, _ = weighted_least_squares(scipy.fft.rfft(y, axis=-1)[:, bins], H1, sigma)
     expected = wiener_filter(z, g, psd, n)
     mask = np.ones(n_fft, dtype=bool)
-    R, _ = free_ends_wiener(y, H1, bins, psd, sigma, n, mask, np.zeros(bins.size), degree=-1)
+    R, _ = free_ends_wiener(y, H1, bins, psd, sigma, n, mask, np.zeros(bins.size))
     assert_allclose(R, expected, rtol=1e-5, atol=1e-8 * np.abs(expected).max())
 
 
@@ -58,6 +60,7 @@ def test_a_record_at_rest_at_both_ends_keeps_its_estimate():
     R1 = np.ones(4, dtype=complex)
     out, iterations = free_ends_track(
         np.zeros((1, 50)),
+        FS,
         64,
         np.arange(1, 5),
         np.ones((1, 4)),
@@ -71,12 +74,12 @@ def test_a_record_at_rest_at_both_ends_keeps_its_estimate():
 
 @pytest.fixture(scope="module")
 def cut():
-    """A 100 s record at 100 Hz cut out of a 1300 m drive (moving at both ends)."""
+    """A 200 s record at 100 Hz (simulated at 400 Hz, decimated) cut out of a 2300 m drive."""
     car = HalfCar.paper()
-    drive = road_drive(car, "B", 1300.0, road_seed=31, seed=32, noise=0.05, fs_hz=FS)
-    k = slice(int(15 * FS), int(115 * FS))
-    accel = drive.recording.matrix(SENSORS)[:, k]
-    return car, accel, drive.truth.elevation_m[k]
+    drive = road_drive(car, "B", 2300.0, road_seed=31, seed=32, noise=0.05)
+    accel = scipy.signal.decimate(drive.recording.matrix(SENSORS), 4, axis=-1, zero_phase=True)
+    k = slice(int(15 * FS), int(215 * FS))
+    return car, accel[:, k], drive.truth.elevation_m[::4][k]
 
 
 def _parts(estimate_m, truth_m, edge_s=10.0):
@@ -100,3 +103,17 @@ def test_a_cut_records_ends_are_closer_to_the_truth_and_its_middle_stays(cut, mo
     padded = _parts(estimate_profile(accel, t, SPEED, exact, SENSORS).elevation_m, truth)
     assert free[0] < padded[0] and free[2] < padded[2]
     assert free[1] <= 1.02 * padded[1]
+
+
+def test_a_long_records_ends_solved_alone_beat_the_padded_inversion(cut, monkeypatch):
+    car, accel, truth = cut
+    exact = model_frf(car.matrices(), car.wheelbase_m)
+    t = np.arange(accel.shape[1]) / FS
+    whole = _parts(estimate_profile(accel, t, SPEED, exact, SENSORS).elevation_m, truth)
+    monkeypatch.setattr(end_states, "LOCAL_MIN_S", 150.0)  # the 200 s record counts as long
+    alone = _parts(estimate_profile(accel, t, SPEED, exact, SENSORS).elevation_m, truth)
+    monkeypatch.setattr(end_states, "FREE_ENDS_MAXITER", 0)
+    padded = _parts(estimate_profile(accel, t, SPEED, exact, SENSORS).elevation_m, truth)
+    assert alone[0] < padded[0] and alone[2] < padded[2]
+    assert alone[1] <= padded[1]  # the middle: no worse than before
+    assert whole[0] <= alone[0] and whole[2] <= alone[2]  # what the middle tells an end

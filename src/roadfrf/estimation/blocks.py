@@ -447,6 +447,7 @@ def invert_block(
         if sp.long_waves and regularization == "wiener":  # a whole record, moving at an end
             R1b, _ = free_ends_track(
                 accel,
+                fs_hz,
                 sp.n_fft,
                 cols,
                 sp.H1[:, sp.inband],

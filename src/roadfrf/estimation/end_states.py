@@ -42,6 +42,8 @@ from .online.design import _pcg
 __all__ = [
     "FREE_ENDS_RTOL",
     "FREE_ENDS_MAXITER",
+    "LOCAL_MIN_S",
+    "LOCAL_END_S",
     "observed_mask",
     "free_ends_wiener",
     "free_ends_track",
@@ -51,6 +53,14 @@ __all__ = [
 FREE_ENDS_RTOL = 1e-6
 #: Most conjugate-gradient iterations (each two FFTs per channel).
 FREE_ENDS_MAXITER = 400
+#: Records at least this long (s) are solved on their ends alone (``_local_ends``):
+#: the whole record's solve costs some 100 FFTs of it. Alone, an end loses what
+#: the record's middle tells of it through the road spectrum's long
+#: correlations (a 200 s cut, class B, 10 m/s, 100 Hz: band error of the first
+#: 10 s 0.044 against 0.035 solved whole, 0.23 zero-padded).
+LOCAL_MIN_S = 600.0
+#: How much of each end (s) the local solve holds; its outer half is used.
+LOCAL_END_S = 40.0
 
 
 def observed_mask(n_samples: int, n_fft: int, ends: tuple[bool, bool]) -> np.ndarray:
@@ -94,7 +104,7 @@ def free_ends_wiener(
     n_samples: int,
     observed: np.ndarray,
     start: np.ndarray,
-    degree: int = DETREND_DEGREE,
+    nuisance: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int]:
     """The Wiener estimate of the track with unobserved samples left free (see the module).
 
@@ -118,11 +128,11 @@ def free_ends_wiener(
         ``m_t`` (:func:`observed_mask`).
     start : ndarray, shape (nb,), complex
         First guess: the Wiener filter of the zero-padded record.
-    degree : int
-        The polynomial in time removed from the record
-        (:func:`roadfrf.estimation.ends.detrend`) is a nuisance solved with
-        the road: the residual on the record is projected off the Legendre
-        polynomials up to ``degree`` (negative: none).
+    nuisance : ndarray, shape (d, n_fft), optional
+        Rows of a nuisance solved with the road, zero off the record: the
+        polynomial in time the record was detrended by
+        (:func:`roadfrf.estimation.ends.detrend`); the weighted residual is
+        projected off them. None: no nuisance.
 
     Returns
     -------
@@ -139,15 +149,15 @@ def free_ends_wiener(
     w = observed[None, :] / np.asarray(noise_std_m_s2, dtype=float)[:, None] ** 2
     prior = n_samples / road_psd[active]
     g = np.sum(np.abs(H) ** 2 / np.asarray(noise_std_m_s2, dtype=float)[:, None] ** 2, axis=0)
-    precond = 1.0 / (g + prior)
+    precond = 1.0 / (g * np.mean(observed) + prior)  # the diagonal of the normal operator
     X = np.zeros((q, nf), dtype=complex)
-    V = _legendre_rows(n_samples, degree) if degree >= 0 else np.zeros((0, n_samples))
-    gram_inv = np.linalg.inv(V @ V.T) if degree >= 0 else np.zeros((0, 0))
+    V = np.zeros((0, n_fft)) if nuisance is None else np.asarray(nuisance, dtype=float)
+    gram_inv = np.linalg.inv(V @ V.T) if V.shape[0] else np.zeros((0, 0))
 
     def _project(e: np.ndarray) -> np.ndarray:
-        """The record's part of ``e`` less its least-squares polynomial, in place."""
-        rec = e[:, :n_samples]
-        rec -= ((rec @ V.T) @ gram_inv) @ V
+        """``e`` less its least-squares fit by the nuisance rows, in place."""
+        if V.shape[0]:
+            e -= ((e @ V.T) @ gram_inv) @ V
         return e
 
     def _back(e: np.ndarray) -> np.ndarray:
@@ -172,6 +182,7 @@ def free_ends_wiener(
 
 def free_ends_track(
     accel: np.ndarray,
+    fs_hz: float,
     n_fft: int,
     bins: np.ndarray,
     H1: np.ndarray,
@@ -182,14 +193,19 @@ def free_ends_track(
 ) -> tuple[np.ndarray, int]:
     """A record's Wiener track estimate with the road beyond its moving ends left free.
 
-    The record detrended (:func:`roadfrf.estimation.ends.detrend`), not
-    tapered, zero-padded to ``n_fft``, and :func:`free_ends_wiener` with
-    :func:`observed_mask` of ``ends``, started from ``R1``.
+    The record detrended (:func:`roadfrf.estimation.ends.detrend`, its
+    polynomial the nuisance), not tapered, zero-padded to ``n_fft``, and
+    :func:`free_ends_wiener` with :func:`observed_mask` of ``ends``, started
+    from ``R1``. A record longer than ``LOCAL_MIN_S`` is solved on its ends
+    alone (:func:`_local_ends`): what the free ends change lies within
+    seconds of them.
 
     Parameters
     ----------
     accel : ndarray, shape (q, n)
         Accelerations (m/s^2).
+    fs_hz : float
+        Sampling rate (Hz).
     n_fft : int
         Padded length of the inversion.
     bins : ndarray of int, shape (nb,)
@@ -217,7 +233,71 @@ def free_ends_track(
     if not (any(ends) and np.all(sigma > np.finfo(float).tiny)):  # nothing free, or no noise
         return R1, 0
     q, n = accel.shape
+    y = detrend(accel)
+    local = _local_ends(y, fs_hz, n_fft, bins, H1, R1, road_psd, sigma, ends)
+    if local is not None:
+        return local
+    V = _legendre_rows(n, DETREND_DEGREE)
     padded = np.zeros((q, n_fft))
-    detrend(accel, out=padded[:, :n])
+    padded[:, :n] = y
+    nuisance = np.zeros((V.shape[0], n_fft))
+    nuisance[:, :n] = V
     mask = observed_mask(n, n_fft, ends)
-    return free_ends_wiener(padded, H1, bins, road_psd, sigma, n, mask, R1)
+    return free_ends_wiener(padded, H1, bins, road_psd, sigma, n, mask, R1, nuisance)
+
+
+def _local_ends(y, fs_hz, n_fft, bins, H1, R1, road_psd, sigma, ends):
+    """The free-ends solve of a long record on a shorter circle holding its ends; or None.
+
+    The circle of ``n_fft / m`` samples (``m`` the largest divisor of
+    ``n_fft`` that leaves room; its bins are every ``m``-th of the record's,
+    so the FRF and road spectrum are the record's own) holds the first and
+    last ``LOCAL_END_S`` of the record, an unobserved gap between them (the
+    middle) and the padding as :func:`observed_mask`. Its estimate replaces
+    the record's over the outer half of each end and in the padding, with a
+    half-cosine over the next quarter: ``r = r_0 + w (r_ends - r_0)``. The
+    polynomial the record was detrended by is held, not solved again: the
+    long middle fixes it, and the two ends alone would trade it for long
+    waves.
+    """
+    q, n = y.shape
+    e = int(round(LOCAL_END_S * fs_hz))
+    gap = int(round(10.0 * fs_hz))
+    if n < LOCAL_MIN_S * fs_hz:
+        return None
+    need = 2 * e + 2 * gap
+    m = max((k for k in range(1, n_fft // need + 1) if n_fft % k == 0), default=1)
+    n_red = n_fft // m
+    keep = bins % m == 0
+    if m < 2 or not np.any(keep):
+        return None
+    n_r = n_red - (n_red - 2 * e) // 2  # first segment, gap, last segment; then the padding
+    pad = n_red - n_r
+    if pad > n_fft - n:  # the record's own padding is shorter: no room to place it
+        return None
+    y_red = np.zeros((q, n_red))
+    y_red[:, :e] = y[:, :e]
+    y_red[:, n_r - e : n_r] = y[:, n - e :]
+    mask = observed_mask(n_r, n_red, ends)
+    mask[e : n_r - e] = False
+    R_red, iterations = free_ends_wiener(
+        y_red, H1[:, keep], bins[keep] // m, road_psd[keep], sigma, n, mask, R1[keep]
+    )
+    full = np.zeros(n_fft // 2 + 1, dtype=complex)
+    full[bins] = R1
+    r0 = scipy.fft.irfft(full, n=n_fft)
+    small = np.zeros(n_red // 2 + 1, dtype=complex)
+    small[bins[keep] // m] = R_red
+    r_ends = scipy.fft.irfft(small, n=n_red)
+    half, fade = e // 2, e // 4
+    ramp = 0.5 * (1 + np.cos(np.pi * (np.arange(fade) + 0.5) / fade))  # 1 -> 0
+    w = np.concatenate([np.ones(half), ramp, np.zeros(e - half - fade)])
+    tail = pad // 2  # the padding after the end, then the one before the start
+    r = r0.copy()
+    if ends[0]:
+        r[:e] += w * (r_ends[:e] - r0[:e])
+        r[n_fft - (pad - tail) :] = r_ends[n_red - (pad - tail) :]
+    if ends[1]:
+        r[n - e : n] += w[::-1] * (r_ends[n_r - e : n_r] - r0[n - e : n])
+        r[n : n + tail] = r_ends[n_r : n_r + tail]
+    return scipy.fft.rfft(r)[bins], iterations
