@@ -272,11 +272,13 @@ def test_profile_1_matches_reference_implementation():
 
 def test_spacing_independence():
     # A smooth road (wavelengths 1-100 m) sampled at 0.05, 0.1 and 0.25 m.
-    # Measured against the 0.05 m value: +0.44 % at 0.1 m and -1.65 % at
-    # 0.25 m (seeds 1-3: up to +0.47 % and -1.80 %). The moving average is
-    # 0.25 m, 0.2 m and none (the 0.25 m step itself), and at 0.25 m the
+    # Measured against the 0.05 m value: -0.98 % at 0.1 m and -1.65 % at
+    # 0.25 m (seeds 2-3: -1.02 %, -1.07 % and -1.80 %, -1.76 %). The moving
+    # average is 0.25 m, 0.3 m (NINT(2.5) = 3 samples, the standard
+    # program's rule) and none (the 0.25 m step itself), and at 0.25 m the
     # linear interpolation between samples damps the 1-2 m waves, so the car
-    # sees the short waves a little differently. Tolerances: 1 % and 2 %.
+    # sees the short waves a little differently. Tolerances: 1 % and 2 %
+    # for seed 1.
     road = smooth_road(1, 1.0)
     value = {}
     for dx in (0.05, 0.1, 0.25):

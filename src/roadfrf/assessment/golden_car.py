@@ -29,8 +29,8 @@ for any spacing. The rectified slope of sample ``i`` is
 (m/km, equal to mm/m).
 
 Before the quarter car, the profile is smoothed with a moving average of
-250 mm (the tyre footprint; ``0.25 / dx`` samples, so none from about 0.17 m
-spacing up, as in Sayers' program), and the car starts with both masses on
+250 mm (the tyre footprint; ``k = max(1, NINT(0.25 / dx))`` samples, so none
+from 1/6 m spacing up, as in Sayers' program), and the car starts with both masses on
 the profile, moving with the slope of its first 11 m, ``Z0 = [s0, 0, s0, 0]``
 with ``s0 = (y(11 m) - y(0)) / 11 m``, as the standard prescribes; a profile
 shorter than 11 m starts with the slope over what exists,
@@ -188,15 +188,20 @@ def transition_matrices(spacing_m: float) -> tuple[np.ndarray, np.ndarray]:
     return E[:4, :4].copy(), E[:4, 4].copy()
 
 
-def _smoothing_count(spacing_m: float) -> int:
-    """Samples in the 250 mm moving average: ``0.25 / dx`` to the nearest integer.
+def _smoothing_count(spacing_m: float, smooth_250mm: bool = True) -> int:
+    """Samples in the 250 mm moving average: ``k = max(1, NINT(0.25 / dx))``.
 
-    As ``NINT(0.25 / DX)`` in Sayers' program, at least 1 (no smoothing, the
-    case for every spacing above 0.167 m). Halves round down, which is what
-    double-precision ``NINT`` does at 0.1 m (0.25 / 0.1 falls just below 2.5)
-    and keeps the base at or under 0.25 m there: 0.05 m -> 5, 0.1 m -> 2.
+    The rule of the standard's program (ASTM E1926; Sayers 1995:
+    ``IBASE = MAX(1, NINT(BASE / DX))`` with ``BASE = 0.25``): the nearest
+    integer, halves rounded up as Fortran's ``NINT`` rounds them, so 0.025 m
+    -> 10, 0.05 m -> 5, 0.1 m -> 3 (0.25 / 0.1 is exactly 2.5 in single and
+    in double precision), 0.125 m -> 2 and none (1) from 1/6 m up. A spacing
+    within 1e-9 of giving a half counts as the half. ``smooth_250mm=False``
+    gives 1: the raw profile.
     """
-    return max(1, int(np.ceil(TYRE_BASE_M / spacing_m - 0.5 - 1e-9)))
+    if not smooth_250mm:
+        return 1
+    return max(1, int(np.floor(TYRE_BASE_M / spacing_m + 0.5 + 1e-9)))
 
 
 def _as_profile(name: str, values) -> np.ndarray:
@@ -290,7 +295,7 @@ def _modes(dx: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     return m, V, q, g
 
 
-def _rectified_slopes(Y: np.ndarray, dx: float) -> np.ndarray:
+def _rectified_slopes(Y: np.ndarray, dx: float, smooth_250mm: bool = True) -> np.ndarray:
     """:func:`_rectified_slope` of several uniform profiles at once, rows of ``Y`` (m, n).
 
     The same recursion, the moving average by cumulative sums and the four
@@ -299,7 +304,7 @@ def _rectified_slopes(Y: np.ndarray, dx: float) -> np.ndarray:
     :func:`roadfrf.assessment.roughness._batch_segment_iri` does): its complex
     temporaries then stay in the processor's cache.
     """
-    k = _smoothing_count(dx)
+    k = _smoothing_count(dx, smooth_250mm)
     Y0 = Y - Y[:, :1]
     if k > 1:
         c = np.concatenate([np.zeros((Y.shape[0], 1)), np.cumsum(Y0, axis=1)], axis=1)
@@ -327,9 +332,9 @@ def _rectified_slopes(Y: np.ndarray, dx: float) -> np.ndarray:
 BLOCK_ELEMENTS = 2**16
 
 
-def _rectified_slope(y: np.ndarray, dx: float) -> tuple[np.ndarray, int]:
+def _rectified_slope(y: np.ndarray, dx: float, smooth_250mm: bool = True) -> tuple[np.ndarray, int]:
     """Kernel: checked uniform profile -> rectified slope per step, and the smoothing count."""
-    k = _smoothing_count(dx)
+    k = _smoothing_count(dx, smooth_250mm)
     # 250 mm moving average; subtracting y[0] first keeps absolute elevations
     # (hundreds of metres) from eating the digits of millimetre roughness.
     ys = np.convolve(y - y[0], np.full(k, 1.0 / k), mode="valid")
@@ -349,12 +354,12 @@ def _check_length(span_m: float) -> None:
         )
 
 
-def rectified_slope(elevation_m, spacing_m: float) -> np.ndarray:
+def rectified_slope(elevation_m, spacing_m: float, *, smooth_250mm: bool = True) -> np.ndarray:
     """Rectified suspension slope of the golden car over a uniform profile.
 
     The profile is smoothed by a moving average of ``k`` samples, ``0.25 /
-    spacing_m`` to the nearest integer with halves rounded down and at least
-    1 (so 5 at 0.05 m, 2 at 0.1 m, none from 1/6 m up), the car is initialised
+    spacing_m`` to the nearest integer with halves rounded up and at least
+    1 (so 5 at 0.05 m, 3 at 0.1 m, none from 1/6 m up), the car is initialised
     with the slope of the first 11 m of the smoothed profile,
     ``Z0 = [s0, 0, s0, 0]``, and stepped exactly with
     ``Z_{i+1} = ST Z_i + PR (y_{i+1} - y_i) / dx`` (see
@@ -368,6 +373,9 @@ def rectified_slope(elevation_m, spacing_m: float) -> np.ndarray:
         the whole profile.
     spacing_m : float
         Sample spacing (m), > 0.
+    smooth_250mm : bool, keyword-only
+        The 250 mm moving average of ASTM E1926 (default); ``False`` runs
+        the car over the raw profile (``k = 1``).
 
     Returns
     -------
@@ -378,7 +386,7 @@ def rectified_slope(elevation_m, spacing_m: float) -> np.ndarray:
     y = _as_profile("elevation_m", elevation_m)
     dx = _check_spacing(spacing_m)
     _check_length((y.size - 1) * dx)
-    return _rectified_slope(y, dx)[0]
+    return _rectified_slope(y, dx, bool(smooth_250mm))[0]
 
 
 #: Largest decay (nepers) of a mode within one block of the irregular-step
@@ -423,7 +431,9 @@ def _box_smoothed(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return (c[hi] - c[lo]) / (hi - lo)
 
 
-def _rectified_slope_irregular(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+def _rectified_slope_irregular(
+    x: np.ndarray, y: np.ndarray, smooth_250mm: bool = True
+) -> np.ndarray:
     """Kernel: checked ascending profile at any spacing -> rectified slope after each step.
 
     Each step ``dx_i`` is the exact transition of the golden car for a slope
@@ -434,7 +444,8 @@ def _rectified_slope_irregular(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     first ``min(11 m, length)``, interpolated linearly.
     """
     step = np.diff(x)
-    ys = _box_smoothed(x, y) if _smoothing_count(float(np.median(step))) > 1 else y - y[0]
+    smooth = _smoothing_count(float(np.median(step)), smooth_250mm) > 1
+    ys = _box_smoothed(x, y) if smooth else y - y[0]
     init_m = min(INIT_LENGTH_M, float(x[-1] - x[0]))
     s0 = (np.interp(x[0] + init_m, x, ys) - ys[0]) / init_m
     z0 = np.array([s0, 0.0, s0, 0.0])
@@ -454,7 +465,7 @@ def _rectified_slope_irregular(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.abs(rel.real)
 
 
-def rectified_slope_irregular(distance_m, elevation_m) -> np.ndarray:
+def rectified_slope_irregular(distance_m, elevation_m, *, smooth_250mm: bool = True) -> np.ndarray:
     """Rectified suspension slope of the golden car over a profile at any spacing.
 
     Each step between samples is integrated exactly for the profile linear
@@ -472,6 +483,9 @@ def rectified_slope_irregular(distance_m, elevation_m) -> np.ndarray:
         :data:`MIN_LENGTH_M`.
     elevation_m : array_like, shape (n,)
         Elevation (m).
+    smooth_250mm : bool, keyword-only
+        Average over the 250 mm tyre base below 1/6 m median step (ASTM
+        E1926, default); ``False`` runs the car over the raw profile.
 
     Returns
     -------
@@ -488,4 +502,4 @@ def rectified_slope_irregular(distance_m, elevation_m) -> np.ndarray:
             parameter="distance_m",
         )
     _check_length(float(x[-1] - x[0]))
-    return _rectified_slope_irregular(x, y)
+    return _rectified_slope_irregular(x, y, bool(smooth_250mm))

@@ -88,6 +88,7 @@ def report(
     level: float = DEFAULT_LEVEL,
     seed=0,
     iso_classes: bool = True,
+    smooth_250mm: bool = True,
 ):
     """The IRI report of an estimated profile, as ``roadfrf estimate --report`` writes it.
 
@@ -120,6 +121,10 @@ def report(
     iso_classes : bool
         Fit each segment's ISO 8608 class, over the waves the profile holds
         (its estimate's band, ``Diagnostics.band_m``; 0.7-50 m otherwise).
+    smooth_250mm : bool
+        ASTM E1926's 250 mm moving average before the quarter car (default);
+        ``False`` rates the raw profile, without intervals (they are drawn
+        by the standard's rule).
 
     Returns
     -------
@@ -144,7 +149,13 @@ def report(
         )
     if intervals and profile.posterior is not None:
         check_draws(n_draws)  # before any work, for one path or two
-    options = dict(segment_m=segment_m, last_segment=last_segment)
+        if not smooth_250mm:
+            raise InputError(
+                "smooth_250mm=False with intervals: the intervals are drawn by ASTM E1926's "
+                "250 mm rule; intervals=False is required to rate the raw profile.",
+                parameter="smooth_250mm",
+            )
+    options = dict(segment_m=segment_m, last_segment=last_segment, smooth_250mm=smooth_250mm)
     if profile.is_two_track:
         table = iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m, **options)
     else:
@@ -177,6 +188,7 @@ def iri(
     last_segment: LastSegment = "merge",
     iso_classes: bool = True,
     max_iri_m_km: float | None = roughness.MAX_IRI_M_KM,
+    smooth_250mm: bool = True,
 ):
     """IRI of a profile in segments (ASTM E1926), of arrays or of a :class:`Profile`.
 
@@ -203,6 +215,11 @@ def iri(
     max_iri_m_km : float or None, keyword-only
         Arrays whose IRI exceeds it are refused as elevations in centimetres;
         ``None`` rates any (:func:`roadfrf.assessment.roughness.iri`).
+    smooth_250mm : bool, keyword-only
+        ASTM E1926's 250 mm moving average (the tyre's footprint) before the
+        quarter car when the spacing is below 1/6 m (``max(1, NINT(0.25 /
+        dx))`` samples, the standard's program's rule), the default;
+        ``False`` rates the raw profile.
 
     Returns
     -------
@@ -217,7 +234,12 @@ def iri(
     >>> len(report), round(float(report.overall_iri_m_km), 2)
     (2, 0.8)
     """
-    options = dict(segment_m=segment_m, last_segment=last_segment, iso_classes=iso_classes)
+    options = dict(
+        segment_m=segment_m,
+        last_segment=last_segment,
+        iso_classes=iso_classes,
+        smooth_250mm=bool(smooth_250mm),
+    )
     if isinstance(distance_m, Profile):
         if elevation_m is not None:
             raise InputError(

@@ -81,7 +81,7 @@ _FHWA_POOR_ABOVE_M_KM = 170.0 * _M_KM_PER_IN_MI  # 2.6831 m/km
 NO_DATA = "no data"
 
 
-def iri_overall(distance_m, elevation_m) -> float:
+def iri_overall(distance_m, elevation_m, *, smooth_250mm: bool = True) -> float:
     """IRI of a whole profile (m/km).
 
     Parameters
@@ -89,6 +89,9 @@ def iri_overall(distance_m, elevation_m) -> float:
     distance_m, elevation_m : array_like, shape (n,)
         Distance along the road and elevation (m); see :func:`iri` for
         ordering, irregular spacing and gaps.
+    smooth_250mm : bool, keyword-only
+        The 250 mm moving average below 1/6 m spacing (ASTM E1926, default);
+        ``False`` rates the raw profile.
 
     Returns
     -------
@@ -98,7 +101,8 @@ def iri_overall(distance_m, elevation_m) -> float:
     """
     x, y = _checked(distance_m, elevation_m)
     pieces, _, _ = _usable_stretches(x, y)
-    steps = [_steps(xs, ys, step_m) for xs, ys, step_m, _, _ in pieces]
+    smooth = bool(smooth_250mm)
+    steps = [_steps(xs, ys, step_m, smooth) for xs, ys, step_m, _, _ in pieces]
     total = sum(float(np.sum(rs * width)) for rs, _, width in steps)
     return float(1000.0 * total / sum(float(np.sum(width)) for _, _, width in steps))
 
@@ -170,14 +174,14 @@ def _iso_classes(x, y, start_m, end_m, band) -> tuple[tuple[str, ...], np.ndarra
     return tuple(letters), np.array(gd)
 
 
-def _steps(xs: np.ndarray, ys: np.ndarray, step_m: float | None):
+def _steps(xs: np.ndarray, ys: np.ndarray, step_m: float | None, smooth_250mm: bool = True):
     """Rectified slope, midpoint (m) and length (m) of each step of one stretch."""
     if step_m is not None:  # uniform: Sayers' recursion, k-sample moving average
-        rs, k = _rectified_slope(ys, step_m)
+        rs, k = _rectified_slope(ys, step_m, smooth_250mm)
         # Step i runs between smoothed samples i and i + 1, centred at x0 + (i + k/2) dx.
         mid = xs[0] + (np.arange(rs.size) + 0.5 * k) * step_m
         return rs, mid, np.full(rs.size, step_m)
-    rs = _rectified_slope_irregular(xs, ys)  # each actual step, exactly
+    rs = _rectified_slope_irregular(xs, ys, smooth_250mm)  # each actual step, exactly
     return rs, 0.5 * (xs[1:] + xs[:-1]), np.diff(xs)
 
 
@@ -217,7 +221,12 @@ def _assign(mid: np.ndarray, x0: float, span: float, seg: float, last_segment: s
 
 
 def _batch_segment_iri(
-    xs: np.ndarray, Y: np.ndarray, step_m: float, seg: float, last_segment: str
+    xs: np.ndarray,
+    Y: np.ndarray,
+    step_m: float,
+    seg: float,
+    last_segment: str,
+    smooth_250mm: bool = True,
 ) -> np.ndarray:
     """IRI per segment (m/km) of several profiles on one uniform stretch, rows of ``Y``.
 
@@ -227,7 +236,7 @@ def _batch_segment_iri(
     cache, and each segment's IRI ``1000 sum_{i in segment} rs_i / count`` by sums
     over its consecutive steps.
     """
-    k = _smoothing_count(step_m)
+    k = _smoothing_count(step_m, smooth_250mm)
     n_steps = Y.shape[1] - k  # the smoothed profile's n - k + 1 samples, one step fewer
     mid = xs[0] + (np.arange(n_steps) + 0.5 * k) * step_m
     inside, index, n_segment, count, _ = _assign(
@@ -237,7 +246,7 @@ def _batch_segment_iri(
     out = np.empty((Y.shape[0], n_segment))
     rows = max(1, BLOCK_ELEMENTS // max(n_steps, 1))
     for first in range(0, Y.shape[0], rows):  # blocks of profiles, not samples
-        rs = _rectified_slopes(Y[first : first + rows], step_m)
+        rs = _rectified_slopes(Y[first : first + rows], step_m, smooth_250mm)
         out[first : first + rows] = np.add.reduceat(rs[:, inside], starts, axis=1)
     return 1000.0 * out / count
 
@@ -250,9 +259,10 @@ def _segments(
     last_segment: str,
     iso_classes: bool = True,
     iso_band: tuple[float, float] = ISO_BAND_CYCLES_M,
+    smooth_250mm: bool = True,
 ) -> dict:
     """IRI per nominal segment of one stretch (see :func:`iri`)."""
-    rs, mid, width = _steps(xs, ys, step_m)
+    rs, mid, width = _steps(xs, ys, step_m, smooth_250mm)
     span = float(xs[-1] - xs[0])
     inside, index, n_segment, count, dropped = _assign(mid, xs[0], span, seg, last_segment)
     weighted = rs[inside] * width[inside]
@@ -309,6 +319,7 @@ def iri(
     iso_classes: bool = True,
     iso_band_cycles_m: tuple[float, float] = ISO_BAND_CYCLES_M,
     max_iri_m_km: float | None = MAX_IRI_M_KM,
+    smooth_250mm: bool = True,
 ) -> IRIReport:
     """IRI of a profile in segments, with ISO 8608 class and ride quality.
 
@@ -335,10 +346,11 @@ def iri(
         decreasing (a record made in reverse, which is then reversed so the
         car drives in ascending distance); the median step at most
         :data:`MAX_SPACING_M`. Steps equal within 0.01 % are taken as
-        uniform (Sayers' recursion with a ``round(0.25 / dx)``-sample moving
-        average); otherwise the golden car is stepped exactly through each
-        actual step, after averaging the samples within 0.125 m of each
-        sample when the median step is below 1/6 m.
+        uniform (Sayers' recursion with a ``max(1, NINT(0.25 / dx))``-sample
+        moving average, the rule of the standard's program: 10 samples at
+        25 mm, 5 at 50 mm, 3 at 100 mm); otherwise the golden car is stepped
+        exactly through each actual step, after averaging the samples within
+        0.125 m of each sample when the median step is below 1/6 m.
     elevation_m : array_like, shape (n,)
         Elevation (m), finite; its RMS slope below :data:`MAX_RMS_SLOPE`
         (elevations in millimetres are refused). The profile must span at
@@ -371,6 +383,11 @@ def iri(
         (:data:`MAX_IRI_M_KM`: no road a car drives is rougher); ``None``
         rates any profile, such as a simulated road of ISO 8608's roughest
         classes (F to H).
+    smooth_250mm : bool, keyword-only
+        ASTM E1926's 250 mm moving average (the tyre's footprint) of a
+        profile sampled more finely than 1/6 m, before the quarter car
+        (default); ``False`` runs the car over the raw profile, as some
+        older programs do (ProVAL's and the standard's program smooth).
 
     Returns
     -------
@@ -411,7 +428,11 @@ def iri(
     for xs, ys, step_m, first, last in pieces:
         if first > position:  # a gap (and any stretch too short) before this stretch
             rows.append(_no_data(position, first))
-        rows.append(_segments(xs, ys, step_m, seg, last_segment, bool(iso_classes), band))
+        rows.append(
+            _segments(
+                xs, ys, step_m, seg, last_segment, bool(iso_classes), band, bool(smooth_250mm)
+            )
+        )
         position = last
     if x[-1] > position:
         rows.append(_no_data(position, x[-1]))

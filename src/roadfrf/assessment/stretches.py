@@ -26,6 +26,7 @@ def stretch_iri(
     last_segment: str = "merge",
     iso_classes: bool = True,
     iso_band_cycles_m: tuple[float, float] = ISO_BAND_CYCLES_M,
+    smooth_250mm: bool = True,
 ):
     """IRI per segment within each stretch of a profile with NaN between stretches.
 
@@ -51,6 +52,9 @@ def stretch_iri(
     iso_band_cycles_m : (float, float)
         Band (cycles/m) the class is fitted over, as in
         :func:`roadfrf.assessment.roughness.iri`.
+    smooth_250mm : bool
+        The 250 mm moving average of ASTM E1926 before the quarter car, as
+        in :func:`roadfrf.assessment.roughness.iri`.
 
     Returns
     -------
@@ -76,6 +80,7 @@ def stretch_iri(
             last_segment=last_segment,
             iso_classes=iso_classes,
             iso_band_cycles_m=iso_band_cycles_m,
+            smooth_250mm=smooth_250mm,
         )
     rows, reports, warnings = [], [], []  # rows: (start_m, end_m, iri_m_km, class, gd_n0_m3)
 
@@ -91,6 +96,7 @@ def stretch_iri(
             last_segment=last_segment,
             iso_classes=iso_classes,
             iso_band_cycles_m=iso_band_cycles_m,
+            smooth_250mm=smooth_250mm,
         )
         first, last = float(min(d[sl][0], d[sl][-1])), float(max(d[sl][0], d[sl][-1]))
         if first > position:

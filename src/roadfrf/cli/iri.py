@@ -58,7 +58,13 @@ def run_iri(args) -> int:
         )
         distance, elevation = distance[known], elevation[known]
     try:
-        table = iri(distance, elevation, segment_m=args.segment, last_segment=args.last_segment)
+        table = iri(
+            distance,
+            elevation,
+            segment_m=args.segment,
+            last_segment=args.last_segment,
+            smooth_250mm=getattr(args, "smooth_250mm", True),
+        )
     except InputError as exc:
         raise InputError(f"{args.profile}: {lower_first(str(exc))}") from None
     for warning in table.warnings:
@@ -82,7 +88,12 @@ def _iri_wheel_paths(args, out, distance, left, right) -> int:
 
     try:
         table = iri_wheel_paths(
-            distance, left, right, segment_m=args.segment, last_segment=args.last_segment
+            distance,
+            left,
+            right,
+            segment_m=args.segment,
+            last_segment=args.last_segment,
+            smooth_250mm=getattr(args, "smooth_250mm", True),
         )
     except InputError as exc:
         raise InputError(f"{args.profile}: {lower_first(str(exc))}") from None

@@ -419,6 +419,13 @@ def _add_analysis_commands(sub) -> None:
         default="merge",
         help=_LAST_SEGMENT_HELP,
     )
+    iri.add_argument(
+        "--no-smooth-250mm",
+        dest="smooth_250mm",
+        action="store_false",
+        help="rate the raw profile: no 250 mm moving average (ASTM E1926's tyre footprint, "
+        "max(1, NINT(0.25 / dx)) samples below 1/6 m spacing; on by default)",
+    )
     iri.add_argument("--out", required=True, help="IRI CSV to write")
     iri.set_defaults(run=_later(".iri", "run_iri"))
 

@@ -30,7 +30,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..assessment.golden_car import INIT_LENGTH_M, rectified_slope, transition_matrices
+from ..assessment.golden_car import (
+    INIT_LENGTH_M,
+    _smoothing_count,
+    rectified_slope,
+    transition_matrices,
+)
 from ..errors import InputError
 from .align import GRID_STEP_M
 
@@ -184,7 +189,7 @@ def iri_filtered(first: int, elevation_m: np.ndarray) -> tuple[int, np.ndarray]:
         The filtered profile (m/m), NaN outside the stretches.
     """
     dx = GRID_STEP_M
-    k_base = max(1, int(np.ceil(0.25 / dx - 0.5 - 1e-9)))
+    k_base = _smoothing_count(dx)
     out = np.full(elevation_m.size, np.nan)
     for lo, hi in _runs(np.isfinite(elevation_m)):
         if (hi - lo - 1) * dx < INIT_LENGTH_M:
