@@ -2,9 +2,13 @@
 
 A track is a CSV (a time column as in :mod:`roadfrf.field.rawlog`, ``lat`` or
 ``latitude``, ``lon``, ``lng`` or ``longitude``, optionally ``speed`` or
-``velocity`` and ``accuracy``) or a GPX file (read with gpxpy; its
-``<speed>`` or an extension's speed when present). Its times must be on the
-accelerometer's clock.
+``velocity`` and a horizontal accuracy, ``accuracy``, ``Horizontal Accuracy
+(m)``, ``hacc``, or ``hdop``) or a GPX file (read with gpxpy; its
+``<speed>`` or an extension's speed, and its ``<hdop>``, when present). Its
+times must be on the accelerometer's clock. Fixes reported less accurate
+than 50 m, and fixes the speed cannot have reached (a first fix kilometres
+off), are dropped with one warning, and the others weighted by their
+accuracy (:mod:`roadfrf.field.fix_screening`).
 
 The positions are put on a local plane around the track's mean point by
 geodesic distances and azimuths (:class:`pyproj.Geod`, WGS 84; an azimuthal
@@ -26,6 +30,7 @@ with the positions only when read so (said).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -33,6 +38,7 @@ import numpy as np
 import scipy.interpolate
 
 from ..errors import FileFormatError, InputError
+from .fix_screening import MAX_ACCURACY_M, UERE_M, screen_fixes
 
 __all__ = ["GPSTrack", "TrackSamples", "read_gps"]
 
@@ -88,6 +94,11 @@ class GPSTrack:
         Whether the times are absolute.
     notes : tuple of str
         What was found and concluded.
+    weights : ndarray, shape (m,), or None
+        Each fix's weight in the smoothing spline (the inverse of its
+        reported accuracy squared, mean 1); None weighs all alike.
+    warnings : tuple of str
+        What the user should hear of: fixes dropped, and why.
     """
 
     source: str
@@ -97,6 +108,8 @@ class GPSTrack:
     speed_m_s: np.ndarray | None
     absolute: bool
     notes: tuple[str, ...] = field(default_factory=tuple)
+    weights: np.ndarray | None = None
+    warnings: tuple[str, ...] = field(default_factory=tuple)
 
     def __post_init__(self) -> None:
         pyproj = _optional("pyproj", f"{self.source}: speed and distance from a GPS track")
@@ -107,13 +120,15 @@ class GPSTrack:
         az = np.radians(az)
         east, north = dist * np.sin(az), dist * np.cos(az)
         t = self.time_s - self.time_s[0]
-        splines = [scipy.interpolate.make_smoothing_spline(t, c) for c in (east, north)]
+        w = self.weights
+        splines = [scipy.interpolate.make_smoothing_spline(t, c, w=w) for c in (east, north)]
         object.__setattr__(self, "_geod", geod)
         object.__setattr__(self, "_origin", (lat0, lon0))
         object.__setattr__(self, "_splines", splines)
         grid = np.linspace(0.0, t[-1], max(2, int(np.ceil(t[-1] / _GRID_S)) + 1))
         if self.speed_m_s is not None:
-            speed = np.maximum(scipy.interpolate.make_smoothing_spline(t, self.speed_m_s)(grid), 0)
+            fit = scipy.interpolate.make_smoothing_spline(t, self.speed_m_s, w=w)
+            speed = np.maximum(fit(grid), 0)
         else:
             speed = self._along_track(grid)
         object.__setattr__(self, "_grid", (grid, speed))
@@ -243,10 +258,10 @@ def read_gps(path, *, time_unit: str = "auto", origin_s: float = 0.0) -> GPSTrac
 
     name, text = _read_text(path, "a GPS track (CSV or GPX)")
     if _is_gpx(path, text):
-        t, lat, lon, speed, notes = _read_gpx(name, text)
+        t, lat, lon, speed, accuracy, notes = _read_gpx(name, text)
         absolute = True
     else:
-        t, lat, lon, speed, absolute, notes = _read_gps_csv(path, time_unit)
+        t, lat, lon, speed, accuracy, absolute, notes = _read_gps_csv(path, time_unit)
     ok = np.isfinite(t) & np.isfinite(lat) & np.isfinite(lon)
     if speed is not None:
         ok &= np.isfinite(speed)
@@ -260,11 +275,25 @@ def read_gps(path, *, time_unit: str = "auto", origin_s: float = 0.0) -> GPSTrac
     order = np.argsort(t[ok], kind="stable")
     t, lat, lon = t[ok][order], lat[ok][order], lon[ok][order]
     speed = None if speed is None else speed[ok][order]
+    accuracy = None if accuracy is None else accuracy[ok][order]
     keep = np.concatenate([[True], np.diff(t) > 0])
     t, lat, lon = t[keep], lat[keep], lon[keep]
     speed = None if speed is None else speed[keep]
+    accuracy = None if accuracy is None else accuracy[keep]
     if t.size < 5:
         raise FileFormatError(f"{name}: {t.size} usable fixes; at least 5 are required.")
+    total = t.size
+    east, north = _plane(lat, lon)
+    screen = screen_fixes(east, north, t, None, accuracy, jumps=False)  # the speed is unchecked
+    good = screen.keep
+    t, lat, lon, east, north = t[good], lat[good], lon[good], east[good], north[good]
+    speed = None if speed is None else speed[good]
+    accuracy = None if accuracy is None else accuracy[good]
+    if t.size < 5:
+        raise FileFormatError(
+            f"{name}: {t.size} of {total} fixes report an accuracy within {MAX_ACCURACY_M:g} m; "
+            "at least 5 are required."
+        )
     gaps = np.diff(t)
     if gaps.max() > _FIX_GAP_S:
         notes.append(
@@ -275,10 +304,40 @@ def read_gps(path, *, time_unit: str = "auto", origin_s: float = 0.0) -> GPSTrac
         f"GPS: {t.size} fixes every {float(np.median(gaps)):.3g} s; speed from "
         + ("the receiver's speed" if speed is not None else "the smoothed positions")
     )
-    track = GPSTrack(name, t - origin_s, lat, lon, speed, absolute, tuple(notes))
+    weights = None if accuracy is None else screen.weights[good]
+    track = GPSTrack(name, t - origin_s, lat, lon, speed, absolute, tuple(notes), weights)
     if speed is not None:
         track = _check_speed_unit(track)
+    # jumps judged against the speed as the track now reads it (m/s, or none)
+    final = screen_fixes(east, north, t, track.speed_m_s, accuracy)
+    if final.jumps:
+        kept = final.keep
+        track = dataclasses.replace(
+            track,
+            time_s=track.time_s[kept],
+            lat_deg=lat[kept],
+            lon_deg=lon[kept],
+            speed_m_s=None if track.speed_m_s is None else track.speed_m_s[kept],
+            weights=None if accuracy is None else final.weights[kept],
+        )
+    said = dataclasses.replace(
+        final, inaccurate=screen.inaccurate, worst_accuracy_m=screen.worst_accuracy_m
+    ).warning(total)
+    if said:
+        track = dataclasses.replace(track, warnings=(*track.warnings, said))
     return track
+
+
+def _plane(lat_deg: np.ndarray, lon_deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Fixes on a plane around their median point (m): ``R cos(lat0) dlon``, ``R dlat``.
+
+    Equirectangular, for telling a jump of tens of metres from the track,
+    not for distances along it (those are geodesic, :class:`GPSTrack`).
+    """
+    radius_m = 6371008.8  # the Earth's mean radius
+    lat0, lon0 = np.radians(np.median(lat_deg)), np.radians(np.median(lon_deg))
+    east = radius_m * np.cos(lat0) * (np.radians(lon_deg) - lon0)
+    return east, radius_m * (np.radians(lat_deg) - lat0)
 
 
 def _check_speed_unit(track: GPSTrack) -> GPSTrack:
@@ -293,20 +352,14 @@ def _check_speed_unit(track: GPSTrack) -> GPSTrack:
         if abs(ratio / factor - 1) < 0.15 and abs(ratio - 1) > 0.5:
             notes = (*track.notes, f"the GPS speed column agrees with the positions as {unit}: "
                      f"converted to m/s")  # fmt: skip
-            return GPSTrack(
-                track.source, track.time_s, track.lat_deg, track.lon_deg,
-                track.speed_m_s / factor, track.absolute, notes,
-            )  # fmt: skip
+            return dataclasses.replace(track, speed_m_s=track.speed_m_s / factor, notes=notes)
     if abs(ratio - 1) > 0.25:
         notes = (
             *track.notes,
             f"the GPS speed column is {ratio:.3g} times the positions' speed: the positions' "
             "speed is used",
         )
-        return GPSTrack(
-            track.source, track.time_s, track.lat_deg, track.lon_deg, None, track.absolute,
-            notes,
-        )  # fmt: skip
+        return dataclasses.replace(track, speed_m_s=None, notes=notes)
     return track
 
 
@@ -325,6 +378,10 @@ _LAT = ("lat", "latitude", "location_latitude", "gps_lat", "gps_latitude", "loca
 _LON = (
     "lon", "lng", "long", "longitude", "location_longitude", "gps_lon", "gps_longitude",
     "locationlongitude",
+)  # fmt: skip
+_ACCURACY = (
+    "horizontal_accuracy", "horizontalaccuracy", "accuracy", "hacc", "h_acc", "accuracy_m",
+    "location_accuracy", "locationhorizontalaccuracy", "gps_accuracy", "horizontal_accuracy_m",
 )  # fmt: skip
 _SPEED = ("speed", "velocity", "gps_speed", "location_speed", "locationspeed", "speed_kmh",
           "speed_km_h", "speed_mph")  # fmt: skip
@@ -374,7 +431,18 @@ def _read_gps_csv(path, time_unit: str):
             order = np.argsort(t[ok])
             speed = np.interp(t, t[ok][order], speed[ok][order])
             notes.append(f"GPS speed missing in {int(missing.sum())} fixes: interpolated")
-    return t, table.numbers(lat_col), table.numbers(lon_col), speed, absolute, notes
+    accuracy = None
+    acol = _pick(table.names, _ACCURACY)
+    if acol is not None:
+        accuracy = table.numbers(acol)
+        notes.append(f"GPS accuracy from the column {acol!r} (m)")
+    else:
+        hcol = _pick(table.names, ("hdop",))
+        if hcol is not None:
+            accuracy = table.numbers(hcol) * UERE_M
+            notes.append(f"GPS accuracy from the column {hcol!r}: HDOP x {UERE_M:g} m")
+    lat, lon = table.numbers(lat_col), table.numbers(lon_col)
+    return t, lat, lon, speed, accuracy, absolute, notes
 
 
 def _read_gpx(name: str, text: str):
@@ -398,7 +466,13 @@ def _read_gpx(name: str, text: str):
     speed = None
     if all(s is not None for s in speeds):
         speed = np.array(speeds, dtype=float)
-    return t, lat, lon, speed, ["GPS times from the GPX file (UTC)"]
+    notes = ["GPS times from the GPX file (UTC)"]
+    hdop = [p.horizontal_dilution for p in points]
+    accuracy = None
+    if any(h is not None for h in hdop):
+        accuracy = np.array([np.nan if h is None else float(h) for h in hdop]) * UERE_M
+        notes.append(f"GPS accuracy from the GPX <hdop>: HDOP x {UERE_M:g} m")
+    return t, lat, lon, speed, accuracy, notes
 
 
 def _epoch(when) -> float:

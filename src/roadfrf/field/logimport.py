@@ -293,6 +293,8 @@ def import_log(
         )
     notes.extend(sorted(set(vertical_notes)))
     warnings = list(raw.warnings)
+    if track is not None:
+        warnings.extend(track.warnings)  # fixes dropped for their accuracy or a jump
     if frozen is not None:
         said, warned = _frozen_speed(track, frozen, fits, axes=k)
         (warnings if warned else notes).append(said)
