@@ -306,7 +306,7 @@ def test_iri_csv_opens_with_its_header(tmp_path):
     with pytest.warns(DeprecationWarning, match="source"):
         write_iri(path, report, source="profile.csv")
     assert path.read_text(encoding="utf-8").splitlines()[0] == (
-        "start,end,iri,iso8608_class,gd_n0,ride"
+        "start,end,iri,iso8608_class,iso8608_from,gd_n0,ride"
     )
     table = np.genfromtxt(path, delimiter=",", names=True, dtype=None, encoding="utf-8")
     assert_allclose(table["start"], report.start_m, rtol=5e-10, atol=0)

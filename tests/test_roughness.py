@@ -399,7 +399,7 @@ def test_plot_draws_segments_and_overall():
     x, y = load_profile_1()
     report = iri(x, y, segment_m=80.0)
     ax = report.plot()
-    steps = ax.patches[0].get_data()
+    steps = next(p for p in ax.patches if hasattr(p, "get_data")).get_data()  # behind: categories
     assert_array_equal(steps.values, report.iri_m_km)
     assert_array_equal(steps.edges, np.append(report.start_m, report.end_m[-1]))
     assert_allclose(ax.lines[0].get_ydata(), report.overall_iri_m_km)
@@ -456,7 +456,8 @@ def test_iso_class_column_uses_roads():
 
     assert ISO_BAND_CYCLES_M == pytest.approx((1 / 50.0, 1 / 0.7))  # the waves an estimate holds
     x, y = load_profile_1()
-    report = iri(x, y)
+    report = iri(x, y, iso_class_from="psd")  # the class fitted to the profile's PSD
+    assert report.columns()["iso8608_from"] == ["psd"] * len(report)
     for i in range(len(report)):
         inside = (x >= report.start_m[i] - 1e-9) & (x <= report.end_m[i] + 1e-9)
         n_cycles_m, psd_m3 = profile_psd(x[inside], y[inside])

@@ -47,7 +47,7 @@ FS_HZ = 200.0
 SPEED_M_S = 10.0
 FRF_FULL = model_frf(CAR.matrices(), CAR.wheelbase_m)
 PROFILE_HEADER = "time,distance,left,right"
-IRI_HEADER = "start,end,iri_left,iri_right,mri,iso8608_class,gd_n0,ride"
+IRI_HEADER = "start,end,iri_left,iri_right,mri,iso8608_class,iso8608_from,gd_n0,ride"
 
 
 @pytest.fixture(scope="module")
@@ -410,6 +410,7 @@ def test_two_path_interval_columns(drive):
         "mri_low",
         "mri_high",
         "iso8608_class",
+        "iso8608_from",
         "gd_n0",
         "ride",
     ]

@@ -305,8 +305,10 @@ def plot_profile(profile, ax=None, *, truth=None):
         ax = _figure(10.0, 4.0).add_subplot()
     curves = {"estimate": profile.elevation_m}
     if truth is not None:
-        curves = {"truth": np.interp(profile.distance_m, truth.distance_m, truth.elevation_m),
-                  **curves}
+        curves = {
+            "truth": np.interp(profile.distance_m, truth.distance_m, truth.elevation_m),
+            **curves,
+        }
     x = np.asarray(profile.distance_m)
     std = getattr(profile, "elevation_std_m", None)
     if std is not None:  # the posterior's band: +-z sigma for a central 90 %
@@ -320,6 +322,10 @@ def plot_profile(profile, ax=None, *, truth=None):
 def plot_iri(report, ax=None):
     """Draw an IRI report: each segment's IRI as a step over its extent, and the overall IRI.
 
+    Behind them, the bands of the ride categories
+    (:data:`roadfrf.assessment.categories.RIDE_CATEGORIES`, FHWA's), named
+    in the legend with their bounds.
+
     Parameters
     ----------
     report : roadfrf.assessment.roughness.IRIReport
@@ -332,9 +338,19 @@ def plot_iri(report, ax=None):
     matplotlib.axes.Axes
         The axes drawn in.
     """
+    from .assessment.categories import RIDE_CATEGORIES, legend_entries
+
     if ax is None:
         ax = _figure(10.0, 4.0).add_subplot()
     edges = np.append(report.start_m, report.end_m[-1:])
+    finite = np.asarray(report.iri_m_km)[np.isfinite(report.iri_m_km)]
+    top = max(1.1 * float(np.max(finite)) if finite.size else 0.0, RIDE_CATEGORIES[-2][1])
+    lower = 0.0
+    for (_, upper, _), (name, colour, span) in zip(RIDE_CATEGORIES, legend_entries()[:-1],
+                                                   strict=True):  # fmt: skip
+        # the ride categories' bands behind the segments, from the one table
+        ax.axhspan(lower, min(upper, top), color=colour, alpha=0.15, lw=0, label=f"{name} ({span})")
+        lower = upper
     ax.stairs(report.iri_m_km, edges, label="segments", color="tab:blue", lw=1.2)
     overall = report.overall_iri_m_km
     ax.axhline(overall, color="black", lw=0.8, ls="--", label=f"overall {overall:.2f} m/km")

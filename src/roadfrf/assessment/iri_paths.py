@@ -9,8 +9,9 @@ without an estimate), on the same segments, and combines them; whatever the
 one-track report gains (intervals, rules for the last segment) each path's
 report carries.
 
-The ISO 8608 class of a segment is that of the mean of the two paths'
-fitted ``Gd(n0)``; its ride category (FHWA) that of its MRI.
+The ISO 8608 class of a segment is that of its MRI (or, classed by the
+PSD, of the mean of the two paths' fitted ``Gd(n0)``); its ride category
+(FHWA) that of its MRI.
 """
 
 from __future__ import annotations
@@ -139,6 +140,11 @@ def iri_wheel_paths(distance_m, left_m, right_m, *, segment_m: float = 100.0, **
         )
     mri = 0.5 * (rep_l.iri_m_km + rep_r.iri_m_km)
     gd = 0.5 * (rep_l.gd_n0_m3 + rep_r.gd_n0_m3)
+    iso = iso8608_letter(gd)
+    if rep_l.iso_class_from == "iri":  # the class of the MRI, as each path's is of its IRI
+        from .categories import gd_n0_of_iri, iso8608_class_of_iri
+
+        gd, iso = gd_n0_of_iri(mri), iso8608_class_of_iri(mri)
     warnings = []
     for w in (*getattr(rep_l, "warnings", ()), *getattr(rep_r, "warnings", ())):
         if w not in warnings:
@@ -147,7 +153,7 @@ def iri_wheel_paths(distance_m, left_m, right_m, *, segment_m: float = 100.0, **
         start_m=rep_l.start_m,
         end_m=rep_l.end_m,
         iri_m_km=mri,
-        iso_class=iso8608_letter(gd),
+        iso_class=iso,
         gd_n0_m3=gd,
         ride_category=ride_category(mri),
         overall_iri_m_km=0.5 * (rep_l.overall_iri_m_km + rep_r.overall_iri_m_km),
@@ -157,4 +163,5 @@ def iri_wheel_paths(distance_m, left_m, right_m, *, segment_m: float = 100.0, **
         warnings=tuple(warnings),
         paths=("left", "right"),
         path_reports=(rep_l, rep_r),
+        iso_class_from=rep_l.iso_class_from,
     )

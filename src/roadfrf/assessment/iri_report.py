@@ -39,13 +39,16 @@ class IRIReport:
     iri_m_km : ndarray, shape (n_segment,)
         IRI of each segment (m/km).
     iso_class : tuple of str
-        ISO 8608 class letter ``"A"`` .. ``"H"`` of each segment, from
-        ``roadfrf.model.roads``; ``""`` where the segment is too short for its PSD.
+        ISO 8608 class letter ``"A"`` .. ``"H"`` of each segment, from its
+        IRI or its profile's PSD as ``iso_class_from`` says; ``""`` where
+        the segment has no IRI or is too short for its PSD.
     gd_n0_m3 : ndarray, shape (n_segment,)
-        Fitted displacement PSD at ``n0 = 0.1 cycle/m``, Gd(n0) (m^3); NaN
-        where no class was given.
+        Displacement PSD at ``n0 = 0.1 cycle/m``, Gd(n0) (m^3), of the same
+        basis: that of the ISO 8608 road with the segment's IRI, or fitted
+        to its PSD; NaN where no class was given.
     ride_category : tuple of str
-        FHWA ride quality of each segment (see :func:`roadfrf.assessment.roughness.ride_category`).
+        Ride quality of each segment, FHWA's categories
+        (:func:`roadfrf.assessment.categories.ride_category`).
     overall_iri_m_km : float
         IRI of the whole profile (m/km), the mean rectified slope over every
         step weighted by the step's length: the mean of the segment values
@@ -83,6 +86,11 @@ class IRIReport:
     path_reports : tuple of IRIReport
         Each path's own report, on the same segments, in the order of
         ``paths`` (:attr:`left`, :attr:`right`).
+    iso_class_from : str
+        What ``iso_class`` and ``gd_n0_m3`` are from: ``"iri"`` (the ISO
+        8608 road with the segment's IRI,
+        :func:`roadfrf.assessment.categories.iso8608_class_of_iri`),
+        ``"psd"`` (fitted to the profile's PSD), ``""`` without classes.
 
     Segments over a gap of the profile (a step longer than
     :data:`roadfrf.assessment.profile_checks.MAX_GAP_M`) have ``iri_m_km``
@@ -107,6 +115,7 @@ class IRIReport:
     positions: dict | None = None
     paths: tuple[str, ...] = ()
     path_reports: tuple = ()
+    iso_class_from: str = ""
 
     @property
     def length_m(self) -> np.ndarray:
@@ -159,7 +168,8 @@ class IRIReport:
             ``iri_left``, ``iri_right`` and ``mri`` instead of ``iri``, and
             with intervals ``iri_left_low``, ``iri_left_high``,
             ``iri_right_low``, ``iri_right_high``, ``mri_low``,
-            ``mri_high``.
+            ``mri_high``. With classes, ``iso8608_from`` after
+            ``iso8608_class``: ``iri`` or ``psd``, what the class is from.
         """
         cols = {"start": _floats(self.start_m), "end": _floats(self.end_m)}
         names = [*(f"iri_{p}" for p in self.paths), "mri" if self.paths else "iri"]
@@ -171,6 +181,8 @@ class IRIReport:
                 cols[f"{name}_low"] = _floats(rep.iri_low_m_km)
                 cols[f"{name}_high"] = _floats(rep.iri_high_m_km)
         cols["iso8608_class"] = list(self.iso_class)
+        if self.iso_class_from:
+            cols["iso8608_from"] = [self.iso_class_from if c else "" for c in self.iso_class]
         cols["gd_n0"] = _floats(self.gd_n0_m3)
         cols["ride"] = list(self.ride_category)
         return cols

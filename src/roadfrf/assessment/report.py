@@ -89,6 +89,7 @@ def report(
     seed=0,
     iso_classes: bool = True,
     smooth_250mm: bool = True,
+    iso_class_from: Literal["iri", "psd"] = "iri",
 ):
     """The IRI report of an estimated profile, as ``roadfrf estimate --report`` writes it.
 
@@ -119,12 +120,16 @@ def report(
     seed : int or numpy.random.Generator
         Source of the draws: the same seed, the same intervals.
     iso_classes : bool
-        Fit each segment's ISO 8608 class, over the waves the profile holds
-        (its estimate's band, ``Diagnostics.band_m``; 0.7-50 m otherwise).
+        Give each segment's ISO 8608 class.
     smooth_250mm : bool
         ASTM E1926's 250 mm moving average before the quarter car (default);
         ``False`` rates the raw profile, without intervals (they are drawn
         by the standard's rule).
+    iso_class_from : {"iri", "psd"}
+        The class of the ISO 8608 road with the segment's IRI (default), or
+        fitted to the profile's PSD over the waves it holds (its estimate's
+        band, ``Diagnostics.band_m``; 0.7-50 m otherwise), which the
+        inverse shrinks: classes one or two below the IRI's.
 
     Returns
     -------
@@ -155,7 +160,12 @@ def report(
                 "250 mm rule; intervals=False is required to rate the raw profile.",
                 parameter="smooth_250mm",
             )
-    options = dict(segment_m=segment_m, last_segment=last_segment, smooth_250mm=smooth_250mm)
+    options = dict(
+        segment_m=segment_m,
+        last_segment=last_segment,
+        smooth_250mm=smooth_250mm,
+        iso_class_from=iso_class_from,
+    )
     if profile.is_two_track:
         table = iri_wheel_paths(profile.distance_m, profile.left_m, profile.right_m, **options)
     else:
@@ -189,6 +199,7 @@ def iri(
     iso_classes: bool = True,
     max_iri_m_km: float | None = roughness.MAX_IRI_M_KM,
     smooth_250mm: bool = True,
+    iso_class_from: Literal["iri", "psd"] = "iri",
 ):
     """IRI of a profile in segments (ASTM E1926), of arrays or of a :class:`Profile`.
 
@@ -220,6 +231,9 @@ def iri(
         quarter car when the spacing is below 1/6 m (``max(1, NINT(0.25 /
         dx))`` samples, the standard's program's rule), the default;
         ``False`` rates the raw profile.
+    iso_class_from : {"iri", "psd"}, keyword-only
+        What each segment's ISO 8608 class is from: its IRI (default) or
+        its profile's PSD (:func:`roadfrf.assessment.roughness.iri`).
 
     Returns
     -------
@@ -239,6 +253,7 @@ def iri(
         last_segment=last_segment,
         iso_classes=iso_classes,
         smooth_250mm=bool(smooth_250mm),
+        iso_class_from=iso_class_from,
     )
     if isinstance(distance_m, Profile):
         if elevation_m is not None:

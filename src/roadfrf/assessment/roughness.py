@@ -6,9 +6,11 @@ times 1000 (m/km): the car, its exact steps at any spacing and the
 references are in :mod:`roadfrf.assessment.golden_car`; the profile's checks, its
 gaps and its uniform spacing in :mod:`roadfrf.assessment.profile_checks`.
 
-:func:`iri` reports per segment the IRI, the ISO 8608 class of the profile
-(from :mod:`roadfrf.model.roads`) and the FHWA ride category; :func:`iri_overall`
-and :func:`rectified_slope` are the plain numbers.
+:func:`iri` reports per segment the IRI, its ISO 8608 class (from the IRI,
+:func:`roadfrf.assessment.categories.iso8608_class_of_iri`, or from the
+profile's PSD, :mod:`roadfrf.model.roads`) and its ride category
+(:mod:`roadfrf.assessment.categories`); :func:`iri_overall` and
+:func:`rectified_slope` are the plain numbers.
 """
 
 from __future__ import annotations
@@ -18,10 +20,11 @@ from typing import Literal
 import numpy as np
 
 from ..errors import InputError
-from ..limits import real
+from ..limits import check_option, real
 from ..model.roads import ISO_BAND_CYCLES_M
 from ..model.roads import check_band as _iso_band
 from ..vocabulary import LAST_SEGMENT_RULES
+from .categories import NO_DATA, gd_n0_of_iri, iso8608_class_of_iri, ride_category
 from .golden_car import (
     BLOCK_ELEMENTS,
     GOLDEN_CAR_C_PER_S,
@@ -66,19 +69,16 @@ __all__ = [
     "iri",
     "IRIReport",
     "ride_category",
+    "ISO_CLASS_BASES",
 ]
+
+#: What a report's ISO 8608 class is from: the segment's IRI (its ISO 8608
+#: correspondence) or the PSD fitted to its profile.
+ISO_CLASS_BASES = ("iri", "psd")
 
 #: Largest IRI of a road (m/km): rough unpaved roads reach 20-25, the end of
 #: the World Bank's scale; a profile in centimetres gives a hundred times its IRI.
 MAX_IRI_M_KM = 60.0
-
-# FHWA ride-quality bands, 23 CFR 490.313 (and HPMS): IRI < 95 in/mi good,
-# 95 to 170 in/mi fair, > 170 in/mi poor. 1 in/mi = 0.0254 m / 1.609344 km.
-_M_KM_PER_IN_MI = 0.0254 / 1.609344
-_FHWA_GOOD_BELOW_M_KM = 95.0 * _M_KM_PER_IN_MI  # 1.4994 m/km
-_FHWA_POOR_ABOVE_M_KM = 170.0 * _M_KM_PER_IN_MI  # 2.6831 m/km
-#: Ride category of a segment without profile (a gap).
-NO_DATA = "no data"
 
 
 def iri_overall(distance_m, elevation_m, *, smooth_250mm: bool = True) -> float:
@@ -105,49 +105,6 @@ def iri_overall(distance_m, elevation_m, *, smooth_250mm: bool = True) -> float:
     steps = [_steps(xs, ys, step_m, smooth) for xs, ys, step_m, _, _ in pieces]
     total = sum(float(np.sum(rs * width)) for rs, _, width in steps)
     return float(1000.0 * total / sum(float(np.sum(width)) for _, _, width in steps))
-
-
-def ride_category(iri_m_km) -> tuple[str, ...]:
-    """FHWA ride quality of IRI values: ``"good"``, ``"fair"`` or ``"poor"``.
-
-    Bands of 23 CFR 490.313 (FHWA pavement condition measures, also the HPMS
-    ride-quality criteria): good below 95 in/mi (1.499 m/km), fair from 95 to
-    170 in/mi (2.683 m/km) inclusive, poor above 170 in/mi.
-
-    Parameters
-    ----------
-    iri_m_km : array_like
-        IRI (m/km).
-
-    Returns
-    -------
-    categories : tuple of str
-        One per value (flattened); ``"no data"`` for a NaN (a segment
-        without profile).
-    """
-    if isinstance(iri_m_km, (str, bytes)) or iri_m_km is None:
-        raise InputError(
-            f"iri_m_km is {iri_m_km!r:.40}; IRI values (m/km) are required.", parameter="iri_m_km"
-        )
-    try:
-        v = np.atleast_1d(np.asarray(iri_m_km, dtype=float)).ravel()
-    except (TypeError, ValueError):
-        raise InputError(
-            "iri_m_km holds values that are not numbers; IRI values (m/km) are required.",
-            parameter="iri_m_km",
-        ) from None
-    bad = np.isinf(v) | (v < 0)
-    if bad.any():
-        raise InputError(
-            f"iri_m_km holds {v[bad][0]}; IRI values >= 0 m/km (NaN where there is no data) "
-            "are required.",
-            parameter="iri_m_km",
-        )
-    labels = np.where(
-        v < _FHWA_GOOD_BELOW_M_KM, "good", np.where(v <= _FHWA_POOR_ABOVE_M_KM, "fair", "poor")
-    )
-    labels = np.where(np.isnan(v), NO_DATA, labels)
-    return tuple(str(s) for s in labels)
 
 
 def _readonly(a) -> np.ndarray:
@@ -320,6 +277,7 @@ def iri(
     iso_band_cycles_m: tuple[float, float] = ISO_BAND_CYCLES_M,
     max_iri_m_km: float | None = MAX_IRI_M_KM,
     smooth_250mm: bool = True,
+    iso_class_from: Literal["iri", "psd"] = "iri",
 ) -> IRIReport:
     """IRI of a profile in segments, with ISO 8608 class and ride quality.
 
@@ -370,14 +328,15 @@ def iri(
         (they still count in ``overall_iri_m_km``). A stretch shorter than
         one segment is one segment under every rule.
     iso_classes : bool, keyword-only
-        Fit each segment's ISO 8608 class (most of the cost); ``False``
-        leaves ``iso_class`` empty and ``gd_n0_m3`` NaN.
+        Give each segment's ISO 8608 class; ``False`` leaves ``iso_class``
+        empty and ``gd_n0_m3`` NaN.
     iso_band_cycles_m : (float, float), keyword-only
-        Band of spatial frequencies (cycles/m) over which ``Gd(n) = Gd(n0)
-        (n / n0)^-2`` is fitted: by default the waves of 0.7 to 50 m an
-        estimated profile holds (:data:`ISO_BAND_CYCLES_M`); ISO 8608's
-        own 0.011-2.83 cycles/m would count the waves an estimate (or a
-        simulated road) does not have as a smooth road.
+        With ``iso_class_from="psd"``, the band of spatial frequencies
+        (cycles/m) over which ``Gd(n) = Gd(n0) (n / n0)^-2`` is fitted: by
+        default the waves of 0.7 to 50 m an estimated profile holds
+        (:data:`ISO_BAND_CYCLES_M`); ISO 8608's own 0.011-2.83 cycles/m
+        would count the waves an estimate (or a simulated road) does not
+        have as a smooth road.
     max_iri_m_km : float or None, keyword-only
         A profile whose IRI exceeds it is refused as one in centimetres
         (:data:`MAX_IRI_M_KM`: no road a car drives is rougher); ``None``
@@ -388,6 +347,14 @@ def iri(
         profile sampled more finely than 1/6 m, before the quarter car
         (default); ``False`` runs the car over the raw profile, as some
         older programs do (ProVAL's and the standard's program smooth).
+    iso_class_from : {"iri", "psd"}, keyword-only
+        ``"iri"`` (default): the class and ``Gd(n0)`` of the ISO 8608 road
+        with the segment's IRI, ``Gd(n0) = (IRI / 543.1)^2``
+        (:func:`roadfrf.assessment.categories.iso8608_class_of_iri`), so
+        that a segment's class never contradicts its IRI; ``"psd"``: fitted
+        to the profile's PSD over ``iso_band_cycles_m``, which an estimate
+        biases low where its inverse shrinks the waves (the report's
+        ``iso_class_from`` says which).
 
     Returns
     -------
@@ -420,7 +387,9 @@ def iri(
             f"{', '.join(repr(r) for r in LAST_SEGMENT_RULES)} is required.",
             parameter="last_segment",
         )
+    check_option("iso_class_from", iso_class_from, ISO_CLASS_BASES)
     band = _iso_band(iso_band_cycles_m)
+    from_psd = bool(iso_classes) and iso_class_from == "psd"
     x, y = _checked(distance_m, elevation_m)
     pieces, dx, note = _usable_stretches(x, y)
     rows: list[dict] = []
@@ -429,9 +398,7 @@ def iri(
         if first > position:  # a gap (and any stretch too short) before this stretch
             rows.append(_no_data(position, first))
         rows.append(
-            _segments(
-                xs, ys, step_m, seg, last_segment, bool(iso_classes), band, bool(smooth_250mm)
-            )
+            _segments(xs, ys, step_m, seg, last_segment, from_psd, band, bool(smooth_250mm))
         )
         position = last
     if x[-1] > position:
@@ -457,16 +424,20 @@ def iri(
             f"{note[0].upper()}{note[1:]}: {empty} row{'s' if empty != 1 else ''} of "
             f"{iri_m_km.size} marked {NO_DATA!r}.",
         )
+    iso, gd = tuple(c for r in rows for c in r["iso"]), _cat("gd")
+    if iso_classes and not from_psd:  # the class of the segment's IRI
+        iso, gd = iso8608_class_of_iri(iri_m_km), gd_n0_of_iri(iri_m_km)
     return IRIReport(
         start_m=_readonly(_cat("start")),
         end_m=_readonly(_cat("end")),
         iri_m_km=_readonly(iri_m_km),
-        iso_class=tuple(c for r in rows for c in r["iso"]),
-        gd_n0_m3=_readonly(_cat("gd")),
+        iso_class=iso,
+        gd_n0_m3=_readonly(gd),
         ride_category=ride_category(iri_m_km),
         overall_iri_m_km=overall,
         segment_m=seg,
         spacing_m=float(dx),
         resampled=False,
         warnings=warnings,
+        iso_class_from=iso_class_from if iso_classes else "",
     )

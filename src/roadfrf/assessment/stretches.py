@@ -27,6 +27,7 @@ def stretch_iri(
     iso_classes: bool = True,
     iso_band_cycles_m: tuple[float, float] = ISO_BAND_CYCLES_M,
     smooth_250mm: bool = True,
+    iso_class_from: str = "iri",
 ):
     """IRI per segment within each stretch of a profile with NaN between stretches.
 
@@ -55,6 +56,9 @@ def stretch_iri(
     smooth_250mm : bool
         The 250 mm moving average of ASTM E1926 before the quarter car, as
         in :func:`roadfrf.assessment.roughness.iri`.
+    iso_class_from : {"iri", "psd"}
+        What each segment's ISO 8608 class is from, as in
+        :func:`roadfrf.assessment.roughness.iri`.
 
     Returns
     -------
@@ -72,16 +76,16 @@ def stretch_iri(
             f"no stretch of the profile spans the {MIN_LENGTH_M:g} m the IRI needs.",
             parameter="elevation_m",
         )
+    options = dict(
+        segment_m=segment_m,
+        last_segment=last_segment,
+        iso_classes=iso_classes,
+        iso_band_cycles_m=iso_band_cycles_m,
+        smooth_250mm=smooth_250mm,
+        iso_class_from=iso_class_from,
+    )
     if len(runs) == 1 and runs[0] == slice(0, z.size):
-        return iri(
-            d,
-            z,
-            segment_m=segment_m,
-            last_segment=last_segment,
-            iso_classes=iso_classes,
-            iso_band_cycles_m=iso_band_cycles_m,
-            smooth_250mm=smooth_250mm,
-        )
+        return iri(d, z, **options)
     rows, reports, warnings = [], [], []  # rows: (start_m, end_m, iri_m_km, class, gd_n0_m3)
 
     def _no_data(a: float, b: float) -> None:
@@ -89,15 +93,7 @@ def stretch_iri(
 
     position = d[0]
     for sl in runs:
-        report = iri(
-            d[sl],
-            z[sl],
-            segment_m=segment_m,
-            last_segment=last_segment,
-            iso_classes=iso_classes,
-            iso_band_cycles_m=iso_band_cycles_m,
-            smooth_250mm=smooth_250mm,
-        )
+        report = iri(d[sl], z[sl], **options)
         first, last = float(min(d[sl][0], d[sl][-1])), float(max(d[sl][0], d[sl][-1]))
         if first > position:
             _no_data(position, first)
@@ -133,5 +129,6 @@ def stretch_iri(
         segment_m=float(segment_m),
         spacing_m=float(max(r.spacing_m for r in reports)),
         resampled=any(r.resampled for r in reports),
+        iso_class_from=reports[0].iso_class_from,
         **fields,
     )

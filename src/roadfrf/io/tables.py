@@ -467,8 +467,10 @@ def profile_columns(profile: Profile) -> dict[str, np.ndarray]:
 def write_iri(path, report, *, source: str = "", positions=None) -> None:
     """Write an IRI segment report CSV: ``start``, ``end`` (m), ``iri`` (m/km), class, ride.
 
-    Columns beyond method.md's three: ``iso8608_class`` (letter), ``gd_n0``
-    (fitted Gd(n0), m^3) and ``ride`` (FHWA category). The file opens with
+    Columns beyond method.md's three: ``iso8608_class`` (letter),
+    ``iso8608_from`` (``iri`` or ``psd``: the class is that of the segment's
+    IRI, or fitted to its profile's PSD), ``gd_n0`` (Gd(n0) of that basis,
+    m^3) and ``ride`` (FHWA category). The file opens with
     its header row (method.md section 9).
 
     Parameters
@@ -497,7 +499,7 @@ def write_iri(path, report, *, source: str = "", positions=None) -> None:
             stacklevel=2,
         )
     cols = iri_columns(report, positions)
-    formats = {"iso8608_class": "{}", "ride": "{}", "gd_n0": "{:.6g}"}
+    formats = {"iso8608_class": "{}", "iso8608_from": "{}", "ride": "{}", "gd_n0": "{:.6g}"}
     buf = _io.StringIO()
     buf.write(",".join(cols) + "\n")
     lines = zip(*cols.values(), strict=True)

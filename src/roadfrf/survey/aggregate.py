@@ -11,8 +11,11 @@ passes ``n``, their mean ``m``, their standard deviation ``s`` (the spread
 between passes) and the 95 % interval of the mean, Cox's on the log scale
 (:func:`mean_interval`: positive, none with one pass), and per lane the
 passes a segment needs for a given precision (:func:`passes_needed`). The
-ISO 8608 class is that of the geometric mean over passes of each pass's
-fitted ``Gd(n0)`` in the segment (:func:`roadfrf.model.roads.iso8608_class`).
+ISO 8608 class and ``Gd(n0)`` are those of the ISO 8608 road with the
+segment's mean IRI (:func:`roadfrf.assessment.categories.iso8608_class_of_iri`),
+so that the class never contradicts the IRI beside it; each pass keeps its
+own fitted ``Gd(n0)`` (:func:`pass_segment_iri`). Two passes tell little:
+their interval has one degree of freedom (:func:`few_passes_warning`).
 
 The repeatability of two passes (:func:`repeatability`) is ProVAL's
 cross-correlation of their IRI-filtered profiles (Karamihas, "Development
@@ -42,6 +45,7 @@ from .align import GRID_STEP_M
 __all__ = [
     "COVER_TOLERANCE_M",
     "FILTERED_STEP",
+    "few_passes_warning",
     "iri_agreement",
     "iri_filtered",
     "mean_interval",
@@ -260,7 +264,10 @@ def mean_interval(iri_m_km: np.ndarray, level: float = 0.95) -> tuple[np.ndarray
     ``se = sqrt(s^2 / n + s^4 / (2 (n - 1)))`` (Cox's method), and the
     interval is ``exp(ybar + s^2 / 2 -+ t_{(1 + level) / 2, n - 1} se)``:
     both bounds positive, wider above the mean than below it. None (NaN)
-    with fewer than two passes.
+    with fewer than two passes. With two, ``t_{0.975, 1} = 12.71`` (4.30
+    with three, 2.78 with five): the interval is wide, and two passes that
+    happen to agree give one that only looks narrow
+    (:func:`few_passes_warning`).
 
     Parameters
     ----------
@@ -377,10 +384,12 @@ def segment_statistics(iri_m_km: np.ndarray, gd_n0_m3: np.ndarray) -> dict[str, 
         ``passes`` (int), ``iri`` (the mean), ``iri_std`` (the spread
         between passes), ``iri_low``, ``iri_high`` (m/km, the positive
         interval of :func:`mean_interval`; NaN where undefined), ``gd_n0``
-        (m^3) and ``iso8608_class`` (letters, ``""`` without passes), each
-        of shape (n_segment,).
+        (m^3) and ``iso8608_class`` (letters, ``""`` without passes) of the
+        ISO 8608 road with the mean IRI, ``Gd(n0) = (IRI / 543.1)^2``
+        (:func:`roadfrf.assessment.categories.gd_n0_of_iri`), each of shape
+        (n_segment,). ``gd_n0_m3``, the passes' fitted values, is not used.
     """
-    from ..model.roads import ISO8608_GD_N0_M3
+    from ..assessment.categories import gd_n0_of_iri, iso8608_class_of_iri
 
     x = np.atleast_2d(np.asarray(iri_m_km, dtype=float))
     have = np.isfinite(x)
@@ -390,16 +399,9 @@ def segment_statistics(iri_m_km: np.ndarray, gd_n0_m3: np.ndarray) -> dict[str, 
         mean = np.where(n > 0, filled.sum(axis=0) / np.maximum(n, 1), np.nan)
         dev = np.where(have, x - mean, 0.0)
         std = np.where(n > 1, np.sqrt((dev**2).sum(axis=0) / np.maximum(n - 1, 1)), np.nan)
-        g = np.atleast_2d(np.asarray(gd_n0_m3, dtype=float))
-        g_have = np.isfinite(g) & (g > 0)
-        log_g = np.where(g_have, np.log(np.where(g_have, g, 1.0)), 0.0).sum(axis=0)
-        gd = np.where(g_have.any(axis=0), np.exp(log_g / np.maximum(g_have.sum(axis=0), 1)), np.nan)
     low, high = mean_interval(x)
-    letters = list(ISO8608_GD_N0_M3)
-    means = np.log([ISO8608_GD_N0_M3[c] for c in letters])
-    classes = [
-        letters[int(np.argmin(np.abs(means - np.log(v))))] if np.isfinite(v) else "" for v in gd
-    ]
+    gd = gd_n0_of_iri(np.maximum(mean, 0.0))
+    classes = list(iso8608_class_of_iri(np.maximum(mean, 0.0)))
     return {
         "passes": n.astype(int),
         "iri": mean,
@@ -409,3 +411,39 @@ def segment_statistics(iri_m_km: np.ndarray, gd_n0_m3: np.ndarray) -> dict[str, 
         "gd_n0": gd,
         "iso8608_class": np.array(classes, dtype=object),
     }
+
+
+def few_passes_warning(passes: np.ndarray, low_m_km: np.ndarray, high_m_km: np.ndarray):
+    """One sentence on the segments whose interval rests on two passes, or none.
+
+    Two passes give the interval of :func:`mean_interval` one degree of
+    freedom, ``t_{0.975, 1} = 12.71`` against 4.30 with three passes: the
+    sentence gives how many segments rest on two and the median factor
+    ``high / low`` their intervals span.
+
+    Parameters
+    ----------
+    passes : ndarray of int, shape (n_segment,)
+        Passes per segment.
+    low_m_km, high_m_km : ndarray, shape (n_segment,)
+        The intervals (m/km).
+
+    Returns
+    -------
+    tuple of str
+        ``()`` when no segment has exactly two passes, else the sentence.
+    """
+    n = np.asarray(passes)
+    two = n == 2
+    if not two.any():
+        return ()
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.asarray(high_m_km, dtype=float)[two] / np.asarray(low_m_km, dtype=float)[two]
+    ratio = ratio[np.isfinite(ratio)]
+    span = f", a median factor of {np.median(ratio):.3g} from low to high" if ratio.size else ""
+    return (
+        f"{int(two.sum())} of {n.size} segments rest on two passes: their 95 % interval of the "
+        f"mean has one degree of freedom (t = 12.7, where three passes give 4.30){span}; two "
+        "passes that happen to agree give an interval that only looks narrow, and a third pass "
+        "tells far more.",
+    )

@@ -26,7 +26,13 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from .aggregate import iri_agreement, passes_needed, repeatability, segment_statistics
+from .aggregate import (
+    few_passes_warning,
+    iri_agreement,
+    passes_needed,
+    repeatability,
+    segment_statistics,
+)
 from .lanes import Reference
 from .passes import DriveJob, DriveResult, adopt_references, reference_drive, survey_drive
 
@@ -502,6 +508,7 @@ def aggregate_passes(
                 }
             )
     warnings = tuple(w for p in passes for w in p.warnings)
+    warnings += few_passes_warning(stats["passes"], stats["iri_low"], stats["iri_high"])
     warnings += tuple(f"skipped {d.skipped}" for d in drives if d.skipped)
     if not np.any(stats["passes"] > 0):
         warnings += ("no pass covers a whole segment; the survey has no IRI.",)

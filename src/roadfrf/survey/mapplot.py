@@ -2,7 +2,8 @@
 
 The same segments and colours as :mod:`roadfrf.survey.webmap`, drawn in the
 survey's local plane (metres east and north, equal scale), with the
-chainage marked every kilometre and the legend of IRI classes. Written
+chainage marked every kilometre and the legend of the ride categories
+(:func:`roadfrf.assessment.categories.legend_entries`). Written
 without the PNG's software and date fields, so the same survey gives the
 same bytes.
 """
@@ -11,8 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..assessment.categories import legend_entries
 from ..io.atomic import atomic_write
-from .webmap import IRI_CLASSES_M_KM, NO_DATA_COLOUR, iri_colour
+from .webmap import iri_colour
 
 __all__ = ["write_map_png"]
 
@@ -52,13 +54,11 @@ def write_map_png(result, path, *, dpi: int = 120) -> None:
             ax.plot([x - x0], [y - y0], "k|", markersize=10)
             ax.annotate(f"{km / 1000:g} km", (x - x0, y - y0), textcoords="offset points",
                         xytext=(4, 4), fontsize=8)  # fmt: skip
-    handles, lower = [], 0.0
-    for upper, colour, name in IRI_CLASSES_M_KM:
-        span = f"{lower:g}-{upper:g}" if np.isfinite(upper) else f"> {lower:g}"
-        handles.append(Line2D([], [], color=colour, linewidth=4, label=f"{name} ({span})"))
-        lower = upper
-    handles.append(Line2D([], [], color=NO_DATA_COLOUR, linewidth=4, label="no data"))
-    ax.legend(handles=handles, title="IRI (m/km)", fontsize=8, loc="best")
+    handles = [
+        Line2D([], [], color=colour, linewidth=4, label=f"{name} ({span})" if span else name)
+        for name, colour, span in legend_entries()
+    ]
+    ax.legend(handles=handles, title="IRI (m/km), FHWA", fontsize=8, loc="best")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("east (m)")
     ax.set_ylabel("north (m)")

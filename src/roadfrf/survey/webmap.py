@@ -1,7 +1,9 @@
-"""The survey as a web map (``map.html``): Leaflet through folium, a colour per IRI class.
+"""The survey as a web map (``map.html``): Leaflet through folium, a colour per ride category.
 
-Each segment is a line along the reference line coloured by its mean IRI
-(:data:`IRI_CLASSES_M_KM`; a full car's pass counts with its MRI), with a
+Each segment is a line along the reference line coloured by its mean IRI's
+ride category (:data:`roadfrf.assessment.categories.RIDE_CATEGORIES`, the
+one table of the IRI report's ``ride`` column and of every legend; a full
+car's pass counts with its MRI), with a
 popup of its figures (with full cars' passes, a line of the left and right
 wheel path's IRI and the MRI over them) and of every pass's IRI there, and
 a legend. The page works offline: Leaflet 1.9.4 (BSD-2-Clause,
@@ -24,26 +26,26 @@ from importlib import resources
 
 import numpy as np
 
+from ..assessment.categories import NO_DATA_COLOUR, RIDE_CATEGORIES, legend_entries, ride_colour
 from ..io.atomic import atomic_write
 from .features import segment_features
 
-__all__ = ["IRI_CLASSES_M_KM", "iri_colour", "map_document", "popup_html", "write_map_html"]
+__all__ = [
+    "IRI_CLASSES_M_KM",
+    "NO_DATA_COLOUR",
+    "iri_colour",
+    "map_document",
+    "popup_html",
+    "write_map_html",
+]
 
-#: Upper bounds of the map's IRI classes (m/km) and their colours: FHWA's "good"
-#: below 1.5 m/km (95 in/mi) and "acceptable" to 2.68 m/km (170 in/mi), then
-#: 4 and 6 m/km; the last colour is for anything above.
-IRI_CLASSES_M_KM = (
-    (1.5, "#1a9850", "good"),
-    (2.68, "#91cf60", "acceptable"),
-    (4.0, "#fee08b", "fair"),
-    (6.0, "#fc8d59", "poor"),
-    (np.inf, "#d73027", "very poor"),
-)
-NO_DATA_COLOUR = "#888888"
+#: Upper bounds of the map's IRI categories (m/km), their colours and names:
+#: :data:`roadfrf.assessment.categories.RIDE_CATEGORIES`, read from there.
+IRI_CLASSES_M_KM = tuple((upper, colour, name) for name, upper, colour in RIDE_CATEGORIES)
 
 
 def iri_colour(iri_m_km: float) -> str:
-    """The map's colour for an IRI.
+    """The map's colour for an IRI: its ride category's.
 
     Parameters
     ----------
@@ -53,14 +55,9 @@ def iri_colour(iri_m_km: float) -> str:
     Returns
     -------
     str
-        A CSS colour.
+        A CSS colour (:func:`roadfrf.assessment.categories.ride_colour`).
     """
-    if not np.isfinite(iri_m_km):
-        return NO_DATA_COLOUR
-    for upper, colour, _ in IRI_CLASSES_M_KM:
-        if iri_m_km < upper:
-            return colour
-    return IRI_CLASSES_M_KM[-1][1]
+    return ride_colour(iri_m_km)
 
 
 def _static(name: str) -> str:
@@ -122,22 +119,16 @@ def popup_html(result, j: int, road_names: dict | None = None) -> str:
 
 def _legend_html() -> str:
     items = []
-    lower = 0.0
-    for upper, colour, name in IRI_CLASSES_M_KM:
-        span = f"{lower:g} to {upper:g}" if np.isfinite(upper) else f"above {lower:g}"
+    for name, colour, span in legend_entries():
+        label = f"{name} ({span} m/km)" if span else name
         items.append(
             f"<div><span style='display:inline-block;width:18px;height:4px;background:{colour};"
-            f"vertical-align:middle;margin-right:6px'></span>{name} ({span} m/km)</div>"
+            f"vertical-align:middle;margin-right:6px'></span>{label}</div>"
         )
-        lower = upper
-    items.append(
-        f"<div><span style='display:inline-block;width:18px;height:4px;background:"
-        f"{NO_DATA_COLOUR};vertical-align:middle;margin-right:6px'></span>no data</div>"
-    )
     return (
         "<div id='roadfrf-legend' style='position:fixed;bottom:28px;right:12px;z-index:1000;"
         "background:white;padding:6px 10px;border:1px solid #999;font:12px sans-serif'>"
-        "<b>IRI (m/km)</b>" + "".join(items) + "</div>"
+        "<b>IRI (m/km), FHWA ride quality</b>" + "".join(items) + "</div>"
     )
 
 
