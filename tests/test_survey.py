@@ -405,7 +405,9 @@ def test_segments_statistics_and_repeatability():
     np.testing.assert_allclose(stats["iri_low"][0], np.exp(centre - half), rtol=1e-8)
     np.testing.assert_allclose(stats["iri_high"][0], np.exp(centre + half), rtol=1e-8)
     np.testing.assert_allclose([stats["iri_low"][1], stats["iri_high"][1]], [3.0, 3.0])
-    assert np.isnan(stats["iri_low"][2]) and list(stats["iso8608_class"]) == ["B", "B", "B"]
+    # the class of the mean IRI (IRI = 543.1 sqrt(Gd(n0)): A below 3.07 m/km), not of the
+    # passes' fitted Gd(n0) (64e-6 m^3, class B)
+    assert np.isnan(stats["iri_low"][2]) and list(stats["iso8608_class"]) == ["A", "A", "B"]
     p = np.sin(np.arange(400) / 7.0)
     assert repeatability((0, p), (0, p))[0] == pytest.approx(1.0)
     # half the amplitude: correlation 1, times the ratio of standard deviations 0.5
