@@ -138,13 +138,13 @@ def _step_is_jump(east, north, t, speed, acc) -> tuple[np.ndarray, np.ndarray]:
     return np.abs(d / dt - v) > allowed, d
 
 
-def _short_runs(jump: np.ndarray, n: int) -> np.ndarray:
+def _short_runs(jump: np.ndarray) -> np.ndarray:
     """Fixes in runs of at most :data:`MAX_OUTLIER_RUN` between jumps; never the longest run."""
     run = np.concatenate([[0], np.cumsum(jump)])  # run index of each fix
     sizes = np.bincount(run)
     short = sizes <= MAX_OUTLIER_RUN
     short[int(np.argmax(sizes))] = False
-    return short[run] if n else np.zeros(0, dtype=bool)
+    return short[run]
 
 
 def screen_fixes(
@@ -185,9 +185,8 @@ def screen_fixes(
     acc = np.maximum(acc, MIN_ACCURACY_M)
     jumped = np.zeros(n, dtype=bool)
     distance = np.zeros(n)
-    for _ in range(
-        3 if jumps else 0
-    ):  # dropping a run changes its neighbours' steps: settle in a few rounds
+    # dropping a run changes its neighbours' steps: settled in a few rounds
+    for _ in range(3 if jumps else 0):
         idx = np.flatnonzero(keep & ~jumped)
         if idx.size < 3:
             break
@@ -195,7 +194,7 @@ def screen_fixes(
         jump, d = _step_is_jump(east[idx], north[idx], t[idx], v, acc[idx])
         if not jump.any():
             break
-        out = _short_runs(jump, idx.size)
+        out = _short_runs(jump)
         if not out.any():
             break
         # how far each dropped fix is from the fixes around it: the steps at the run's ends
