@@ -272,11 +272,13 @@ def test_profile_1_matches_reference_implementation():
 
 def test_spacing_independence():
     # A smooth road (wavelengths 1-100 m) sampled at 0.05, 0.1 and 0.25 m.
-    # Measured against the 0.05 m value: +0.44 % at 0.1 m and -1.65 % at
-    # 0.25 m (seeds 1-3: up to +0.47 % and -1.80 %). The moving average is
-    # 0.25 m, 0.2 m and none (the 0.25 m step itself), and at 0.25 m the
+    # Measured against the 0.05 m value: -0.98 % at 0.1 m and -1.65 % at
+    # 0.25 m (seeds 2-3: -1.02 %, -1.07 % and -1.80 %, -1.76 %). The moving
+    # average is 0.25 m, 0.3 m (NINT(2.5) = 3 samples, the standard
+    # program's rule) and none (the 0.25 m step itself), and at 0.25 m the
     # linear interpolation between samples damps the 1-2 m waves, so the car
-    # sees the short waves a little differently. Tolerances: 1 % and 2 %.
+    # sees the short waves a little differently. Tolerances: 1 % and 2 %
+    # for seed 1.
     road = smooth_road(1, 1.0)
     value = {}
     for dx in (0.05, 0.1, 0.25):
@@ -397,7 +399,7 @@ def test_plot_draws_segments_and_overall():
     x, y = load_profile_1()
     report = iri(x, y, segment_m=80.0)
     ax = report.plot()
-    steps = ax.patches[0].get_data()
+    steps = next(p for p in ax.patches if hasattr(p, "get_data")).get_data()  # behind: categories
     assert_array_equal(steps.values, report.iri_m_km)
     assert_array_equal(steps.edges, np.append(report.start_m, report.end_m[-1]))
     assert_allclose(ax.lines[0].get_ydata(), report.overall_iri_m_km)
@@ -454,7 +456,8 @@ def test_iso_class_column_uses_roads():
 
     assert ISO_BAND_CYCLES_M == pytest.approx((1 / 50.0, 1 / 0.7))  # the waves an estimate holds
     x, y = load_profile_1()
-    report = iri(x, y)
+    report = iri(x, y, iso_class_from="psd")  # the class fitted to the profile's PSD
+    assert report.columns()["iso8608_from"] == ["psd"] * len(report)
     for i in range(len(report)):
         inside = (x >= report.start_m[i] - 1e-9) & (x <= report.end_m[i] + 1e-9)
         n_cycles_m, psd_m3 = profile_psd(x[inside], y[inside])

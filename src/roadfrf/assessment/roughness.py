@@ -6,9 +6,11 @@ times 1000 (m/km): the car, its exact steps at any spacing and the
 references are in :mod:`roadfrf.assessment.golden_car`; the profile's checks, its
 gaps and its uniform spacing in :mod:`roadfrf.assessment.profile_checks`.
 
-:func:`iri` reports per segment the IRI, the ISO 8608 class of the profile
-(from :mod:`roadfrf.model.roads`) and the FHWA ride category; :func:`iri_overall`
-and :func:`rectified_slope` are the plain numbers.
+:func:`iri` reports per segment the IRI, its ISO 8608 class (from the IRI,
+:func:`roadfrf.assessment.categories.iso8608_class_of_iri`, or from the
+profile's PSD, :mod:`roadfrf.model.roads`) and its ride category
+(:mod:`roadfrf.assessment.categories`); :func:`iri_overall` and
+:func:`rectified_slope` are the plain numbers.
 """
 
 from __future__ import annotations
@@ -18,10 +20,11 @@ from typing import Literal
 import numpy as np
 
 from ..errors import InputError
-from ..limits import real
+from ..limits import check_option, real
 from ..model.roads import ISO_BAND_CYCLES_M
 from ..model.roads import check_band as _iso_band
 from ..vocabulary import LAST_SEGMENT_RULES
+from .categories import NO_DATA, gd_n0_of_iri, iso8608_class_of_iri, ride_category
 from .golden_car import (
     BLOCK_ELEMENTS,
     GOLDEN_CAR_C_PER_S,
@@ -66,22 +69,19 @@ __all__ = [
     "iri",
     "IRIReport",
     "ride_category",
+    "ISO_CLASS_BASES",
 ]
+
+#: What a report's ISO 8608 class is from: the segment's IRI (its ISO 8608
+#: correspondence) or the PSD fitted to its profile.
+ISO_CLASS_BASES = ("iri", "psd")
 
 #: Largest IRI of a road (m/km): rough unpaved roads reach 20-25, the end of
 #: the World Bank's scale; a profile in centimetres gives a hundred times its IRI.
 MAX_IRI_M_KM = 60.0
 
-# FHWA ride-quality bands, 23 CFR 490.313 (and HPMS): IRI < 95 in/mi good,
-# 95 to 170 in/mi fair, > 170 in/mi poor. 1 in/mi = 0.0254 m / 1.609344 km.
-_M_KM_PER_IN_MI = 0.0254 / 1.609344
-_FHWA_GOOD_BELOW_M_KM = 95.0 * _M_KM_PER_IN_MI  # 1.4994 m/km
-_FHWA_POOR_ABOVE_M_KM = 170.0 * _M_KM_PER_IN_MI  # 2.6831 m/km
-#: Ride category of a segment without profile (a gap).
-NO_DATA = "no data"
 
-
-def iri_overall(distance_m, elevation_m) -> float:
+def iri_overall(distance_m, elevation_m, *, smooth_250mm: bool = True) -> float:
     """IRI of a whole profile (m/km).
 
     Parameters
@@ -89,6 +89,9 @@ def iri_overall(distance_m, elevation_m) -> float:
     distance_m, elevation_m : array_like, shape (n,)
         Distance along the road and elevation (m); see :func:`iri` for
         ordering, irregular spacing and gaps.
+    smooth_250mm : bool, keyword-only
+        The 250 mm moving average below 1/6 m spacing (ASTM E1926, default);
+        ``False`` rates the raw profile.
 
     Returns
     -------
@@ -98,52 +101,10 @@ def iri_overall(distance_m, elevation_m) -> float:
     """
     x, y = _checked(distance_m, elevation_m)
     pieces, _, _ = _usable_stretches(x, y)
-    steps = [_steps(xs, ys, step_m) for xs, ys, step_m, _, _ in pieces]
+    smooth = bool(smooth_250mm)
+    steps = [_steps(xs, ys, step_m, smooth) for xs, ys, step_m, _, _ in pieces]
     total = sum(float(np.sum(rs * width)) for rs, _, width in steps)
     return float(1000.0 * total / sum(float(np.sum(width)) for _, _, width in steps))
-
-
-def ride_category(iri_m_km) -> tuple[str, ...]:
-    """FHWA ride quality of IRI values: ``"good"``, ``"fair"`` or ``"poor"``.
-
-    Bands of 23 CFR 490.313 (FHWA pavement condition measures, also the HPMS
-    ride-quality criteria): good below 95 in/mi (1.499 m/km), fair from 95 to
-    170 in/mi (2.683 m/km) inclusive, poor above 170 in/mi.
-
-    Parameters
-    ----------
-    iri_m_km : array_like
-        IRI (m/km).
-
-    Returns
-    -------
-    categories : tuple of str
-        One per value (flattened); ``"no data"`` for a NaN (a segment
-        without profile).
-    """
-    if isinstance(iri_m_km, (str, bytes)) or iri_m_km is None:
-        raise InputError(
-            f"iri_m_km is {iri_m_km!r:.40}; IRI values (m/km) are required.", parameter="iri_m_km"
-        )
-    try:
-        v = np.atleast_1d(np.asarray(iri_m_km, dtype=float)).ravel()
-    except (TypeError, ValueError):
-        raise InputError(
-            "iri_m_km holds values that are not numbers; IRI values (m/km) are required.",
-            parameter="iri_m_km",
-        ) from None
-    bad = np.isinf(v) | (v < 0)
-    if bad.any():
-        raise InputError(
-            f"iri_m_km holds {v[bad][0]}; IRI values >= 0 m/km (NaN where there is no data) "
-            "are required.",
-            parameter="iri_m_km",
-        )
-    labels = np.where(
-        v < _FHWA_GOOD_BELOW_M_KM, "good", np.where(v <= _FHWA_POOR_ABOVE_M_KM, "fair", "poor")
-    )
-    labels = np.where(np.isnan(v), NO_DATA, labels)
-    return tuple(str(s) for s in labels)
 
 
 def _readonly(a) -> np.ndarray:
@@ -170,14 +131,14 @@ def _iso_classes(x, y, start_m, end_m, band) -> tuple[tuple[str, ...], np.ndarra
     return tuple(letters), np.array(gd)
 
 
-def _steps(xs: np.ndarray, ys: np.ndarray, step_m: float | None):
+def _steps(xs: np.ndarray, ys: np.ndarray, step_m: float | None, smooth_250mm: bool = True):
     """Rectified slope, midpoint (m) and length (m) of each step of one stretch."""
     if step_m is not None:  # uniform: Sayers' recursion, k-sample moving average
-        rs, k = _rectified_slope(ys, step_m)
+        rs, k = _rectified_slope(ys, step_m, smooth_250mm)
         # Step i runs between smoothed samples i and i + 1, centred at x0 + (i + k/2) dx.
         mid = xs[0] + (np.arange(rs.size) + 0.5 * k) * step_m
         return rs, mid, np.full(rs.size, step_m)
-    rs = _rectified_slope_irregular(xs, ys)  # each actual step, exactly
+    rs = _rectified_slope_irregular(xs, ys, smooth_250mm)  # each actual step, exactly
     return rs, 0.5 * (xs[1:] + xs[:-1]), np.diff(xs)
 
 
@@ -217,7 +178,12 @@ def _assign(mid: np.ndarray, x0: float, span: float, seg: float, last_segment: s
 
 
 def _batch_segment_iri(
-    xs: np.ndarray, Y: np.ndarray, step_m: float, seg: float, last_segment: str
+    xs: np.ndarray,
+    Y: np.ndarray,
+    step_m: float,
+    seg: float,
+    last_segment: str,
+    smooth_250mm: bool = True,
 ) -> np.ndarray:
     """IRI per segment (m/km) of several profiles on one uniform stretch, rows of ``Y``.
 
@@ -227,7 +193,7 @@ def _batch_segment_iri(
     cache, and each segment's IRI ``1000 sum_{i in segment} rs_i / count`` by sums
     over its consecutive steps.
     """
-    k = _smoothing_count(step_m)
+    k = _smoothing_count(step_m, smooth_250mm)
     n_steps = Y.shape[1] - k  # the smoothed profile's n - k + 1 samples, one step fewer
     mid = xs[0] + (np.arange(n_steps) + 0.5 * k) * step_m
     inside, index, n_segment, count, _ = _assign(
@@ -237,7 +203,7 @@ def _batch_segment_iri(
     out = np.empty((Y.shape[0], n_segment))
     rows = max(1, BLOCK_ELEMENTS // max(n_steps, 1))
     for first in range(0, Y.shape[0], rows):  # blocks of profiles, not samples
-        rs = _rectified_slopes(Y[first : first + rows], step_m)
+        rs = _rectified_slopes(Y[first : first + rows], step_m, smooth_250mm)
         out[first : first + rows] = np.add.reduceat(rs[:, inside], starts, axis=1)
     return 1000.0 * out / count
 
@@ -250,9 +216,10 @@ def _segments(
     last_segment: str,
     iso_classes: bool = True,
     iso_band: tuple[float, float] = ISO_BAND_CYCLES_M,
+    smooth_250mm: bool = True,
 ) -> dict:
     """IRI per nominal segment of one stretch (see :func:`iri`)."""
-    rs, mid, width = _steps(xs, ys, step_m)
+    rs, mid, width = _steps(xs, ys, step_m, smooth_250mm)
     span = float(xs[-1] - xs[0])
     inside, index, n_segment, count, dropped = _assign(mid, xs[0], span, seg, last_segment)
     weighted = rs[inside] * width[inside]
@@ -309,6 +276,8 @@ def iri(
     iso_classes: bool = True,
     iso_band_cycles_m: tuple[float, float] = ISO_BAND_CYCLES_M,
     max_iri_m_km: float | None = MAX_IRI_M_KM,
+    smooth_250mm: bool = True,
+    iso_class_from: Literal["iri", "psd"] = "iri",
 ) -> IRIReport:
     """IRI of a profile in segments, with ISO 8608 class and ride quality.
 
@@ -335,10 +304,11 @@ def iri(
         decreasing (a record made in reverse, which is then reversed so the
         car drives in ascending distance); the median step at most
         :data:`MAX_SPACING_M`. Steps equal within 0.01 % are taken as
-        uniform (Sayers' recursion with a ``round(0.25 / dx)``-sample moving
-        average); otherwise the golden car is stepped exactly through each
-        actual step, after averaging the samples within 0.125 m of each
-        sample when the median step is below 1/6 m.
+        uniform (Sayers' recursion with a ``max(1, NINT(0.25 / dx))``-sample
+        moving average, the rule of the standard's program: 10 samples at
+        25 mm, 5 at 50 mm, 3 at 100 mm); otherwise the golden car is stepped
+        exactly through each actual step, after averaging the samples within
+        0.125 m of each sample when the median step is below 1/6 m.
     elevation_m : array_like, shape (n,)
         Elevation (m), finite; its RMS slope below :data:`MAX_RMS_SLOPE`
         (elevations in millimetres are refused). The profile must span at
@@ -358,19 +328,33 @@ def iri(
         (they still count in ``overall_iri_m_km``). A stretch shorter than
         one segment is one segment under every rule.
     iso_classes : bool, keyword-only
-        Fit each segment's ISO 8608 class (most of the cost); ``False``
-        leaves ``iso_class`` empty and ``gd_n0_m3`` NaN.
+        Give each segment's ISO 8608 class; ``False`` leaves ``iso_class``
+        empty and ``gd_n0_m3`` NaN.
     iso_band_cycles_m : (float, float), keyword-only
-        Band of spatial frequencies (cycles/m) over which ``Gd(n) = Gd(n0)
-        (n / n0)^-2`` is fitted: by default the waves of 0.7 to 50 m an
-        estimated profile holds (:data:`ISO_BAND_CYCLES_M`); ISO 8608's
-        own 0.011-2.83 cycles/m would count the waves an estimate (or a
-        simulated road) does not have as a smooth road.
+        With ``iso_class_from="psd"``, the band of spatial frequencies
+        (cycles/m) over which ``Gd(n) = Gd(n0) (n / n0)^-2`` is fitted: by
+        default the waves of 0.7 to 50 m an estimated profile holds
+        (:data:`ISO_BAND_CYCLES_M`); ISO 8608's own 0.011-2.83 cycles/m
+        would count the waves an estimate (or a simulated road) does not
+        have as a smooth road.
     max_iri_m_km : float or None, keyword-only
         A profile whose IRI exceeds it is refused as one in centimetres
         (:data:`MAX_IRI_M_KM`: no road a car drives is rougher); ``None``
         rates any profile, such as a simulated road of ISO 8608's roughest
         classes (F to H).
+    smooth_250mm : bool, keyword-only
+        ASTM E1926's 250 mm moving average (the tyre's footprint) of a
+        profile sampled more finely than 1/6 m, before the quarter car
+        (default); ``False`` runs the car over the raw profile, as some
+        older programs do (ProVAL's and the standard's program smooth).
+    iso_class_from : {"iri", "psd"}, keyword-only
+        ``"iri"`` (default): the class and ``Gd(n0)`` of the ISO 8608 road
+        with the segment's IRI, ``Gd(n0) = (IRI / 543.1)^2``
+        (:func:`roadfrf.assessment.categories.iso8608_class_of_iri`), so
+        that a segment's class never contradicts its IRI; ``"psd"``: fitted
+        to the profile's PSD over ``iso_band_cycles_m``, which an estimate
+        biases low where its inverse shrinks the waves (the report's
+        ``iso_class_from`` says which).
 
     Returns
     -------
@@ -403,7 +387,9 @@ def iri(
             f"{', '.join(repr(r) for r in LAST_SEGMENT_RULES)} is required.",
             parameter="last_segment",
         )
+    check_option("iso_class_from", iso_class_from, ISO_CLASS_BASES)
     band = _iso_band(iso_band_cycles_m)
+    from_psd = bool(iso_classes) and iso_class_from == "psd"
     x, y = _checked(distance_m, elevation_m)
     pieces, dx, note = _usable_stretches(x, y)
     rows: list[dict] = []
@@ -411,7 +397,9 @@ def iri(
     for xs, ys, step_m, first, last in pieces:
         if first > position:  # a gap (and any stretch too short) before this stretch
             rows.append(_no_data(position, first))
-        rows.append(_segments(xs, ys, step_m, seg, last_segment, bool(iso_classes), band))
+        rows.append(
+            _segments(xs, ys, step_m, seg, last_segment, from_psd, band, bool(smooth_250mm))
+        )
         position = last
     if x[-1] > position:
         rows.append(_no_data(position, x[-1]))
@@ -436,16 +424,20 @@ def iri(
             f"{note[0].upper()}{note[1:]}: {empty} row{'s' if empty != 1 else ''} of "
             f"{iri_m_km.size} marked {NO_DATA!r}.",
         )
+    iso, gd = tuple(c for r in rows for c in r["iso"]), _cat("gd")
+    if iso_classes and not from_psd:  # the class of the segment's IRI
+        iso, gd = iso8608_class_of_iri(iri_m_km), gd_n0_of_iri(iri_m_km)
     return IRIReport(
         start_m=_readonly(_cat("start")),
         end_m=_readonly(_cat("end")),
         iri_m_km=_readonly(iri_m_km),
-        iso_class=tuple(c for r in rows for c in r["iso"]),
-        gd_n0_m3=_readonly(_cat("gd")),
+        iso_class=iso,
+        gd_n0_m3=_readonly(gd),
         ride_category=ride_category(iri_m_km),
         overall_iri_m_km=overall,
         segment_m=seg,
         spacing_m=float(dx),
         resampled=False,
         warnings=warnings,
+        iso_class_from=iso_class_from if iso_classes else "",
     )

@@ -26,6 +26,8 @@ def stretch_iri(
     last_segment: str = "merge",
     iso_classes: bool = True,
     iso_band_cycles_m: tuple[float, float] = ISO_BAND_CYCLES_M,
+    smooth_250mm: bool = True,
+    iso_class_from: str = "iri",
 ):
     """IRI per segment within each stretch of a profile with NaN between stretches.
 
@@ -51,6 +53,12 @@ def stretch_iri(
     iso_band_cycles_m : (float, float)
         Band (cycles/m) the class is fitted over, as in
         :func:`roadfrf.assessment.roughness.iri`.
+    smooth_250mm : bool
+        The 250 mm moving average of ASTM E1926 before the quarter car, as
+        in :func:`roadfrf.assessment.roughness.iri`.
+    iso_class_from : {"iri", "psd"}
+        What each segment's ISO 8608 class is from, as in
+        :func:`roadfrf.assessment.roughness.iri`.
 
     Returns
     -------
@@ -68,15 +76,16 @@ def stretch_iri(
             f"no stretch of the profile spans the {MIN_LENGTH_M:g} m the IRI needs.",
             parameter="elevation_m",
         )
+    options = dict(
+        segment_m=segment_m,
+        last_segment=last_segment,
+        iso_classes=iso_classes,
+        iso_band_cycles_m=iso_band_cycles_m,
+        smooth_250mm=smooth_250mm,
+        iso_class_from=iso_class_from,
+    )
     if len(runs) == 1 and runs[0] == slice(0, z.size):
-        return iri(
-            d,
-            z,
-            segment_m=segment_m,
-            last_segment=last_segment,
-            iso_classes=iso_classes,
-            iso_band_cycles_m=iso_band_cycles_m,
-        )
+        return iri(d, z, **options)
     rows, reports, warnings = [], [], []  # rows: (start_m, end_m, iri_m_km, class, gd_n0_m3)
 
     def _no_data(a: float, b: float) -> None:
@@ -84,14 +93,7 @@ def stretch_iri(
 
     position = d[0]
     for sl in runs:
-        report = iri(
-            d[sl],
-            z[sl],
-            segment_m=segment_m,
-            last_segment=last_segment,
-            iso_classes=iso_classes,
-            iso_band_cycles_m=iso_band_cycles_m,
-        )
+        report = iri(d[sl], z[sl], **options)
         first, last = float(min(d[sl][0], d[sl][-1])), float(max(d[sl][0], d[sl][-1]))
         if first > position:
             _no_data(position, first)
@@ -127,5 +129,6 @@ def stretch_iri(
         segment_m=float(segment_m),
         spacing_m=float(max(r.spacing_m for r in reports)),
         resampled=any(r.resampled for r in reports),
+        iso_class_from=reports[0].iso_class_from,
         **fields,
     )
