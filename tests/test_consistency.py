@@ -17,6 +17,7 @@ import scipy.signal
 import roadfrf
 from roadfrf.errors import InputError
 from roadfrf.estimation.channel_ratios import GRAVITY_M_S2
+from roadfrf.estimation.consistency import MISFIT_RATIO, MISFIT_SHARE
 from roadfrf.estimation.speed_check import SPEED_TOLERANCE
 from roadfrf.model.frf import model_frf
 from roadfrf.model.roads import iso8608_road
@@ -345,5 +346,17 @@ def test_another_cars_frf_is_warned_of_and_strict_refuses_it(phone_drive, other)
 def test_a_drive_noisier_than_the_frfs_calibration_by_far_is_warned_of(phone_drive):
     rec, frf = phone_drive
     quiet = dataclasses.replace(frf, noise_std_m_s2={"body": 0.001})
-    said = _misfit_said(roadfrf.estimate(rec, quiet))
+    # the car's vibration alone: 72 times the calibration's noise, but a tenth
+    # of the body's variance, which its own FRF explains: nothing to say
+    fit = roadfrf.estimate(rec, quiet).diagnostics.settings["checks"]["frf_fit"]
+    assert fit["body"]["ratio"] > MISFIT_RATIO and fit["body"]["share"] < MISFIT_SHARE
+    assert fit["misfit"] is False
+    # noise no road explains holding a large share of the channel: said
+    extra = np.random.default_rng(7).normal(0.0, 0.3, rec.time_s.size)
+    noisy = Recording(
+        rec.time_s, {"body": rec.channels["body"] + extra}, rec.speed_m_s, source="phone.csv"
+    )
+    profile = roadfrf.estimate(noisy, quiet)
+    said = _misfit_said(profile)
     assert len(said) == 1 and "times the FRF's calibration noise" in said[0]
+    assert profile.diagnostics.settings["checks"]["frf_fit"]["body"]["share"] >= MISFIT_SHARE

@@ -58,8 +58,17 @@ __all__ = [
 #: cabin's vibration: 0.10-0.14 through the car's own FRF, 0.38-1.01 through
 #: another car's, which moved the IRI by 22-140 %).
 MISFIT_SHAPE = 0.3
-#: Drive's noise over the FRF's calibration noise beyond which the same is said.
+#: Drive's noise over the FRF's calibration noise beyond which the same is said,
+#: when that noise also holds at least :data:`MISFIT_SHARE` of the channel's
+#: variance (a drive noisier than the humps, whose noise is still a small part
+#: of what the channel holds, is explained by the FRF).
 MISFIT_RATIO = 10.0
+#: Share of a channel's variance left as noise from which the ratio counts.
+MISFIT_SHARE = 0.2
+#: The channel whose spectrum's shape is judged: the body's, which every
+#: setup has (a phone); the shape test was not established on axle channels,
+#: whose spectra through the car's own FRF reach misfits beyond the limit.
+SHAPE_CHANNEL = "body"
 
 #: The axle channels of each car's form, by the FRF's number of contacts.
 FORM_CHANNELS = {
@@ -222,12 +231,13 @@ def frf_fit(
     """Does the FRF fit this drive? What no road explains through it, against its own figures.
 
     For each channel ``c``: the misfit ``D_c`` of its spectrum's shape to
-    the FRF's (:func:`roadfrf.estimation.frf_misfit.spectral_misfit`), the
-    share of its variance the estimate left as noise
-    ``s_c = sigma_c^2 / var(y_c)`` and, when the FRF holds its calibration
-    noise ``sigma_c^cal``, the ratio ``sigma_c / sigma_c^cal``; ``D_c``
-    beyond :data:`MISFIT_SHAPE` or the ratio beyond :data:`MISFIT_RATIO`
-    give one warning naming them.
+    the FRF's (:func:`roadfrf.estimation.frf_misfit.spectral_misfit`, on the
+    :data:`SHAPE_CHANNEL` only), the share of its variance the estimate left
+    as noise ``s_c = sigma_c^2 / var(y_c)`` and, when the FRF holds its
+    calibration noise ``sigma_c^cal``, the ratio ``sigma_c / sigma_c^cal``;
+    ``D_c`` beyond :data:`MISFIT_SHAPE`, or the ratio beyond
+    :data:`MISFIT_RATIO` with ``s_c >= MISFIT_SHARE``, give one warning
+    naming them.
 
     Parameters
     ----------
@@ -253,9 +263,10 @@ def frf_fit(
     warnings : tuple of str
         None or one sentence.
     figures : dict
-        Per channel: ``shape_misfit`` (``None`` for a full car), ``noise_m_s2``,
-        ``share``, ``calibration_noise_m_s2`` and ``ratio`` (``None`` without
-        one); ``misfit`` (bool).
+        Per channel: ``shape_misfit`` (``None`` for a full car or a channel
+        other than the body), ``noise_m_s2``, ``share``,
+        ``calibration_noise_m_s2`` and ``ratio`` (``None`` without one);
+        ``misfit`` (bool).
 
     Raises
     ------
@@ -276,7 +287,7 @@ def frf_fit(
         share = float(sigma) ** 2 / float(np.var(finite))
         cal = frf.noise_std_m_s2.get(name)
         ratio = float(sigma) / float(cal) if cal else None
-        shape = shapes.get(name)
+        shape = shapes.get(name) if name == SHAPE_CHANNEL else None
         figures[name] = {
             "shape_misfit": shape,
             "noise_m_s2": float(sigma),
@@ -284,7 +295,8 @@ def frf_fit(
             "calibration_noise_m_s2": None if cal is None else float(cal),
             "ratio": ratio,
         }
-        if (shape or 0.0) > MISFIT_SHAPE or (ratio is not None and ratio > MISFIT_RATIO):
+        noisy = ratio is not None and ratio > MISFIT_RATIO and share >= MISFIT_SHARE
+        if (shape or 0.0) > MISFIT_SHAPE or noisy:
             if worst is None or (shape or 0.0) > (figures[worst]["shape_misfit"] or 0.0):
                 worst = name
     figures["misfit"] = worst is not None
