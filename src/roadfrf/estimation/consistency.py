@@ -277,7 +277,10 @@ def frf_fit(
     v = np.asarray(speed_m_s, dtype=float)
     fs = float((time_s.size - 1) / (time_s[-1] - time_s[0]))
     moving = np.abs(v) >= MIN_DELAY_SPEED_M_S
-    shapes = (spectral_misfit(y, fs, v, frf, names) if np.all(moving) else None) or {}
+    judged = [c for c, name in enumerate(names) if name == SHAPE_CHANNEL]
+    shapes = {}
+    if judged and np.all(moving):  # the one channel whose shape is judged
+        shapes = spectral_misfit(y[judged], fs, v, frf, (SHAPE_CHANNEL,)) or {}
     figures, worst = {}, None
     for name, row in zip(names, y, strict=True):
         sigma = noise_std_m_s2.get(name)
@@ -287,7 +290,7 @@ def frf_fit(
         share = float(sigma) ** 2 / float(np.var(finite))
         cal = frf.noise_std_m_s2.get(name)
         ratio = float(sigma) / float(cal) if cal else None
-        shape = shapes.get(name) if name == SHAPE_CHANNEL else None
+        shape = shapes.get(name)
         figures[name] = {
             "shape_misfit": shape,
             "noise_m_s2": float(sigma),
