@@ -69,10 +69,10 @@ def test_iri_of_an_iso_road_follows_the_correspondence():
     for seed, letter in enumerate("ABCD", start=21):
         road = iso8608_road(letter, road_length_m=4000.0, n_lower_cycles_m=0.011,
                             n_upper_cycles_m=2.83, seed=seed)  # fmt: skip
-        x = np.arange(0.0, 4000.0, 0.05)
-        measured = roadfrf.iri(x, road.evaluate(x), iso_classes=False).overall_iri_m_km
+        x = np.arange(80_000) * 0.05  # the 4 km at 0.05 m, by one FFT
+        measured = roadfrf.iri(x, road.sample(0.0, 0.05, x.size), iso_classes=False)
         expected = iri_per_root_gd() * np.sqrt(ISO8608_GD_N0_M3[letter])
-        assert_allclose(measured, expected, rtol=0.01)
+        assert_allclose(measured.overall_iri_m_km, expected, rtol=0.01)
 
 
 def test_class_of_an_iri():
