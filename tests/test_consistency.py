@@ -299,7 +299,7 @@ def phone_drive():
     car = HalfCar.paper()
     road = iso8608_road("A", road_length_m=2400.0, seed=1)
     x = np.arange(0.0, 2400.0, 0.05)
-    z = road.evaluate(x) * np.clip(x / 20.0, 0.0, 1.0)
+    z = road.sample(0.0, 0.05, x.size) * np.clip(x / 20.0, 0.0, 1.0)  # by one FFT
 
     def speed(t):
         return 12.0 * (1 + 0.25 * np.sin(2 * np.pi * t / 70.0) + 0.1 * np.sin(t / 11.0))

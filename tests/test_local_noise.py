@@ -34,7 +34,7 @@ def _drive(duration_s, speed, seed, noise):
     length = 16.0 * duration_s + 50.0
     road = iso8608_road("B", road_length_m=length, seed=seed)
     x = np.arange(0.0, length, 0.05)
-    z = road.evaluate(x) * np.clip(x / 20.0, 0.0, 1.0)
+    z = road.sample(0.0, 0.05, x.size) * np.clip(x / 20.0, 0.0, 1.0)  # by one FFT
     rec, clean, _ = simulate_road_drive(
         CAR,
         lambda s: np.interp(s, x, z - z[0], left=0.0),
