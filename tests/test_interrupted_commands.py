@@ -153,7 +153,8 @@ def _roadfrf(*argv) -> subprocess.Popen:
     )
 
 
-HUMPS = ["simulate", "hump", "--speeds", "2,3,4,5", "--fs", "20000"]
+# Four slow passes at 10 kHz: about 3.5 s, the last of it writing 5 MB files one by one.
+HUMPS = ["simulate", "hump", "--speeds", "2,3,4,5", "--fs", "10000"]
 NAMES = ["hump_01_p2ms.csv", "hump_02_p3ms.csv", "hump_03_p4ms.csv", "hump_04_p5ms.csv"]
 
 
@@ -190,7 +191,7 @@ def test_sigterm_at_random_moments_leaves_old_or_complete(tmp_path):
     folder = tmp_path / "humps"
     folder.mkdir()
     outcomes = set()
-    for delay in rng.uniform(0.5, 7.0, 4):
+    for delay in rng.uniform(0.5, 4.0, 4):
         for name in NAMES:  # every run starts from the old files, whatever the last one did
             (folder / name).write_text(OLD, encoding="utf-8")
         proc = _roadfrf(*HUMPS, "--out-dir", folder)
