@@ -98,6 +98,7 @@ def simulate_phone_drive(
     turn_deg_s: float = 0.0,
     car=None,
     gyro_bias_rad_s=(0.0, 0.0, 0.0),
+    moved=None,
 ) -> PhoneDrive:
     """Simulate the drive and the phone's samples of it.
 
@@ -109,6 +110,10 @@ def simulate_phone_drive(
     :class:`~roadfrf.model.vehicle.PhoneCar` also pitches, and its gyroscope
     reads the body's pitch rate about the car's left axis (nose down
     positive), plus ``gyro_bias_rad_s`` in the phone's axes.
+    ``moved``: ``(time_s, handling_s, tilt_deg)``, the phone picked up at
+    ``time_s`` and put back ``handling_s`` later at the tilt ``tilt_deg``;
+    in between it turns from one tilt to the other, shaken by the hand
+    (1.5 m/s^2 of specific force in each axis).
     """
     rng = np.random.default_rng(seed)
     car = HalfCar.paper() if car is None else car
@@ -159,8 +164,20 @@ def simulate_phone_drive(
     amplitude = np.radians(turn_deg_s) * period_s / (2 * np.pi)
     angle = amplitude * np.sin(2 * np.pi * tau / period_s)
     rate = np.radians(turn_deg_s) * np.cos(2 * np.pi * tau / period_s)
-    phone = rot * Rotation.from_rotvec(angle[:, None] * axis)
+    held = np.zeros(tau.size, bool)
+    if moved is None:
+        mount = rot
+    else:
+        from scipy.spatial.transform import Slerp
+
+        t_move, handling_s, tilt_after = moved
+        ends = Rotation.concatenate([rot, Rotation.from_euler("xyz", tilt_after, degrees=True)])
+        share = np.clip((tau - t_move) / handling_s, 0.0, 1.0)
+        mount = Slerp([0.0, 1.0], ends)(share)
+        held = (share > 0) & (share < 1)
+    phone = mount * Rotation.from_rotvec(angle[:, None] * axis)
     f_phone = phone.inv().apply(f_car.T).T
+    f_phone[:, held] += 1.5 * rng.standard_normal((3, int(held.sum())))  # the hand
     f_phone += noise * np.std(body) * rng.standard_normal(f_phone.shape)
     yaw = np.zeros((tau.size, 3))
     yaw[:, 2] = v_tau / curve_radius_m  # the car turning along the curve, in its frame

@@ -62,8 +62,9 @@ def run_import(args) -> int:
         out_file(str(path))
     distinct_outputs({f"--out {p}": str(p) for p in paths}, inputs)
     if len(paths) > 1:
+        moved = " and moves" if any("the phone turned" in w for w in result.warnings) else ""
         print(
-            f"{PROG}: {args.log}: split at gaps into {len(paths)} recordings: "
+            f"{PROG}: {args.log}: split at gaps{moved} into {len(paths)} recordings: "
             f"{', '.join(map(str, paths))} ({args.out} itself is not written).",
             file=sys.stderr,
         )

@@ -43,12 +43,14 @@ class ImportedLog:
     Attributes
     ----------
     recordings : tuple of Recording
-        One per stretch of the log without a gap longer than the limit, in
-        time order; times in s since the log's first sample.
+        One per stretch of the log without a gap longer than the limit or
+        a move of the phone, in time order; times in s since the log's
+        first sample.
     notes : tuple of str
         What was found and done: units, sorting, resampling, the vertical.
     warnings : tuple of str
-        What looks wrong in the input, and what was done: axes in mixed
+        What looks wrong in the input, and what was done: a phone moved
+        during the drive (:mod:`roadfrf.field.phone_moves`), axes in mixed
         units converted (:mod:`roadfrf.field.gravity_units`), a frozen GPS
         fix whose speed nothing could check (:mod:`roadfrf.field.speed_units`),
         and :mod:`roadfrf.field.plausibility`'s findings.
@@ -88,7 +90,8 @@ def import_log(
 
     Steps: read and convert units (:func:`read_accel_log`); sort the
     samples by time (out-of-order samples are counted and said), merge
-    equal times; split at gaps longer than ``max_gap_s`` (never bridged);
+    equal times; split at gaps longer than ``max_gap_s`` (never bridged) and
+    where the phone was moved (:mod:`roadfrf.field.phone_moves`, with a warning);
     resample each stretch to ``rate_hz`` with an anti-aliasing filter
     (:func:`roadfrf.field.resampling.uniform`); take the vertical acceleration
     along low-passed gravity and remove gravity
@@ -239,6 +242,9 @@ def import_log(
     pieces, gap_note = split_at_gaps(t, max_gap_s)
     if gap_note:
         notes.append(gap_note)
+    moved = []
+    if k == 3:  # gravity's direction in three axes tells a phone moved in the car
+        pieces, moved = _split_at_moves(t, accel[:k], pieces)
     bridged = [bridged_gaps(t[sl]) for sl in pieces if sl.stop - sl.start > 3]
     count = sum(c for c, _ in bridged)
     if count:
@@ -292,7 +298,7 @@ def import_log(
             f"{max_gap_s:g} s; nothing to import."
         )
     notes.extend(sorted(set(vertical_notes)))
-    warnings = list(raw.warnings)
+    warnings = list(raw.warnings) + moved
     if track is not None:
         warnings.extend(track.warnings)  # fixes dropped for their accuracy or a jump
     if frozen is not None:
@@ -301,6 +307,32 @@ def import_log(
     for rec in recordings:
         warnings.extend(w for w in recording_warnings(rec) if w not in warnings)
     return ImportedLog(tuple(recordings), tuple(notes), tuple(warnings), origin)
+
+
+def _split_at_moves(t: np.ndarray, accel: np.ndarray, pieces) -> tuple[list[slice], list[str]]:
+    """``pieces`` split where the phone was moved, the handling left out, and one line per move.
+
+    Moves are found per piece by :func:`roadfrf.field.phone_moves.phone_moves`.
+    """
+    from .phone_moves import phone_moves
+
+    out, said = [], []
+    for sl in pieces:
+        start = sl.start
+        for move in phone_moves(t[sl], accel[:, sl]):
+            i0 = sl.start + int(np.searchsorted(t[sl], move.start_s))
+            i1 = sl.start + int(np.searchsorted(t[sl], move.end_s, side="right"))
+            if i0 > start:
+                out.append(slice(start, i0))
+            start = max(start, i1)
+            said.append(
+                f"the phone turned {move.angle_deg:.0f} degrees between {move.start_s:.1f} s and "
+                f"{move.end_s:.1f} s of the log (moved in the car): the log is split there, "
+                "that handling left out, and each part's vertical found on its own"
+            )
+        if start < sl.stop:
+            out.append(slice(start, sl.stop))
+    return out, said
 
 
 def _check_output_rate(rate_hz: float, longest_s: float, source: str) -> None:
