@@ -93,6 +93,24 @@ def test_a_mount_resonance_is_seen_and_the_band_stops_below_it():
     assert band.top_hz < 15.0
 
 
+@pytest.mark.parametrize("seed", [1, 2])
+def test_an_frf_calibrated_bin_by_bin_from_noisy_passes_shows_no_resonance(seed):
+    # The direct FRF of two passes at 10 % noise dips here and there; the channel's
+    # spectrum relative to its response then has peaks its own spectrum does not: they
+    # had been taken for resonances (76 Hz on the rear axle, 144 Hz on the body) and
+    # had refused the paper's study under a noisier reading of its humps.
+    car = HalfCar.paper()
+    humps = [roadfrf.simulate_hump(car, v, noise=0.1, seed=seed + k)
+             for k, v in enumerate((15.0, 11.0))]  # fmt: skip
+    frf = roadfrf.calibrate(humps, wheelbase_m=car.wheelbase_m, hump_height_m=0.02,
+                            hump_length_m=0.5, method="direct", force=True)  # fmt: skip
+    road = iso8608_road("B", road_length_m=1020.0, seed=seed)
+    rec, _ = simulate_drive(car, road, road_length_m=1000.0, speed_m_s=10.0, seed=seed)
+    names = tuple(rec.sensors)
+    band = sensor_band(rec.matrix(list(names)), rec.fs_hz, names, frf, rec.speed_m_s)
+    assert [c.resonance_hz for c in band.channels] == [None] * len(names)
+
+
 def test_resolution_and_its_noise_floor():
     x = np.round(_drive().channels["body"] / 0.01) * 0.01
     band = channel_band(x, FS_HZ, "body")

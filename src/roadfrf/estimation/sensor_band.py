@@ -22,7 +22,10 @@ of ISO 8608's slope when the FRF is given,
   peak, :data:`RESONANCE_DB` above the spectrum's running median over one
   octave and :data:`RESONANCE_PROMINENCE_DB` above it a sixth of an octave to
   either side, that the spectrum comes back from, and not where the
-  front-rear delay's comb lifts the road's response (at a steady speed);
+  front-rear delay's comb lifts the road's response (at a steady speed),
+  and a peak of the channel's own spectrum too (above its neighbours a
+  sixth of an octave away: a dip of an FRF calibrated bin by bin from noisy
+  passes lifts the relative spectrum only);
   the channel is trusted below the peak's flank, where it stands less than
   3 dB above that median;
 - **a quantisation**: every difference between the channel's distinct
@@ -76,6 +79,9 @@ TRUST_BELOW_OCTAVES = 0.25
 #: Height (dB) above the spectrum's running median over one octave that
 #: makes a peak a resonance.
 RESONANCE_DB = 6.0
+#: Height (dB) of a resonance above the channel's own spectrum a sixth of an
+#: octave to either side (not relative to the road's response).
+OWN_PEAK_DB = 2.0
 #: Height (dB) above the spectrum a sixth of an octave to either side that makes
 #: the peak narrow.
 RESONANCE_PROMINENCE_DB = 4.0
@@ -330,6 +336,13 @@ def _roll_off(centres: np.ndarray, level_db: np.ndarray) -> float | None:
     return None
 
 
+def _prominence_db(level_db: np.ndarray) -> np.ndarray:
+    """Height of each band above the higher of its neighbours a sixth of an octave away (dB)."""
+    side = BANDS_PER_OCTAVE // 6
+    padded = np.pad(level_db, side, mode="edge")
+    return level_db - np.maximum(padded[: -2 * side], padded[2 * side :])
+
+
 def _resonance(
     centres: np.ndarray, level_db: np.ndarray, allowed: np.ndarray
 ) -> tuple[float, float] | None:
@@ -342,10 +355,7 @@ def _resonance(
     excess = level_db - np.median(windows, axis=1)
     # narrow: above its neighbours a sixth of an octave away (a road's comb of the
     # wheelbase and the wheel hop are wider)
-    side = BANDS_PER_OCTAVE // 6
-    padded = np.pad(level_db, side, mode="edge")
-    prominence = level_db - np.maximum(padded[: -2 * side], padded[2 * side :])
-    narrow = prominence >= RESONANCE_PROMINENCE_DB
+    narrow = _prominence_db(level_db) >= RESONANCE_PROMINENCE_DB
     candidates = np.flatnonzero(
         (excess >= RESONANCE_DB) & narrow & allowed & (centres >= LOWEST_HZ)
     )
@@ -481,15 +491,21 @@ def channel_band(values, fs_hz: float, sensor: str = "channel", road_response=No
     clipped_at, clipped_share = _clipping(x, resolution)
     centres, level_db = _band_levels(x - np.mean(x), fs_hz)
     comb = np.ones(centres.size)
+    own_peak = np.ones(centres.size, dtype=bool)
     if road_response is not None:
         summed, _ = road_response(centres)
         expected = np.asarray(summed, dtype=float) * centres**-2.0
         known = np.isfinite(expected) & (expected > 0)
+        # A mount's resonance is a peak of the channel's own spectrum too; a dip of
+        # the FRF (one calibrated from noisy passes, bin by bin) is a peak of the
+        # relative spectrum only.
+        own_peak = _prominence_db(level_db)[known] >= OWN_PEAK_DB
         centres, level_db = centres[known], level_db[known] - 10.0 * np.log10(expected[known])
         edges = 2.0 ** (np.array([-1.0, 0.0, 1.0]) / (2 * BANDS_PER_OCTAVE))
         comb = np.max([road_response(centres * e)[1] for e in edges], axis=0)  # over the band
     usable = centres <= USABLE_NYQUIST_FRACTION * fs_hz  # the record is used up to there
-    peak = _resonance(centres[usable], level_db[usable], comb[usable] <= COMB_PEAK_RATIO)
+    allowed = (comb <= COMB_PEAK_RATIO) & own_peak
+    peak = _resonance(centres[usable], level_db[usable], allowed[usable])
     top = None
     if peak is not None:  # the roll-off is looked for below it: its flank falls too
         top = peak[1] * 2.0 ** (-1.0 / BANDS_PER_OCTAVE)
