@@ -19,7 +19,7 @@ from roadfrf.errors import InputError
 from roadfrf.estimation.channel_ratios import GRAVITY_M_S2
 from roadfrf.estimation.consistency import MISFIT_RATIO, MISFIT_SHARE
 from roadfrf.estimation.speed_check import SPEED_TOLERANCE
-from roadfrf.model.frf import model_frf
+from roadfrf.model.frf import TabulatedResponse, model_frf
 from roadfrf.model.roads import iso8608_road
 from roadfrf.model.vehicle import FullCar, HalfCar
 from roadfrf.records import Recording
@@ -159,6 +159,29 @@ def test_speed_check_off_passes_the_speed_as_it_is():
     assert profile.diagnostics.settings["checks"]["speed"]["measured"] is False
     with pytest.raises(InputError, match="speed_check='x' is unknown"):
         roadfrf.estimate(rec, frf, speed_check="x")
+
+
+@pytest.mark.parametrize("factor", [1.0, 3.6])
+def test_an_frf_whose_axles_the_delay_contradicts_is_warned_of_not_the_speed(factor):
+    # The FRF's front axle half a second late (as a calibration gone wrong reads it:
+    # the paper's study under a Hann window had 1.5 s): through it the delay says 3.9
+    # m/s, the plain cross-correlation of the channels says the column's 10 m/s. The
+    # speed is kept, and the FRF warned of; a column in km/h is still refused.
+    rec, _, frf = _drive("hatchback", 10.0, "B", seconds=90.0)
+    f = np.linspace(0.0, 100.0, 4001)
+    H = frf.response(f).copy()
+    H[frf.sensors.index("front_axle")] *= np.exp(-2j * np.pi * f * 0.5)
+    late = dataclasses.replace(frf, model=TabulatedResponse(f, H), method="direct")
+    if factor != 1.0:
+        with pytest.raises(InputError, match="contradicts the delay"):
+            roadfrf.estimate(_with(rec, speed=rec.speed_m_s * factor), late)
+        return
+    profile = roadfrf.estimate(rec, late)
+    said = [w for w in profile.diagnostics.warnings if "do not explain this drive" in w]
+    assert len(said) == 1 and "agrees with the delay between the axle channels" in said[0]
+    speed = profile.diagnostics.settings["checks"]["speed"]
+    assert speed["frf_contradicted"] and abs(speed["plain_speed_ratio"] - 1) < 0.05
+    assert abs(speed["speed_ratio"] - 1) > 0.5
 
 
 def test_varying_speed_checked_chunk_by_chunk():

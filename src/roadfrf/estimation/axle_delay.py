@@ -81,6 +81,10 @@ class AxleDelays:
         Normalised correlation peak (1 when every frequency agrees).
     delay_change : ndarray, shape (k,)
         Range of the predicted delay within each chunk over its mean.
+    plain_delay_s : ndarray, shape (k,)
+        The delay of the plain cross-correlation, without the FRF's axle
+        responses divided out: biased by their phase difference, but
+        independent of the FRF (NaN where its peak is unclear).
     """
 
     pair: tuple[str, str]
@@ -90,6 +94,7 @@ class AxleDelays:
     column_delay_s: np.ndarray
     peak: np.ndarray
     delay_change: np.ndarray
+    plain_delay_s: np.ndarray
 
     @property
     def trusted(self) -> np.ndarray:
@@ -240,6 +245,11 @@ def _peak(f, G, Sff, Srr, compensation, fs_hz, segment, max_delay_s) -> tuple[fl
     return float(tau[i] + np.clip(shift, -1, 1) * step), float(b / weights.sum())
 
 
+def _unity(f, tau):
+    """No compensation: the plain coherence-weighted cross-correlation."""
+    return np.ones(f.size)
+
+
 def measure_axle_delays(
     accel: np.ndarray,
     time_s: np.ndarray,
@@ -292,6 +302,10 @@ def measure_axle_delays(
             _delay_of_chunk(y_front[a:b], y_rear[a:b], fs, segment, compensation, max_delay_s)
             for a, b in spans  # loop over chunks
         ]
+        plain = [
+            _delay_of_chunk(y_front[a:b], y_rear[a:b], fs, segment, _unity, max_delay_s)
+            for a, b in spans  # loop over chunks
+        ]
         with np.errstate(invalid="ignore"):
             column = [
                 float(np.nanmean(predicted[a:b])) if np.any(np.isfinite(predicted[a:b])) else np.nan
@@ -312,6 +326,7 @@ def measure_axle_delays(
                 column_delay_s=np.array(column),
                 peak=np.array([m[1] for m in measured]),
                 delay_change=np.array(change, dtype=float),
+                plain_delay_s=np.array([m[0] if m[1] >= MIN_PEAK else np.nan for m in plain]),
             )
         )
     return out

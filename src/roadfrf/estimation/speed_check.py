@@ -14,6 +14,13 @@ default (``speed_check="refuse"``), naming the speed the data say;
 ``speed_check="correct"`` divides the speed by ``k`` and says so, where the
 delay is measured to within :data:`CORRECTION_PRECISION`;
 ``speed_check="off"`` checks nothing.
+
+The delay is measured through the FRF's axle responses; the plain
+cross-correlation of the two channels measures it too, biased by their
+phase difference but not by the FRF. When that one agrees with the column
+(within :data:`PLAIN_AGREEMENT`) and the FRF's lies far from both (by
+:data:`FRF_DISAGREEMENT`), the data contradict the FRF's axles, not the
+speed: the speed is kept and a warning says so.
 """
 
 from __future__ import annotations
@@ -42,6 +49,13 @@ SPEED_TOLERANCE = 0.05
 CORRECTION_PRECISION = 0.01
 #: Standard errors a ratio must lie from 1 to contradict the speed.
 SIGNIFICANCE = 4.0
+#: How close to 1 the plain cross-correlation's ratio must be for the data to
+#: agree with the speed (its bias, the phase between the two axles' own
+#: responses, stays within it).
+PLAIN_AGREEMENT = 0.1
+#: How far the FRF-compensated ratio must then lie from the plain one for the
+#: FRF's axle responses, not the speed, to be what the data contradict.
+FRF_DISAGREEMENT = 0.25
 #: Units a speed column is often written in by mistake, as the factor to m/s's number.
 UNITS = ((3.6, "km/h"), (2.236936, "mph"))
 
@@ -115,6 +129,15 @@ def measured_ratio(delays: list[AxleDelays]) -> tuple[float, float, int] | None:
     return k, spread / np.sqrt(ratios.size), int(ratios.size)
 
 
+def _plain_ratio(delays: list[AxleDelays]) -> float | None:
+    """Median of the plain cross-correlation's delay over the column's, on the trusted chunks."""
+    ratios = np.concatenate(
+        [d.plain_delay_s[d.trusted] / d.column_delay_s[d.trusted] for d in delays]
+    )
+    ratios = ratios[np.isfinite(ratios)]
+    return float(np.median(ratios)) if ratios.size else None
+
+
 def judge_speed(
     delays: list[AxleDelays],
     speed_m_s: np.ndarray,
@@ -183,6 +206,21 @@ def judge_speed(
         f"{pair[1]!r} to {pair[0]!r}, which over the FRF's wheelbase of {wheelbase_m:g} m says "
         f"{v_data:.4g} m/s; {_what(k)}"
     )
+    k_plain = _plain_ratio(delays)
+    if (
+        k_plain is not None
+        and abs(k_plain - 1) <= PLAIN_AGREEMENT
+        and abs(k - k_plain) > FRF_DISAGREEMENT
+    ):  # the data agree with the speed; it is the FRF's axles they contradict
+        figures["plain_speed_ratio"] = k_plain
+        figures["frf_contradicted"] = True
+        warning = (
+            f"{what} ({typical:.4g} m/s) agrees with the delay between the axle channels "
+            f"({k_plain:.3g} times its own), but through the FRF's axle responses that delay "
+            f"says {v_data:.4g} m/s: the FRF's axles do not explain this drive (another car's, "
+            "or a calibration gone wrong); the speed is used as given"
+        )
+        return SpeedVerdict(v, k, se, int(count), (warning,), figures)
     if speed_check == "refuse":
         raise InputError(
             f"{source}: {said} (speed_check='correct' uses the data's speed, if the FRF's "
