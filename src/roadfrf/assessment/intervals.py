@@ -128,7 +128,9 @@ def iri_interval(
     """Central interval of each segment's IRI of each wheel path, from posterior draws.
 
     ``n_draws`` draws of the paths from :meth:`Posterior.draw_tracks`
-    (seeded, jointly), the IRI of each path of each draw in the segments
+    (seeded, jointly; made and rated a block of draws at a time,
+    :meth:`Posterior.draw_blocks`, so that the memory beyond the profile's
+    own is that of a block, not of every draw), the IRI of each path of each draw in the segments
     :func:`roadfrf.estimation.stretches.stretch_iri` gives the estimate
     (:func:`iri_draws`), and their quantiles ``(1 -+ level) / 2``. MRI's
     interval is ``central_interval(values.mean(axis=1), level)`` over the
@@ -160,12 +162,16 @@ def iri_interval(
     values : ndarray, shape (n_draws, n_segment) or (n_draws, p, n_segment)
         Each draw's IRI (m/km).
     """
-    draws = posterior.draw_tracks(n_draws, seed)
     options = dict(segment_m=segment_m, last_segment=last_segment)
-    values = [
-        iri_draws(distance_m, np.ascontiguousarray(draws[:, i]), **options)
-        for i in range(draws.shape[1])
-    ]
+    blocks = []  # a block of draws at a time: their IRI kept, the profiles not
+    for draws in posterior.draw_blocks(n_draws, seed):
+        blocks.append(
+            [
+                iri_draws(distance_m, np.ascontiguousarray(draws[:, i]), **options)
+                for i in range(draws.shape[1])
+            ]
+        )
+    values = [np.concatenate([b[i] for b in blocks]) for i in range(posterior.n_tracks)]
     ends = [central_interval(v, level) for v in values]
     if posterior.n_tracks == 1:  # one path: its arrays as they are
         return ends[0][0], ends[0][1], values[0]

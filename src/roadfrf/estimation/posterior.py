@@ -79,8 +79,12 @@ from .posterior_draws import (
     _draw_grid,
     _on_draw_grid,
     _report_mismatch,
+    block_drawer,
+    block_rows,
     check_draws,
     correlated_errors,
+    positioned_streams,
+    stream_sizes,
 )
 from .posterior_joined import JoinedPosterior, joined_posterior
 
@@ -418,6 +422,41 @@ class Posterior(WheelPathsViews):
         """
         draws = self.draw(n_draws, seed, calibration_z)
         return draws.reshape(draws.shape[0], self.n_tracks, -1)
+
+    def draw_blocks(self, n_draws: int = DEFAULT_DRAWS, seed=0, calibration_z=None, rows=None):
+        """The draws of :meth:`draw_tracks`, the same numbers, a block of draws at a time.
+
+        Each block holds ``rows`` consecutive draws (:meth:`block_rows` by
+        default: :func:`roadfrf.estimation.posterior_draws.block_rows`), so that
+        the memory in use is a block's, not all the draws': the random numbers
+        of each draw are taken where :meth:`draw_errors` takes them
+        (:func:`roadfrf.estimation.posterior_draws.positioned_streams`).
+
+        Parameters
+        ----------
+        n_draws : int
+            Number of draws, >= 1.
+        seed : int or numpy.random.Generator
+            Source of the random numbers: the same seed, the same draws.
+        calibration_z : ndarray, shape (n_draws, >= m), optional
+            The calibration's coefficients, as in :meth:`draw_errors`.
+        rows : int, optional
+            Draws per block.
+
+        Yields
+        ------
+        ndarray, shape (rows, p, n)
+            The next block of draws (m); the last may hold fewer.
+        """
+        count = _count(n_draws)
+        rng = np.random.default_rng(seed)
+        streams = positioned_streams(rng, stream_sizes(self, count, calibration_z is not None))
+        draw = block_drawer(self, streams)
+        step = block_rows(self) if rows is None else max(1, int(rows))
+        for first in range(0, count, step):
+            b = min(step, count - first)
+            z = None if calibration_z is None else calibration_z[first : first + b]
+            yield draw(b, z)
 
 
 def posterior_from_inversion(

@@ -20,6 +20,8 @@ instead of a failure.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import scipy.fft
 
@@ -28,9 +30,14 @@ from ..errors import InputError
 __all__ = [
     "DEFAULT_DRAWS",
     "DEFAULT_LEVEL",
+    "DRAW_BLOCK_ELEMENTS",
     "MAX_DRAWS",
     "check_draws",
     "correlated_errors",
+    "positioned_streams",
+    "block_rows",
+    "stream_sizes",
+    "block_drawer",
 ]
 
 #: Profiles drawn from the posterior for an IRI interval.
@@ -40,6 +47,9 @@ DEFAULT_DRAWS = 200
 MAX_DRAWS = 10_000
 #: Probability of the central IRI interval.
 DEFAULT_LEVEL = 0.9
+#: Values (draws x tracks x FFT bins) of one block of draws: an interval's
+#: draws are made and rated a block at a time, at least one draw per block.
+DRAW_BLOCK_ELEMENTS = 2**21
 
 
 def check_draws(n_draws) -> int:
@@ -187,6 +197,35 @@ def correlated_errors(
     ndarray, shape (count, p, n)
         Errors (m).
     """
+    L, n_fft = _cholesky_factor(n, spacing_m, wavenumber_cyc_m, cross_psd_m2_cyc_m)
+    shape = (count, n_fft // 2 + 1)
+    z = [rng.standard_normal(shape) + 1j * rng.standard_normal(shape) for _ in range(len(L))]
+    return _correlated(L, z, n_fft, n)
+
+
+def _cholesky_factor(
+    n: int, spacing_m: float, wavenumber_cyc_m: np.ndarray, cross_psd_m2_cyc_m: np.ndarray
+) -> tuple[list, int]:
+    """``L`` of :func:`correlated_errors` on the draw grid, row by row, and the grid's ``N``.
+
+    Parameters
+    ----------
+    n : int
+        Samples of each track.
+    spacing_m : float
+        Their spacing ``dx`` (m).
+    wavenumber_cyc_m : ndarray, shape (nf,)
+        Ascending spatial frequencies ``G`` is given at (cycles/m).
+    cross_psd_m2_cyc_m : ndarray, shape (p, p, nf)
+        ``G`` (m^2 per cycle/m); only its diagonal and upper triangle are read.
+
+    Returns
+    -------
+    L : list of list of ndarray
+        ``L[i][j]``, shape ``(N // 2 + 1,)``, for ``j <= i``.
+    n_fft : int
+        ``N``.
+    """
     G = np.asarray(cross_psd_m2_cyc_m)
     p = G.shape[0]
     n_fft, k = _draw_grid(n, spacing_m)
@@ -209,10 +248,69 @@ def correlated_errors(
             if j:
                 num = num - sum(L[i][m] * np.conj(L[j][m]) for m in range(j))
             L[i][j] = np.where(positive, num / divisor, 0.0)
-    shape = (count, k.size)
-    z = [rng.standard_normal(shape) + 1j * rng.standard_normal(shape) for _ in range(p)]
-    X = np.stack([_lower_row(L[i], z, i) for i in range(p)], axis=1)
+    return L, n_fft
+
+
+def _correlated(L: list, z: list, n_fft: int, n: int) -> np.ndarray:
+    """Errors ``irfft(L z)[:n]`` of ``p`` tracks from their standard coefficients.
+
+    Parameters
+    ----------
+    L : list of list of ndarray
+        From :func:`_cholesky_factor`.
+    z : list of ndarray, shape (count, N // 2 + 1)
+        ``z_j`` of each track, complex.
+    n_fft : int
+        ``N``.
+    n : int
+        Samples of each track.
+
+    Returns
+    -------
+    ndarray, shape (count, p, n)
+        Errors (m).
+    """
+    X = np.stack([_lower_row(L[i], z, i) for i in range(len(L))], axis=1)
     return scipy.fft.irfft(X, n=n_fft, axis=-1)[..., :n]
+
+
+#: Standard normals skipped at a time while the streams of :func:`positioned_streams` are placed.
+_SKIP_CHUNK = 2**20
+
+
+def positioned_streams(rng: np.random.Generator, sizes) -> list[np.random.Generator]:
+    """Generators placed where consecutive runs of standard normals of ``rng`` begin.
+
+    Run ``j`` holds ``sizes[j]`` values; stream ``j`` gives, value after
+    value, the numbers ``rng.standard_normal`` would give for that run had
+    the runs been drawn one after the other in one call each (its
+    generator's values do not depend on how they are grouped into calls).
+    ``rng`` is left where the last run ends, as if it had drawn them all.
+    Placing them draws every run once, ``_SKIP_CHUNK`` values at a time:
+    twice the random numbers, and memory for a chunk, not a run.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The source, at the start of the first run.
+    sizes : sequence of int
+        Values in each run.
+
+    Returns
+    -------
+    list of numpy.random.Generator
+        One per run, at its start.
+    """
+    streams = []
+    for size in sizes:
+        stream = np.random.Generator(type(rng.bit_generator)())
+        stream.bit_generator.state = rng.bit_generator.state
+        streams.append(stream)
+        left = int(size)
+        while left > 0:
+            rng.standard_normal(min(left, _SKIP_CHUNK))
+            left -= _SKIP_CHUNK
+    return streams
 
 
 def _lower_row(row, z, i: int) -> np.ndarray:
@@ -236,3 +334,114 @@ def _lower_row(row, z, i: int) -> np.ndarray:
     for j in range(1, i + 1):
         out = out + row[j] * z[j]
     return out
+
+
+def block_rows(posterior) -> int:
+    """Draws per block of ``Posterior.draw_blocks``: ``DRAW_BLOCK_ELEMENTS // (p N)``, at least 1.
+
+    Parameters
+    ----------
+    posterior : roadfrf.estimation.posterior.Posterior
+        The posterior drawn from.
+
+    Returns
+    -------
+    int
+        ``max(1, DRAW_BLOCK_ELEMENTS // (p N))``, ``N`` the draw grid's length.
+    """
+    n_fft, _ = _draw_grid(posterior.mean_m.shape[-1], posterior.spacing_m)
+    return max(1, DRAW_BLOCK_ELEMENTS // (posterior.n_tracks * n_fft))
+
+
+def stream_sizes(posterior, n_draws: int, calibration_z_given: bool) -> list[int]:
+    """How many standard normals ``Posterior.draw_errors`` takes, run by run, for ``n_draws``.
+
+    The real then the imaginary parts of each track's coefficients,
+    ``n_draws (N // 2 + 1)`` each, and the calibration's coefficients,
+    ``n_draws m``, when there are modes and they are not given.
+
+    Parameters
+    ----------
+    posterior : roadfrf.estimation.posterior.Posterior
+        The posterior drawn from.
+    n_draws : int
+        Number of draws.
+    calibration_z_given : bool
+        Whether the calibration's coefficients are given.
+
+    Returns
+    -------
+    list of int
+        The runs' sizes, in the order they are drawn.
+    """
+    n_fft, _ = _draw_grid(posterior.mean_m.shape[-1], posterior.spacing_m)
+    sizes = [n_draws * (n_fft // 2 + 1)] * (2 * posterior.n_tracks)
+    modes = posterior.calibration_modes_m
+    if modes is not None and modes.shape[0] and not calibration_z_given:
+        sizes.append(n_draws * modes.shape[0])
+    return sizes
+
+
+def block_drawer(posterior, streams) -> Callable:
+    """The draws of ``Posterior.draw_tracks``, a block of consecutive draws per call.
+
+    One track: ``X = scale (a + i b)`` and ``e = irfft(X)[:n]`` as
+    ``Posterior.draw_errors`` makes them; ``p`` tracks: ``X = L z``
+    (:func:`correlated_errors`); with calibration modes ``z_c @ Delta r``
+    added; the estimate added to each.
+
+    Parameters
+    ----------
+    posterior : roadfrf.estimation.posterior.Posterior
+        The posterior drawn from.
+    streams : list of numpy.random.Generator
+        At the start of the runs of :func:`stream_sizes`
+        (:func:`roadfrf.estimation.posterior_draws.positioned_streams`).
+
+    Returns
+    -------
+    callable
+        ``draw(rows, calibration_z=None)``: the next ``rows`` draws,
+        ``(rows, p, n)`` (m), the numbers ``Posterior.draw_tracks`` gives
+        those draws; ``calibration_z`` their rows of the given coefficients.
+    """
+    n = posterior.mean_m.shape[-1]
+    p = posterior.n_tracks
+    n_fft, k_cyc_m = _draw_grid(n, posterior.spacing_m)
+    if p > 1:
+        L, _ = _cholesky_factor(
+            n, posterior.spacing_m, posterior.wavenumber_cyc_m, posterior.error_psd_m2_cyc_m
+        )
+    else:
+        g_e = posterior.error_psd_m2_cyc_m
+        g_e = g_e if g_e.ndim == 1 else np.real(g_e[0, 0])
+        psd = _on_draw_grid(k_cyc_m, posterior.wavenumber_cyc_m, g_e, n_fft)
+        scale = np.sqrt(n_fft * psd / (2.0 * posterior.spacing_m) / 2.0)
+    modes = posterior.calibration_modes_m
+    m = 0 if modes is None else modes.shape[0]
+
+    def draw(rows: int, calibration_z=None) -> np.ndarray:
+        shape = (rows, k_cyc_m.size)
+        if p > 1:
+            z = [
+                streams[2 * j].standard_normal(shape)
+                + 1j * streams[2 * j + 1].standard_normal(shape)
+                for j in range(p)
+            ]
+            errors = _correlated(L, z, n_fft, n)
+        else:
+            X = scale * (streams[0].standard_normal(shape) + 1j * streams[1].standard_normal(shape))
+            errors = scipy.fft.irfft(X, n=n_fft, axis=-1)[:, :n].reshape(
+                rows, *posterior.mean_m.shape
+            )
+        if m:
+            zc = (
+                calibration_z
+                if calibration_z is not None
+                else streams[2 * p].standard_normal((rows, m))
+            )
+            shift = np.asarray(zc, dtype=float)[:, :m] @ modes.reshape(m, -1)
+            errors += shift.reshape(errors.shape)
+        return (posterior.mean_m + errors).reshape(rows, p, n)
+
+    return draw

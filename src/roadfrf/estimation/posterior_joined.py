@@ -13,7 +13,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .posterior_draws import DEFAULT_DRAWS, _count
+from .posterior_draws import (
+    DEFAULT_DRAWS,
+    DRAW_BLOCK_ELEMENTS,
+    _count,
+    _draw_grid,
+    block_drawer,
+    positioned_streams,
+    stream_sizes,
+)
 
 __all__ = ["JoinedPosterior", "joined_posterior"]
 
@@ -94,6 +102,52 @@ class JoinedPosterior:
         for start, stop, q in self.pieces:  # one stretch after the other, one generator
             out[..., start:stop] = q.draw(count, rng, z)
         return out
+
+    def draw_blocks(self, n_draws: int = DEFAULT_DRAWS, seed=0, rows=None):
+        """The draws of :meth:`draw_tracks`, the same numbers, a block of draws at a time.
+
+        Each stretch's random numbers are taken where :meth:`draw` takes
+        them (:func:`roadfrf.estimation.posterior_draws.positioned_streams`),
+        so that the memory in use is a block's, not all the draws'.
+
+        Parameters
+        ----------
+        n_draws : int
+            Number of draws, >= 1.
+        seed : int or numpy.random.Generator
+            Source of the random numbers: the same seed, the same draws.
+        rows : int, optional
+            Draws per block; by default ``DRAW_BLOCK_ELEMENTS`` values over
+            the stretches' draw grids, at least one draw.
+
+        Yields
+        ------
+        ndarray, shape (rows, p, n_samples)
+            The next block of draws (m), NaN between the stretches; the last
+            block may hold fewer.
+        """
+        count = _count(n_draws)
+        rng = np.random.default_rng(seed)
+        modes = [q.calibration_modes_m for _, _, q in self.pieces]
+        m = max((0 if c is None else c.shape[0] for c in modes), default=0)
+        z = rng.standard_normal((count, m)) if m else None  # one calibration for the drive
+        sizes = [stream_sizes(q, count, z is not None) for _, _, q in self.pieces]
+        streams = positioned_streams(rng, [size for piece in sizes for size in piece])
+        drawers, used = [], 0
+        for (_, _, q), piece in zip(self.pieces, sizes, strict=True):
+            drawers.append(block_drawer(q, streams[used : used + len(piece)]))
+            used += len(piece)
+        if rows is None:
+            grid = sum(_draw_grid(b - a, q.spacing_m)[0] for a, b, q in self.pieces)
+            rows = DRAW_BLOCK_ELEMENTS // max(self.n_tracks * grid, 1)
+        step = max(1, int(rows))
+        for first in range(0, count, step):
+            b = min(step, count - first)
+            out = np.full((b, self.n_tracks, self.n_samples), np.nan)
+            zb = None if z is None else z[first : first + b]
+            for (start, stop, _), draw in zip(self.pieces, drawers, strict=True):
+                out[..., start:stop] = draw(b, zb)
+            yield out
 
     def draw_tracks(self, n_draws: int = DEFAULT_DRAWS, seed=0) -> np.ndarray:
         """Draws as ``(n_draws, p, n_samples)`` whatever the tracks (:meth:`draw`).
