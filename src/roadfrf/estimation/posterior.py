@@ -81,6 +81,7 @@ from .posterior_draws import (
     _report_mismatch,
     block_drawer,
     block_rows,
+    calibration_shift,
     check_draws,
     correlated_errors,
     positioned_streams,
@@ -341,7 +342,8 @@ class Posterior(WheelPathsViews):
         tracks: ``X = L z`` per bin, ``L L^H = N G_e / (2 dx)``
         (:func:`roadfrf.estimation.posterior_draws.correlated_errors`). With
         calibration modes, ``z @ calibration_modes_m`` is added, ``z`` one
-        standard normal vector per draw (drawn after ``X``).
+        standard normal vector per draw (drawn after ``X``), draw by draw
+        (:func:`roadfrf.estimation.posterior_draws.calibration_shift`).
 
         Parameters
         ----------
@@ -379,8 +381,7 @@ class Posterior(WheelPathsViews):
         if modes is not None and modes.shape[0]:  # one calibration error per draw
             m = modes.shape[0]
             z = rng.standard_normal((count, m)) if calibration_z is None else calibration_z
-            shift = np.asarray(z, dtype=float)[:, :m] @ modes.reshape(m, -1)
-            errors += shift.reshape(errors.shape)
+            errors += calibration_shift(z, modes).reshape(errors.shape)
         return errors
 
     def draw(self, n_draws: int = DEFAULT_DRAWS, seed=0, calibration_z=None) -> np.ndarray:

@@ -35,6 +35,7 @@ __all__ = [
     "check_draws",
     "correlated_errors",
     "positioned_streams",
+    "calibration_shift",
     "block_rows",
     "stream_sizes",
     "block_drawer",
@@ -274,6 +275,35 @@ def _correlated(L: list, z: list, n_fft: int, n: int) -> np.ndarray:
     return scipy.fft.irfft(X, n=n_fft, axis=-1)[..., :n]
 
 
+def calibration_shift(z, modes: np.ndarray) -> np.ndarray:
+    """Each draw's calibration error ``sum_k z_k Delta r_k``, one draw at a time.
+
+    A product of a vector and a matrix per draw: a matrix product over many
+    draws rounds each draw's sum differently with the number of draws it is
+    given, and a block of draws must be the same numbers as all of them.
+
+    Parameters
+    ----------
+    z : array_like, shape (count, >= m)
+        The standard normal coefficients, one row per draw (the first ``m``
+        columns used).
+    modes : ndarray, shape (m, ...)
+        ``Delta r_k`` (m).
+
+    Returns
+    -------
+    ndarray, shape (count, modes[0].size)
+        The draws' shifts (m), flattened.
+    """
+    m = modes.shape[0]
+    flat = modes.reshape(m, -1)
+    coefficients = np.asarray(z, dtype=float)[:, :m]
+    out = np.empty((coefficients.shape[0], flat.shape[1]))
+    for i, row in enumerate(coefficients):
+        np.matmul(row, flat, out=out[i])
+    return out
+
+
 #: Standard normals skipped at a time while the streams of :func:`positioned_streams` are placed.
 _SKIP_CHUNK = 2**20
 
@@ -440,8 +470,7 @@ def block_drawer(posterior, streams) -> Callable:
                 if calibration_z is not None
                 else streams[2 * p].standard_normal((rows, m))
             )
-            shift = np.asarray(zc, dtype=float)[:, :m] @ modes.reshape(m, -1)
-            errors += shift.reshape(errors.shape)
+            errors += calibration_shift(zc, modes).reshape(errors.shape)
         return (posterior.mean_m + errors).reshape(rows, p, n)
 
     return draw
