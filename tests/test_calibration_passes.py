@@ -333,6 +333,19 @@ def test_find_humps_through_the_cli(hump_drive, tmp_path, capsys):
 
 
 @pytest.mark.xdist_group("hump_drive")
+def test_find_humps_refuses_a_height_the_passes_contradict(hump_drive, hump_drive_fit):
+    # The passes found in a drive are checked as hump tests are: twice the hump's
+    # height is refused, naming the height the passes hold (kept in the FRF's info
+    # when it is the right one).
+    found = hump_drive_fit[0].info.hump_height_from_data
+    assert abs(found["height_m"] - HUMP.height_m) <= 5 * found["std_m"]
+    with pytest.raises(roadfrf.InputError, match="the data say the hump is") as caught:
+        calibrate_drive(hump_drive, wheelbase_m=L, hump_shape=CosineHump(0.04, 0.5))
+    said = float(str(caught.value).split("the hump is ")[1].split(" m")[0])
+    assert abs(said - HUMP.height_m) <= 5 * found["std_m"]
+
+
+@pytest.mark.xdist_group("hump_drive")
 def test_tyre_damping_is_held_at_none_when_the_passes_do_not_show_it(hump_drive_fit):
     """A common shift of the passes and the tyres' phase lead are nearly one: the
     tyres' damping is held at none unless it fits better than chance would."""

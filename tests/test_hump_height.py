@@ -162,6 +162,20 @@ def test_the_modal_fit_asked_for_is_refused_for_a_tall_hump(paper_humps):
     assert "the data say the hump is" in str(caught.value)
 
 
+def test_the_direct_fit_is_checked_for_the_height(paper_humps):
+    # No static limit of its own (nor has the shape fit): a tall hump's FRF would
+    # explain the passes at any scale; the modal model of the same passes measures it.
+    geometry = dict(wheelbase_m=HalfCar.paper().wheelbase_m, hump_length_m=0.5, method="direct")
+    with pytest.raises(HumpHeightContradicted) as caught:
+        roadfrf.calibrate(paper_humps, hump_height_m=TALL_M, **geometry)
+    assert _close_to_truth(caught.value.height_m, caught.value.std_m)
+    assert "the data say the hump is" in str(caught.value)
+    frf = roadfrf.calibrate(paper_humps, hump_height_m=HEIGHT_M, **geometry)
+    found = frf.info.hump_height_from_data
+    assert frf.info.verdict["accepted"] and found["by"] == "modal"
+    assert _close_to_truth(found["height_m"], found["std_m"])
+
+
 def test_a_full_car_is_refused_for_a_tall_hump_naming_the_data_height():
     car = FullCar()
     with pytest.raises(HumpHeightContradicted) as caught:

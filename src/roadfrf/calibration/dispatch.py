@@ -321,6 +321,7 @@ def fit_passes(
     ratios=None,
     delays: bool = False,
     car_start: dict | None = None,
+    check_height: bool = True,
 ) -> FRF:
     """The FRF of hump passes on one grid by ``method``, judged against the noise.
 
@@ -363,6 +364,11 @@ def fit_passes(
     car_start : dict, optional
         A previous fit's ``half_car_per_unit_body_mass``: one more start of
         the half car's search (:func:`roadfrf.calibration.halfcar_fit.fit_halfcar`).
+    check_height : bool, default True
+        Judge the hump's height against the data's (with a ``shape``):
+        by every method, the half car by its own step in the scale when its
+        weights are white, else by the modal model's free static gain
+        (:mod:`roadfrf.calibration.hump_height`).
 
     Returns
     -------
@@ -391,8 +397,10 @@ def fit_passes(
     f = data.freq_hz
     covariance = None  # only the half car's fit gives one
     # The hump's height is checked against the data's (roadfrf.calibration.hump_height)
-    # where the fit has the static limit and white noise weights.
-    height = None if shape is None or coloured else _shape_info(shape)["hump_height_m"]
+    # by every fit of a hump: the half car's own step where its weights are white, the
+    # modal model's free static gain otherwise (the shape and direct fits have no
+    # static limit of their own: the modal model of the same passes measures it).
+    height = None if shape is None or not check_height else _shape_info(shape)["hump_height_m"]
     if method in ("modal", "halfcar"):
         fit = fit_modal(data, starts=starts)
         model, band = fit.model, MODAL_BAND_HZ
@@ -450,12 +458,12 @@ def fit_passes(
     verdict = judge_fit(data.Y, data.R, H, noise_power, judged, f, list(names))
     if method == "halfcar" and tuple(data.sensors) == ("body",) and covariance is not None:
         verdict = judge_body_modes(verdict, covariance)
-    if height is not None and method in ("halfcar", "modal"):
+    if height is not None:
         stage("the hump's height from the data")
-        if method == "halfcar":
+        if method == "halfcar" and not coloured:
             scale = _halfcar_scale(data, fit, common["halfcar"])
         else:
-            scale = modal_scale(data, fit)
+            scale = modal_scale(data, fit if method in ("halfcar", "modal") else fit_modal(data))
         common["hump_height_from_data"] = scale.as_info(height)
         verdict = _judge_height(verdict, scale, height, force)
     common["verdict"] = verdict.as_info()

@@ -314,6 +314,7 @@ def _fit_rounds(
             ratios=road_free,
             delays=timed,
             car_start=_car(frf),
+            check_height=last,  # the hump's height judged on the passes as finally timed
         )
         ratios = np.array(frf.info.verdict["pass_ratios"])
         if last:
