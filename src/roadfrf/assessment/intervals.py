@@ -20,6 +20,7 @@ import numpy as np
 from ..errors import InputError
 from ..estimation.posterior import DEFAULT_DRAWS, DEFAULT_LEVEL, Posterior
 from ..estimation.posterior_draws import _report_mismatch
+from ..progress import stage
 from .profile_checks import _checked, _stretches, _uniform_step
 from .roughness import _batch_segment_iri
 from .stretches import stretch_iri
@@ -163,8 +164,10 @@ def iri_interval(
         Each draw's IRI (m/km).
     """
     options = dict(segment_m=segment_m, last_segment=last_segment)
-    blocks = []  # a block of draws at a time: their IRI kept, the profiles not
+    blocks, done = [], 0  # a block of draws at a time: their IRI kept, the profiles not
     for draws in posterior.draw_blocks(n_draws, seed):
+        done += draws.shape[0]
+        stage(f"IRI intervals, draws {done} of {n_draws}")
         blocks.append(
             [
                 iri_draws(distance_m, np.ascontiguousarray(draws[:, i]), **options)

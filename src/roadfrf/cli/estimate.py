@@ -74,8 +74,11 @@ def run_estimate(args) -> int:
         from ..limits import check_speed
 
         check_speed(args.speed, "--speed")
+    from ..progress import stage
+
     frf = load_frf(args.frf)
     _check_verdict(frf, args)
+    stage("reading the drive")
     rec = read_recording(args.drive)
     print_plausibility(rec)
     sensors = None
@@ -103,6 +106,7 @@ def run_estimate(args) -> int:
     _check_band(rec, frf, args)
     from ..calibration.verdict import RefusedFRFWarning
 
+    stage("the road profile")
     with warnings.catch_warnings():  # said once above, in the command's words
         warnings.simplefilter("ignore", RefusedFRFWarning)
         profile = estimate(
@@ -125,6 +129,7 @@ def run_estimate(args) -> int:
     if report is not None:  # computed before anything is written, so a failure leaves nothing
         from ..assessment.report import report as iri_report
 
+        stage("the IRI report")
         try:
             table = iri_report(
                 profile,
@@ -135,6 +140,7 @@ def run_estimate(args) -> int:
             )
         except InputError as exc:
             raise InputError(f"--report {args.report}: {lower_first(str(exc))}") from None
+    stage("writing")
     _write_estimate(args, out, report, profile, table)
     return 0
 

@@ -24,6 +24,9 @@ from .parser import PROG, build_parser
 
 __all__ = ["main"]
 
+#: Commands shown a progress line (:mod:`roadfrf.progress`) when stderr is a terminal.
+LONG_COMMANDS = ("estimate", "simulate", "reproduce")
+
 
 def _run(argv: list[str]) -> int:
     """Parse ``argv`` and run the command it names; its exit status."""
@@ -44,8 +47,14 @@ def _run(argv: list[str]) -> int:
         )
     import numpy as np  # the command's numerics: --help and a bad option need none
 
-    with np.errstate(over="warn", invalid="warn", divide="warn", under="ignore"):
-        return int(args.run(args) or 0)
+    from ..progress import shown
+
+    # A progress line on a terminal for the commands that may run long (calibrate
+    # shows its own, survey its bar of drives); none in a pipe, a log or a file.
+    line = getattr(args, "command", None) in LONG_COMMANDS and sys.stderr.isatty()
+    with shown(line, str(getattr(args, "command", PROG))):
+        with np.errstate(over="warn", invalid="warn", divide="warn", under="ignore"):
+            return int(args.run(args) or 0)
 
 
 @contextlib.contextmanager

@@ -220,7 +220,9 @@ def write_drive(out: Path, truth_path: Path | None, rec, truth, note: str) -> in
         The exit status, 0.
     """
     from ..io.tables import write_profile, write_recording
+    from ..progress import stage
 
+    stage("writing")
     write_recording(out, rec, comments=[note])
     if truth_path is not None:
         write_profile(truth_path, truth)
@@ -302,14 +304,18 @@ def run_simulate_drive(args) -> int:
     for flag in ("hump_height", "hump_length", "hump_ramp"):
         if getattr(args, flag, None) is not None:
             raise InputError(f"--{flag.replace('_', '-')} describes the hump of --humps.")
+    from ..progress import stage
+
     out, truth_path = check_drive_args(args)
     car = HalfCar.paper()
     road_seed, noise_seed = np.random.SeedSequence(args.seed).spawn(2)
+    stage("the road")
     road = iso8608_road(
         args.road_class,
         road_length_m=args.length + car.wheelbase_m,
         seed=np.random.default_rng(road_seed),
     )
+    stage("the car's response")
     rec, truth = simulate_drive(
         car,
         road,

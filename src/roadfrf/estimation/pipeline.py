@@ -32,6 +32,7 @@ from ..calibration.verdict import check_refused
 from ..errors import InputError
 from ..limits import dead_channel
 from ..model.frf import FRF
+from ..progress import stage
 from ..records import Diagnostics, Profile, Recording, travel_m
 from .blocks import invert_block
 from .consistency import check_drive, check_form, frf_fit, with_checks
@@ -355,10 +356,12 @@ def _by_stretches(recording: Recording, frf: FRF, names, **options) -> Profile:
             f"{recording.source}: column 'speed' is zero or under {MIN_SPEED_M_S:g} m/s, or "
             "moves too briefly, all along; a moving stretch long enough for the band is required."
         )
-    profiles = [
-        estimate(sub_recording(recording, piece), frf, sensors=names, force=True, **options)
-        for piece in stretches  # loop over stretches of the drive
-    ]
+    profiles = []
+    for k, piece in enumerate(stretches):  # loop over stretches of the drive
+        stage(f"moving stretch {k + 1} of {len(stretches)}")
+        profiles.append(
+            estimate(sub_recording(recording, piece), frf, sensors=names, force=True, **options)
+        )
     joined = join_profiles(recording, stretches, profiles, speed_m_s=v)
     posterior = joined_posterior(v.size, stretches, profiles)  # None unless every stretch has one
     return dataclasses.replace(joined, posterior=posterior)

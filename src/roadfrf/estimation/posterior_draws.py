@@ -451,6 +451,7 @@ def block_drawer(posterior, streams) -> Callable:
     m = 0 if modes is None else modes.shape[0]
 
     def draw(rows: int, calibration_z=None) -> np.ndarray:
+        """The next ``rows`` draws, ``(rows, p, n)`` (m)."""
         shape = (rows, k_cyc_m.size)
         if p > 1:
             z = [

@@ -30,6 +30,7 @@ from ..assessment.accuracy import wiener_bound as estimate_wiener_bound
 from ..estimation.kernel import pad_length
 from ..estimation.pipeline import estimate as _estimate
 from ..estimation.pipeline import estimate_profile
+from ..progress import active, stage
 
 __all__ = [
     "EVALUATION_BAND_M",
@@ -65,7 +66,8 @@ class Progress:
         message : str
             One line of progress.
         """
-        if self.enabled:
+        stage(message)  # the command's progress line, on a terminal
+        if self.enabled and not active():
             print(
                 f"[{time.perf_counter() - self.start:6.1f} s] {message}",
                 file=sys.stderr,
