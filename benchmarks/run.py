@@ -4,7 +4,7 @@
 ``identify``, ``estimate``, ``cut``, ``online``, ``iri``, ``fullcar``,
 ``uncertainty``, ``survey``, ``calibrate_drive``, ``calibrate_sweep``,
 ``calibrate_unseen``, ``bad_input``, ``phone``, ``calibrate_from_drives``, ``sensor``,
-``real_effects``, ``ends``) or all of them.
+``real_effects``, ``ends``, ``report_memory``) or all of them.
 """
 
 from __future__ import annotations
@@ -36,6 +36,7 @@ ALL = (
     "sensor",
     "real_effects",
     "ends",
+    "report_memory",
 )
 
 

@@ -332,17 +332,24 @@ def test_find_humps_through_the_cli(hump_drive, tmp_path, capsys):
     assert_allclose([p["time_s"] for p in frf.info.passes], truth, atol=0.01)
 
 
-@pytest.mark.xdist_group("hump_drive")
-def test_find_humps_refuses_a_height_the_passes_contradict(hump_drive, hump_drive_fit):
-    # The passes found in a drive are checked as hump tests are: twice the hump's
-    # height is refused, naming the height the passes hold (kept in the FRF's info
-    # when it is the right one).
-    found = hump_drive_fit[0].info.hump_height_from_data
-    assert abs(found["height_m"] - HUMP.height_m) <= 5 * found["std_m"]
-    with pytest.raises(roadfrf.InputError, match="the data say the hump is") as caught:
-        calibrate_drive(hump_drive, wheelbase_m=L, hump_shape=CosineHump(0.04, 0.5))
-    said = float(str(caught.value).split("the hump is ")[1].split(" m")[0])
-    assert abs(said - HUMP.height_m) <= 5 * found["std_m"]
+def test_find_humps_refuses_a_height_the_passes_contradict(tmp_path, capsys):
+    # The passes found in a drive are checked as hump tests are: twice the height
+    # of a hump the passes can measure (7 cm x 3.7 m) is refused, naming the height
+    # they hold. (A 2 cm x 0.5 m hump on this drive's road leaves it open to
+    # +-1.2 cm: no height of one is refused.)
+    drive = tmp_path / "humped.csv"
+    hump = ["--hump-length", "3.7", "--hump-shape", "trapezoid", "--hump-ramp", "0.9"]
+    made = ["simulate", "drive", "--humps", "14,7", "--hump-height", "0.07", *hump]
+    assert main([*made, "--seed", "3", "--fs", "100", "--out", str(drive)]) == 0
+    capsys.readouterr()
+    argv = ["calibrate", str(drive), "--find-humps", "--wheelbase", str(L), *hump]
+    assert main([*argv, "--hump-height", "0.14", "--out", str(tmp_path / "car.frf")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "the data say the hump is" in err and "not the 0.14 m given" in err
+    said = float(err.split("the hump is ")[1].split(" m")[0])
+    std = float(err.split("(+-")[1].split(" m")[0])
+    assert abs(said - 0.07) <= 5 * std < 0.035
+    assert not (tmp_path / "car.frf").exists()
 
 
 @pytest.mark.xdist_group("hump_drive")
