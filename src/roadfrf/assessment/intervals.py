@@ -129,9 +129,10 @@ def iri_interval(
     """Central interval of each segment's IRI of each wheel path, from posterior draws.
 
     ``n_draws`` draws of the paths from :meth:`Posterior.draw_tracks`
-    (seeded, jointly; made and rated a block of draws at a time,
+    (seeded, jointly; made and rated a block of draws at a time by
     :meth:`Posterior.draw_blocks`, so that the memory beyond the profile's
-    own is that of a block, not of every draw), the IRI of each path of each draw in the segments
+    own is that of a block, not of every draw), the IRI of each path of
+    each draw in the segments
     :func:`roadfrf.estimation.stretches.stretch_iri` gives the estimate
     (:func:`iri_draws`), and their quantiles ``(1 -+ level) / 2``. MRI's
     interval is ``central_interval(values.mean(axis=1), level)`` over the

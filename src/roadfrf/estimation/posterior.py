@@ -427,10 +427,11 @@ class Posterior(WheelPathsViews):
     def draw_blocks(self, n_draws: int = DEFAULT_DRAWS, seed=0, calibration_z=None, rows=None):
         """The draws of :meth:`draw_tracks`, the same numbers, a block of draws at a time.
 
-        Each block holds ``rows`` consecutive draws (:meth:`block_rows` by
-        default: :func:`roadfrf.estimation.posterior_draws.block_rows`), so that
-        the memory in use is a block's, not all the draws': the random numbers
-        of each draw are taken where :meth:`draw_errors` takes them
+        Each block holds ``rows`` consecutive draws (by default
+        :func:`roadfrf.estimation.posterior_draws.block_rows`, a budget of
+        ``DRAW_BLOCK_ELEMENTS`` values), so that the memory in use is a
+        block's, not all the draws': the random numbers of each draw are
+        taken where :meth:`draw_errors` takes them
         (:func:`roadfrf.estimation.posterior_draws.positioned_streams`).
 
         Parameters

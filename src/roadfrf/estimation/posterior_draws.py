@@ -451,7 +451,21 @@ def block_drawer(posterior, streams) -> Callable:
     m = 0 if modes is None else modes.shape[0]
 
     def draw(rows: int, calibration_z=None) -> np.ndarray:
-        """The next ``rows`` draws, ``(rows, p, n)`` (m)."""
+        """The next ``rows`` draws, ``(rows, p, n)`` (m).
+
+        Parameters
+        ----------
+        rows : int
+            Draws in the block.
+        calibration_z : ndarray, shape (rows, >= m), optional
+            Their calibration's coefficients; taken from the last stream when
+            omitted.
+
+        Returns
+        -------
+        ndarray, shape (rows, p, n)
+            The draws (m).
+        """
         shape = (rows, k_cyc_m.size)
         if p > 1:
             z = [
