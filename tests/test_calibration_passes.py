@@ -332,6 +332,26 @@ def test_find_humps_through_the_cli(hump_drive, tmp_path, capsys):
     assert_allclose([p["time_s"] for p in frf.info.passes], truth, atol=0.01)
 
 
+def test_find_humps_refuses_a_height_the_passes_contradict(tmp_path, capsys):
+    # The passes found in a drive are checked as hump tests are: twice the height
+    # of a hump the passes can measure (7 cm x 3.7 m) is refused, naming the height
+    # they hold. (A 2 cm x 0.5 m hump on this drive's road leaves it open to
+    # +-1.2 cm: no height of one is refused.)
+    drive = tmp_path / "humped.csv"
+    hump = ["--hump-length", "3.7", "--hump-shape", "trapezoid", "--hump-ramp", "0.9"]
+    made = ["simulate", "drive", "--humps", "14,7", "--hump-height", "0.07", *hump]
+    assert main([*made, "--seed", "3", "--fs", "100", "--out", str(drive)]) == 0
+    capsys.readouterr()
+    argv = ["calibrate", str(drive), "--find-humps", "--wheelbase", str(L), *hump]
+    assert main([*argv, "--hump-height", "0.14", "--out", str(tmp_path / "car.frf")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "the data say the hump is" in err and "not the 0.14 m given" in err
+    said = float(err.split("the hump is ")[1].split(" m")[0])
+    std = float(err.split("(+-")[1].split(" m")[0])
+    assert abs(said - 0.07) <= 5 * std < 0.035
+    assert not (tmp_path / "car.frf").exists()
+
+
 @pytest.mark.xdist_group("hump_drive")
 def test_tyre_damping_is_held_at_none_when_the_passes_do_not_show_it(hump_drive_fit):
     """A common shift of the passes and the tyres' phase lead are nearly one: the
