@@ -216,3 +216,64 @@ def test_estimate_uses_the_pitch_rate(unseen):
     )
     profile = estimate(rec, frf)
     assert profile.diagnostics.sensors == PHONE
+
+
+@pytest.fixture(scope="module")
+def refined():
+    """A hatchback calibrated from two drives, then refined by two more (``update``)."""
+    truth = PhoneCar(draw_car("hatchback", 2.6, np.random.default_rng(21)), sensor_ahead_m=0.5)
+    first, later = _drives(truth, (9.0, 16.0), seed=80), _drives(truth, (12.0, 21.0), seed=90)
+    frf_first, _ = calibrate_from_drives(first, wheelbase_m=2.6, car_class="sedan")
+    return truth, first, later, frf_first
+
+
+def test_a_car_refined_drive_by_drive_is_the_car_of_all_its_drives(refined):
+    # The earlier posterior as the prior: the same car, to a tenth of its uncertainty,
+    # as all four drives fitted at once (0.09 % apart, 1.05 % uncertain).
+    truth, first, later, frf_first = refined
+    frf, summary = calibrate_from_drives(later, wheelbase_m=2.6, update=frf_first)
+    pooled, at_once = calibrate_from_drives(first + later, wheelbase_m=2.6, car_class="sedan")
+    f = np.geomspace(*BAND_HZ, 80)
+
+    def apart(a, b):
+        got, want = a.response(f, ("body",))[0], b.response(f, ("body",))[0]
+        return float((np.linalg.norm(got - want, axis=0) / np.linalg.norm(want, axis=0)).max())
+
+    assert apart(frf, pooled) < 0.2 * at_once["frf_std"]
+    assert summary["frf_std"] < frf_first.info.from_drives["frf_std"]
+    assert summary["frf_std"] == pytest.approx(at_once["frf_std"], rel=0.05)
+    exact = model_frf(truth.matrices(), 2.6, sensors=PHONE)
+    assert apart(frf, exact) < 3 * summary["frf_std"]
+    assert summary["car_class"] == "sedan" and [u["accepted"] for u in summary["updates"]] == [
+        True,
+        True,
+    ]
+    assert summary["seconds_pooled"] == pytest.approx(sum(u["seconds"] for u in summary["updates"]))
+
+
+def test_update_on_the_command_line_refines_the_file_in_place(refined, tmp_path, capsys):
+    _, _, later, frf_first = refined
+    car = tmp_path / "car.frf"
+    save_frf(car, frf_first)
+    paths = []
+    for k, rec in enumerate(later):
+        paths.append(str(tmp_path / f"drive_{k}.csv"))
+        write_recording(paths[-1], rec)
+    argv = ["calibrate", *paths, "--from-drives", "--wheelbase", "2.6"]
+    assert main([*argv, "--update", str(car), "--out", str(car)]) == 0
+    assert "refined: " in capsys.readouterr().err
+    updates = load_frf(car).info.from_drives["updates"]
+    assert len(updates) == 2 and updates[-1]["sources"] == paths
+    exact = tmp_path / "exact.frf"
+    save_frf(exact, model_frf(HalfCar().matrices(), 2.6))
+    for extra, words in (
+        (["--update", str(exact)], "only a calibration from drives"),
+        (["--update", str(car), "--wheelbase", "3.0"], "another car's"),
+    ):
+        assert main([*argv, *extra, "--out", str(tmp_path / "x.frf")]) == 2
+        err = capsys.readouterr().err
+        assert words in err and err.count("\n") == 1
+    hump = ["calibrate", paths[0], "--wheelbase", "2.6", "--update", str(car)]
+    assert main([*hump, "--out", str(tmp_path / "x.frf")]) == 2
+    assert "it needs --from-drives" in capsys.readouterr().err
+    assert not (tmp_path / "x.frf").exists()

@@ -106,8 +106,16 @@ def calibrate_from_drives(
     wheelbase_m: float,
     car_class: str = "sedan",
     sensors: Sequence[str] | None = None,
+    update: FRF | None = None,
 ) -> tuple[FRF, dict]:
     """The half car of ordinary drives (module docstring).
+
+    With ``update``, an FRF this function made before, its parameters and
+    their covariance are the prior instead of the class's: in the Laplace
+    approximation the posterior of the drives it came from, so that the new
+    drives pool with them, ``p(theta | old, new) ~ p(new | theta)
+    N(theta; theta_old, C_old)``; the summary's ``updates`` lists every
+    calibration the car went through, each with its verdict.
 
     Parameters
     ----------
@@ -120,7 +128,11 @@ def calibrate_from_drives(
         Key of :data:`roadfrf.calibration.car_classes.CAR_CLASSES`, the prior.
     sensors : sequence of str, optional
         The channels; ``body`` and whichever of ``pitch_rate``,
-        ``rear_axle``, ``front_axle`` every drive has when omitted.
+        ``rear_axle``, ``front_axle`` every drive has when omitted (those
+        of ``update`` when given).
+    update : FRF, optional
+        A previous calibration from drives of this car (method ``"drives"``,
+        the same wheelbase), refined by the new drives; its class is kept.
 
     Returns
     -------
@@ -141,6 +153,11 @@ def calibrate_from_drives(
     if not recs:
         raise InputError("no drive was given; --from-drives needs at least one.")
     L = float(wheelbase_m)
+    previous = None if update is None else _previous(update, L)
+    if previous is not None:
+        car_class = previous["car_class"]
+        if sensors is None:
+            sensors = tuple(previous["sensors"])
     if sensors is None:
         extra = ("pitch_rate", "rear_axle", "front_axle")
         sensors = ("body",) + tuple(s for s in extra if all(s in r.channels for r in recs))
@@ -174,11 +191,15 @@ def calibrate_from_drives(
             "to tell the front wheel's road from the rear's."
         )
     band = (BAND_HZ[0], min(BAND_HZ[1], 0.4 * min(st.fs_hz for st in stretches)))
-    mean12, cov12 = class_prior(car_class, L)
-    theta0 = np.concatenate([mean12, [0.0]])
-    prior = np.zeros((13, 13))
-    prior[:12, :12] = cov12
-    prior[12, 12] = PLACE_PRIOR_STD_M**2
+    if update is None:
+        mean12, cov12 = class_prior(car_class, L)
+        theta0 = np.concatenate([mean12, [0.0]])
+        prior = np.zeros((13, 13))
+        prior[:12, :12] = cov12
+        prior[12, 12] = PLACE_PRIOR_STD_M**2
+    else:  # the previous drives' posterior (held parameters at its values)
+        theta0 = np.asarray(update.covariance.theta, dtype=float).copy()
+        prior = np.asarray(update.covariance.covariance, dtype=float)
     held = [THETA_INDEX[h] for h in HELD]
     free = [i for i in range(13) if i not in held]
     chol = np.linalg.cholesky(prior[np.ix_(free, free)])
@@ -257,6 +278,17 @@ def calibrate_from_drives(
         "frf_std": std,
         "sensor_ahead_m": float(car.sensor_ahead_m),
     }
+    # every calibration the car went through, each with its verdict
+    this = {
+        "seconds": seconds,
+        "stretches": len(stretches),
+        "speeds_m_s": summary["speeds_m_s"],
+        "frf_std": std,
+        "accepted": bool(std <= MAX_FRF_STD),
+        "sources": [r.source for r in recs],
+    }
+    summary["updates"] = [*(previous or {}).get("updates", []), this]
+    summary["seconds_pooled"] = float(sum(u["seconds"] for u in summary["updates"]))
     frf = FRF(
         sensors=frf.sensors,
         wheelbase_m=frf.wheelbase_m,
@@ -274,6 +306,27 @@ def calibrate_from_drives(
             "or too little driving."
         )
     return frf, summary
+
+
+def _previous(frf: FRF, wheelbase_m: float) -> dict:
+    """The summary of a calibration from drives to update, checked against this one."""
+    summary = frf.info.from_drives
+    if frf.method != "drives" or summary is None or frf.covariance is None:
+        raise InputError(
+            f"the FRF to update was made by {frf.method!r}; only a calibration from drives "
+            "(--from-drives) carries the parameters and covariance an update pools with."
+        )
+    if abs(frf.wheelbase_m - wheelbase_m) > 1e-9 * wheelbase_m:
+        raise InputError(
+            f"the FRF to update has a wheelbase of {frf.wheelbase_m:g} m, not the "
+            f"{wheelbase_m:g} m given: it is another car's.",
+            parameter="wheelbase_m",
+        )
+    summary = dict(summary)
+    if "updates" not in summary:  # a first calibration: its own record
+        first = {k: summary[k] for k in ("seconds", "stretches", "speeds_m_s", "frf_std")}
+        summary["updates"] = [{**first, "accepted": True}]
+    return summary
 
 
 def _frf_std(frf: FRF, speed_m_s: float) -> float:

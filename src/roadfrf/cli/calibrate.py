@@ -111,6 +111,8 @@ def calibrate_command(args, recordings):
         from .from_drives import from_drives_command
 
         return from_drives_command(args, recordings, sensors)
+    if getattr(args, "update", None) is not None:
+        raise InputError("--update refines a calibration from drives; it needs --from-drives.")
     if sensors is not None:
         _say_fixed(sensors)
     if args.reference_profile is not None:

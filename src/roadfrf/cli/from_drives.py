@@ -73,9 +73,31 @@ def from_drives_command(args, recordings, sensors):
             raise InputError(f"{flag} is for hump or profile calibration; --from-drives uses none.")
     if getattr(args, "method", "halfcar") != "halfcar":
         raise InputError("--method: --from-drives fits the half car's own parameters.")
-    frf, s = calibrate_from_drives(
-        recordings, wheelbase_m=args.wheelbase, car_class=args.car_class, sensors=sensors
-    )
+    update = None
+    if args.update is not None:
+        from ..io.frffile import load_frf
+
+        update = load_frf(args.update)
+    try:
+        frf, s = calibrate_from_drives(
+            recordings,
+            wheelbase_m=args.wheelbase,
+            car_class=args.car_class,
+            sensors=sensors,
+            update=update,
+        )
+    except InputError as err:
+        if update is None or "FRF to update" not in str(err):
+            raise
+        raise InputError(f"--update {args.update}: {err}") from None
+    if update is not None:
+        done = s["updates"][:-1]
+        print(
+            f"{PROG}: {args.update} refined: {s['seconds']:.0f} s of new driving pooled with "
+            f"{sum(u['seconds'] for u in done):.0f} s from {len(done)} earlier calibration"
+            f"{'s' if len(done) > 1 else ''} (its {s['car_class']} prior kept).",
+            file=sys.stderr,
+        )
     lo, hi = s["speeds_m_s"]
     print(
         f"{PROG}: {s['seconds']:.0f} s of steady driving in {s['stretches']} stretches at "

@@ -287,6 +287,9 @@ def _add_analysis_commands(sub) -> None:
                      "body and pitch_rate (a phone) or body and axles")  # fmt: skip
     cal.add_argument("--car-class", choices=CAR_CLASS_NAMES, default="sedan",
                      help="prior for what the drives leave open (default sedan)")  # fmt: skip
+    cal.add_argument("--update", default=None, metavar="CAR.frf",
+                     help="with --from-drives: refine this earlier calibration from drives "
+                     "with the new drives (its car class is kept)")  # fmt: skip
     cal.add_argument(
         "--speed", type=nonzero, default=None, help="speed for a drive with no speed column (m/s)"
     )
