@@ -83,6 +83,12 @@ ROADS = {
 TURNS = (("A", 500.0, "B", 0.0), ("D", 400.0, "A", 300.0), ("A", 1000.0, "E", 0.0))
 KINDS = ("out and back", "forward", "backward", "turn")
 START_TIMEOUT_S = 60.0
+#: Each worker's memory limit: its nanny pauses it at 80 % and restarts it at 95 %.
+MEMORY_LIMIT = "2GiB"
+#: dask's nanny starts its workers with MALLOC_TRIM_THRESHOLD_=65536, which turns
+#: every freed array of a drive's estimate back into pages to be faulted in again: a
+#: drive takes two to four times as long. The C library's default instead (null).
+WORKER_CONFIG = "distributed: {nanny: {pre-spawn-environ: {MALLOC_TRIM_THRESHOLD_: null}}}\n"
 
 
 @cache
@@ -221,6 +227,7 @@ class DaskCluster:
         src = str(Path(__import__("roadfrf").__file__).resolve().parents[1])
         here = str(Path(__file__).resolve().parent)  # this module, for client.run
         env["PYTHONPATH"] = os.pathsep.join([src, here, *filter(None, [env.get("PYTHONPATH")])])
+        env["DASK_CONFIG"] = str(self._config())
         out = open(self.folder / log, "w", encoding="utf-8")  # noqa: SIM115 (closed with the process)
         proc = subprocess.Popen(
             [_dask_command(), *args], stdout=out, stderr=subprocess.STDOUT, env=env
@@ -228,6 +235,13 @@ class DaskCluster:
         out.close()
         self.procs.append(proc)
         return proc
+
+    def _config(self) -> Path:
+        """A dask config folder that starts workers with the C library's own memory handling."""
+        folder = self.folder / "dask-config"
+        folder.mkdir(exist_ok=True)
+        (folder / "roadfrf.yaml").write_text(WORKER_CONFIG, encoding="utf-8")
+        return folder
 
     def __enter__(self) -> DaskCluster:
         file = self.folder / "scheduler.json"
@@ -245,6 +259,7 @@ class DaskCluster:
         for w in range(self.workers):
             self._start("worker", self.address, "--nworkers", "1", "--nthreads", "1",
                         "--host", "127.0.0.1", "--no-dashboard", "--name", f"w{w}",
+                        "--memory-limit", MEMORY_LIMIT,
                         log=f"worker{w}.log")  # fmt: skip
         return self
 
@@ -271,12 +286,12 @@ def _memory() -> dict:
     return {"rss": psutil.Process().memory_info().rss, "peak": peak_kib * 1024}
 
 
-def _warm_up() -> int:
-    """Import what a drive's work needs, on a worker (not timed)."""
+def _warm_up() -> str | None:
+    """Import what a drive's work needs, on a worker (not timed): its MALLOC_TRIM_THRESHOLD_."""
     import roadfrf.estimation.pipeline  # noqa: F401
     import roadfrf.survey.passes  # noqa: F401
 
-    return os.getpid()
+    return os.environ.get("MALLOC_TRIM_THRESHOLD_")
 
 
 def _survey(fleet_files: dict, scheduler):
@@ -298,7 +313,9 @@ def _outputs(result, fleet_files: dict, folder: Path) -> dict:
     from roadfrf.survey import write_survey_files
     from roadfrf.survey.outputs import survey_inputs
 
-    inputs = survey_inputs(result, frf_map=fleet_files["frf_map"], centreline=fleet_files["network"])
+    inputs = survey_inputs(
+        result, frf_map=fleet_files["frf_map"], centreline=fleet_files["network"]
+    )
     write_survey_files(result, folder, inputs=inputs)
     return {p.name: p.read_bytes() for p in sorted(folder.iterdir())}
 
@@ -312,22 +329,18 @@ def _on_cluster(fleet_files: dict, workers: int, folder: Path) -> dict:
     with DaskCluster(workers, logs) as cluster:
         with Client(cluster.address, timeout="60s", set_as_default=False) as client:
             client.wait_for_workers(workers, timeout=START_TIMEOUT_S)
-            pids = client.run(_warm_up)
+            trim = set(client.run(_warm_up).values())
+            if trim != {None}:
+                raise RuntimeError(f"the workers run with MALLOC_TRIM_THRESHOLD_={trim}")
             before = client.run(_memory)
             result, seconds = _survey(fleet_files, cluster.address)
             after = client.run(_memory)
     return {
         "result": result,
         "seconds": seconds,
-        "pids": pids,
         "before": before,
         "after": after,
     }
-
-
-def _runs_of_drives(result) -> int:
-    """Drives estimated, counting those run again once their lane adopted a reference pass."""
-    return len(result.drives)
 
 
 def run(drives: int = DRIVES) -> list[dict]:
@@ -356,12 +369,21 @@ def run(drives: int = DRIVES) -> list[dict]:
 
         serial, serial_s = _survey(fleet_files, "serial")
         reference = _outputs(serial, fleet_files, folder / "serial")
-        print(f"serial: {serial_s:.0f} s", file=sys.stderr)
+        serial_load = os.getloadavg()[0]
+        print(f"serial: {serial_s:.0f} s, load average {serial_load:.2f}", file=sys.stderr)
         runs = {}
         for n in WORKERS:
             runs[n] = _on_cluster(fleet_files, n, folder)
-            runs[n]["same"] = _outputs(runs[n]["result"], fleet_files, folder / f"w{n}") == reference
-            print(f"{n} worker(s): {runs[n]['seconds']:.0f} s", file=sys.stderr)
+            files = _outputs(runs[n]["result"], fleet_files, folder / f"w{n}")
+            runs[n]["differ"] = sorted(
+                k for k in {*files, *reference} if files.get(k) != reference.get(k)
+            )
+            runs[n]["load"] = os.getloadavg()[0]
+            print(
+                f"{n} worker(s): {runs[n]['seconds']:.0f} s, load average "
+                f"{runs[n]['load']:.2f}; files that differ: {runs[n]['differ']}",
+                file=sys.stderr,
+            )
         load_after = os.getloadavg()
 
         expected = fleet_files["lanes"]
@@ -376,7 +398,8 @@ def run(drives: int = DRIVES) -> list[dict]:
     rows.append(
         {
             "name": f"drives per second, serial ({drives} drives, "
-            f"{len(serial.passes)} passes, {len(serial.reference.roads)} roads)",
+            f"{len(serial.passes)} passes, {len(serial.reference.roads)} roads; "
+            f"load {serial_load:.1f})",
             "value": drives / serial_s,
             "unit": "1/s",
         }
@@ -386,7 +409,8 @@ def run(drives: int = DRIVES) -> list[dict]:
         per_worker = drives / runs[n]["seconds"] / n
         judged = n == cores
         row = {
-            "name": f"drives per second per worker, {n} worker(s) (vs 1 worker)",
+            "name": f"drives per second per worker, {n} worker(s) (vs 1 worker; "
+            f"load {runs[n]['load']:.1f})",
             "value": per_worker,
             "unit": "1/s",
             "baseline": one,
@@ -409,9 +433,9 @@ def run(drives: int = DRIVES) -> list[dict]:
         rows.append(
             {
                 "name": f"output files == serial, byte for byte, {n} worker(s)",
-                "value": float(runs[n]["same"]),
+                "value": float(not runs[n]["differ"]),
                 "goal": f"all {len(reference)} files equal",
-                "passed": runs[n]["same"],
+                "passed": not runs[n]["differ"],
             }
         )
     for n in WORKERS:

@@ -4,7 +4,9 @@
 ``identify``, ``estimate``, ``cut``, ``online``, ``iri``, ``fullcar``,
 ``uncertainty``, ``survey``, ``calibrate_drive``, ``calibrate_sweep``,
 ``calibrate_unseen``, ``bad_input``, ``phone``, ``calibrate_from_drives``, ``sensor``,
-``real_effects``, ``ends``) or all of them.
+``real_effects``, ``ends``) or all of them. ``cluster`` (a 500-drive network
+survey serially and on 1, 2 and 4 dask workers, 15-20 minutes on two cores)
+runs only when named: ``python benchmarks/run.py cluster``.
 """
 
 from __future__ import annotations
