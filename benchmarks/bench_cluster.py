@@ -33,9 +33,10 @@ Figures:
   for byte (goal: all equal at 1, 2 and 4 workers);
 - each worker's peak resident memory (``getrusage`` in the worker, through
   ``client.run``) against its resident memory once warmed up, before the
-  survey: what bounds it is the engine's window
-  (:func:`roadfrf.survey.engine.map_drives`), two drives per worker in
-  flight, each drive's arrays freed when its result is sent back;
+  survey: the engine's window (:func:`roadfrf.survey.engine.map_drives`)
+  keeps two drives per worker in flight, and each worker's nanny holds it
+  to :data:`MEMORY_LIMIT`; the peak still grows with the drives a worker
+  has run (about 0.7 MiB a drive), which is reported, not judged;
 - every pass on the road and in the direction its drive drove.
 
 The load average (``os.getloadavg``) before and after the runs is printed,
@@ -448,7 +449,7 @@ def run(drives: int = DRIVES) -> list[dict]:
                 "unit": "MiB",
                 "baseline": warm / 2**20,
                 "ratio": peak / warm,
-                "goal": "bounded: 2 drives per worker in flight",
+                "goal": f"reported; each worker's limit {MEMORY_LIMIT}",
             }
         )
     rows.append(
