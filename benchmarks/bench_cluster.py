@@ -36,7 +36,7 @@ Figures:
   survey: the engine's window (:func:`roadfrf.survey.engine.map_drives`)
   keeps two drives per worker in flight, and each worker's nanny holds it
   to :data:`MEMORY_LIMIT`; the peak still grows with the drives a worker
-  has run (about 0.7 MiB a drive), which is reported, not judged;
+  has run, which is reported, not judged;
 - every pass on the road and in the direction its drive drove.
 
 The load average (``os.getloadavg``) before and after the runs is printed,
