@@ -7,6 +7,8 @@ the kernel's steps can be checked against what they must give.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -54,6 +56,18 @@ def test_road_spectrum_is_estimated_without_the_noise_bias():
     # |z|^2 alone is biased by n / g; the estimate removes it (S is flat here).
     assert np.mean(np.abs(z) ** 2) > 1.2 * S[0]
     assert_allclose(np.median(found), S[0], rtol=0.1)
+
+
+def test_road_spectrum_where_the_car_barely_responds_is_zero_without_a_warning():
+    # Gains of 1e-200 (a car that does not respond there): their noise's weight
+    # underflows, a window of them holds no information; numpy had warned of 0/0.
+    rng = np.random.default_rng(4)
+    g = np.r_[np.full(200, 1.0), np.full(200, 1e-200)]
+    z = rng.standard_normal(400) + 1j * rng.standard_normal(400)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        found = road_psd_from_data(z, g, N_SAMPLES)
+    assert np.all(np.isfinite(found)) and np.all(found[-100:] == 0.0)
 
 
 def test_wiener_error_is_the_expected_minimum():

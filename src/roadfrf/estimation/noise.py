@@ -118,14 +118,18 @@ def _weighted_sums(s, noise, S, min_bins, first_bin):
 
 def _smoothed_psd(z, g, n_samples, n_iter, min_bins, first_bin):
     """:func:`road_psd_from_data`'s iteration, with its window's least bins and first bin."""
-    noise = n_samples / g
-    s = np.abs(z) ** 2 - noise
-    S = np.zeros_like(s)
-    for _ in range(n_iter + 1):  # iterations of the weights, not bins
-        sw, sum_ws, sum_null2 = _weighted_sums(s, noise, S, min_bins, first_bin)
-        mean = sum_ws / sw
-        null_std = np.sqrt(sum_null2) / sw
-        S = np.where(mean > SNR_SIGNIFICANCE * null_std, mean, 0.0)
+    # A bin where the car barely responds (g -> 0) has a noise so large that its
+    # weight underflows to 0; a window of such bins holds no information, and its
+    # road spectrum is 0, not a 0/0 that numpy would warn of.
+    with np.errstate(divide="ignore", over="ignore", under="ignore", invalid="ignore"):
+        noise = n_samples / g
+        s = np.abs(z) ** 2 - noise
+        S = np.zeros_like(s)
+        for _ in range(n_iter + 1):  # iterations of the weights, not bins
+            sw, sum_ws, sum_null2 = _weighted_sums(s, noise, S, min_bins, first_bin)
+            mean = sum_ws / sw
+            null_std = np.sqrt(sum_null2) / sw
+            S = np.where((sw > 0) & (mean > SNR_SIGNIFICANCE * null_std), mean, 0.0)
     return S
 
 
