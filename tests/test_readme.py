@@ -91,7 +91,7 @@ def test_readme_shell_examples_run_as_written(tmp_path, monkeypatch, capsys):
             assert status == 0, f"{command}\n{err}"
             assert "Warning" not in err and "RuntimeWarning" not in err, f"{command}\n{err}"
         ran.append(command)
-    assert len(ran) >= 20 and len(skipped) == 5, skipped  # two studies and three synopses
+    assert len(ran) >= 20 and len(skipped) == 6, skipped  # two studies and four synopses
     # What the commands made reads back.
     for name in ("car.frf", "passes.frf", "shaped.frf", "profiled.frf", "phone.frf", "full.frf"):
         assert (tmp_path / name).is_file(), name
