@@ -78,6 +78,12 @@ class JoinedPosterior:
             out[..., start:stop] = q.elevation_std_m
         return out
 
+    def _calibration_draws(self, count: int, rng: np.random.Generator) -> np.ndarray | None:
+        """One calibration for the whole drive: each draw's coefficients of the modes, or None."""
+        modes = [q.calibration_modes_m for _, _, q in self.pieces]
+        m = max((0 if c is None else c.shape[0] for c in modes), default=0)
+        return rng.standard_normal((count, m)) if m else None
+
     def draw(self, n_draws: int = DEFAULT_DRAWS, seed=0) -> np.ndarray:
         """Profiles drawn from each stretch's posterior, NaN between the stretches.
 
@@ -96,9 +102,7 @@ class JoinedPosterior:
         count = _count(n_draws)
         rng = np.random.default_rng(seed)
         out = np.full((count, *self._lead(), self.n_samples), np.nan)
-        modes = [q.calibration_modes_m for _, _, q in self.pieces]
-        m = max((0 if c is None else c.shape[0] for c in modes), default=0)
-        z = rng.standard_normal((count, m)) if m else None  # one calibration for the drive
+        z = self._calibration_draws(count, rng)
         for start, stop, q in self.pieces:  # one stretch after the other, one generator
             out[..., start:stop] = q.draw(count, rng, z)
         return out
@@ -128,9 +132,7 @@ class JoinedPosterior:
         """
         count = _count(n_draws)
         rng = np.random.default_rng(seed)
-        modes = [q.calibration_modes_m for _, _, q in self.pieces]
-        m = max((0 if c is None else c.shape[0] for c in modes), default=0)
-        z = rng.standard_normal((count, m)) if m else None  # one calibration for the drive
+        z = self._calibration_draws(count, rng)
         sizes = [stream_sizes(q, count, z is not None) for _, _, q in self.pieces]
         streams = positioned_streams(rng, [size for piece in sizes for size in piece])
         drawers, used = [], 0
