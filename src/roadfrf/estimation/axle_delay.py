@@ -32,7 +32,9 @@ for km/h, -1 for a wrong sign).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -81,10 +83,9 @@ class AxleDelays:
         Normalised correlation peak (1 when every frequency agrees).
     delay_change : ndarray, shape (k,)
         Range of the predicted delay within each chunk over its mean.
-    plain_delay_s : ndarray, shape (k,)
-        The delay of the plain cross-correlation, without the FRF's axle
-        responses divided out: biased by their phase difference, but
-        independent of the FRF (NaN where its peak is unclear).
+    measure_plain : callable
+        ``() -> ndarray``: :attr:`plain_delay_s` of the same chunks, measured
+        when first asked for (only a contradicted speed needs it).
     """
 
     pair: tuple[str, str]
@@ -94,7 +95,16 @@ class AxleDelays:
     column_delay_s: np.ndarray
     peak: np.ndarray
     delay_change: np.ndarray
-    plain_delay_s: np.ndarray
+    measure_plain: Callable[[], np.ndarray] = field(repr=False, compare=False)
+
+    @cached_property
+    def plain_delay_s(self) -> np.ndarray:
+        """The delay of the plain cross-correlation per chunk (s), measured once when asked.
+
+        Without the FRF's axle responses divided out: biased by their phase
+        difference, but independent of the FRF (NaN where its peak is unclear).
+        """
+        return self.measure_plain()
 
     @property
     def trusted(self) -> np.ndarray:
@@ -302,10 +312,15 @@ def measure_axle_delays(
             _delay_of_chunk(y_front[a:b], y_rear[a:b], fs, segment, compensation, max_delay_s)
             for a, b in spans  # loop over chunks
         ]
-        plain = [
-            _delay_of_chunk(y_front[a:b], y_rear[a:b], fs, segment, _unity, max_delay_s)
-            for a, b in spans  # loop over chunks
-        ]
+
+        def plain(y_front=y_front, y_rear=y_rear, spans=spans):
+            """The chunks' delays without compensation (NaN where the peak is unclear)."""
+            found = [
+                _delay_of_chunk(y_front[a:b], y_rear[a:b], fs, segment, _unity, max_delay_s)
+                for a, b in spans  # loop over chunks
+            ]
+            return np.array([d if peak >= MIN_PEAK else np.nan for d, peak in found])
+
         with np.errstate(invalid="ignore"):
             column = [
                 float(np.nanmean(predicted[a:b])) if np.any(np.isfinite(predicted[a:b])) else np.nan
@@ -326,7 +341,7 @@ def measure_axle_delays(
                 column_delay_s=np.array(column),
                 peak=np.array([m[1] for m in measured]),
                 delay_change=np.array(change, dtype=float),
-                plain_delay_s=np.array([m[0] if m[1] >= MIN_PEAK else np.nan for m in plain]),
+                measure_plain=plain,
             )
         )
     return out
