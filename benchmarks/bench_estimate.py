@@ -185,8 +185,13 @@ def varying_speed() -> list[dict]:
 
 
 def _worst_iri_error(distance_m, elevation_m, truth: Profile, segment_m: float) -> float:
-    """Largest relative IRI error over the segments of a profile, against the truth's."""
-    ours = iri(distance_m, elevation_m, segment_m=segment_m).iri_m_km
+    """Largest relative IRI error over the segments of a profile, against the truth's.
+
+    The profile is rated whatever its IRI (``max_iri_m_km=None``): the
+    baseline's windows at their mean speed blow up where the car brakes to
+    a crawl, which is the figure being compared.
+    """
+    ours = iri(distance_m, elevation_m, segment_m=segment_m, max_iri_m_km=None).iri_m_km
     true = iri(truth.distance_m, truth.elevation_m, segment_m=segment_m).iri_m_km
     return float(np.max(np.abs(ours / true - 1.0)))
 
