@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import re
-import warnings
 from functools import cache
 
 import numpy as np
@@ -13,7 +12,6 @@ import scipy.signal
 
 import roadfrf
 from roadfrf.errors import InputError
-from roadfrf.estimation.noise import _whittle_nll
 from roadfrf.estimation.rates import (
     LONGEST_SHORTEST_WAVE_M,
     iri_band_bias,
@@ -150,15 +148,6 @@ def test_a_sensor_band_without_waves_under_2_5_m_is_refused():
     fast = 1.01 * LONGEST_SHORTEST_WAVE_M * band.top_hz  # the shortest wave just over 2.5 m
     with pytest.raises(InputError, match="falls off above"):
         band.narrowed((0.7, 50.0), fast)
-
-
-def test_the_whittle_fit_never_warns_even_far_from_its_minimum():
-    n = np.linspace(0.1, 10.0, 50)
-    shape = np.ones(50)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        value, grad = _whittle_nll(np.array([800.0, -800.0, 3.0]), shape, np.log(n), np.ones(50))
-    assert value == np.inf and np.all(grad == 0)
 
 
 def test_one_rate_rule_for_import_and_estimate():

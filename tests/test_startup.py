@@ -15,12 +15,9 @@ import json
 import subprocess
 import sys
 
-import numpy as np
 import pytest
-import scipy.optimize
 
 import roadfrf
-from roadfrf.estimation.noise import _whittle_nll
 from roadfrf.threads import one_blas_thread
 
 #: Modules a start of the command line must not import.
@@ -128,21 +125,3 @@ def test_one_blas_thread_inside_and_the_setting_back_after():
         inside = blas_threads()
     assert inside and all(n == 1 for n in inside)
     assert blas_threads() == before
-
-
-def test_the_whittle_fit_has_the_gradient_of_its_likelihood():
-    rng = np.random.default_rng(3)
-    n = 400
-    log_n = np.log(np.linspace(0.2, 40.0, n))
-    shape = rng.uniform(0.0, 2.0, n) * (np.arange(n) < 300)  # a cut above some wave
-    periodogram = rng.exponential(1.0, n) * (0.3 + shape)
-    for x in ([np.log(0.3), 0.0, 2.0], [-1.0, 0.5, 3.2], [0.5, -2.0, 1.0]):
-        x = np.array(x)
-        error = scipy.optimize.check_grad(
-            lambda y: _whittle_nll(y, shape, log_n, periodogram)[0],
-            lambda y: _whittle_nll(y, shape, log_n, periodogram)[1],
-            x,
-            epsilon=1e-7,
-        )
-        scale = np.linalg.norm(_whittle_nll(x, shape, log_n, periodogram)[1])
-        assert error <= 1e-5 * max(scale, 1.0)

@@ -33,7 +33,7 @@ import numpy as np
 
 from ..model.frf import FRF, time_shift_frf
 from ..threads import one_blas_thread
-from .noise import _whittle_nll
+from .whittle import fit_whittle
 
 __all__ = ["MISFIT_BAND_HZ", "MISFIT_WINDOWS", "MISFIT_WINDOW_S", "spectral_misfit"]
 
@@ -89,8 +89,6 @@ def spectral_misfit(
         ``D`` per channel; ``None`` for a full car's FRF or a record with no
         bin in the band.
     """
-    import scipy.optimize  # here: only the misfit needs this fit
-
     if len(frf.contacts) != 2:
         return None
     y = np.asarray(accel, dtype=float)
@@ -108,7 +106,7 @@ def spectral_misfit(
     Hyr = frf.response(fu, tuple(sensors))
     out = {}
     for c, name in enumerate(sensors):  # loop over channels
-        ratios = []
+        periodograms, shapes, log_ns, starts = [], [], [], []
         for w in _windows(v, win):  # the steadiest windows
             seg = y[c, w]
             if seg.size < win:
@@ -120,21 +118,18 @@ def spectral_misfit(
                 h1 = time_shift_frf(Hyr[c : c + 1], fu, frf.wheelbase_m, float(u))[0]
                 shape += np.abs(h1) ** 2 * fs_hz / (2 * abs(u)) * (fu / abs(u) / 0.1) ** -2.0
             shape /= len(SPEED_QUANTILES)
-            log_n = np.log(fu / abs(speed) / 0.1)
             road = float(np.median(P / shape))
-            x0 = np.array([np.log(max(np.quantile(P, 0.1), 1e-300)), np.log(road), 2.0])
+            periodograms.append(P)
+            shapes.append(shape)
+            log_ns.append(np.log(fu / abs(speed) / 0.1))
+            starts.append((np.log(max(np.quantile(P, 0.1), 1e-300)), np.log(road), 2.0))
+        ratios = []
+        if periodograms:  # every window's fit at once
+            shape, log_n, P = np.array(shapes), np.array(log_ns), np.array(periodograms)
             with one_blas_thread():
-                fit = scipy.optimize.minimize(
-                    _whittle_nll,
-                    x0,
-                    args=(shape, log_n, P),
-                    jac=True,
-                    method="L-BFGS-B",
-                    bounds=[(None, None), (None, None), (1.0, 4.0)],
-                )
-            x = fit.x
-            lam = np.exp(x[0]) + shape * np.exp(x[1] - (x[2] - 2.0) * log_n)
-            ratios.append(P / lam)
+                x, _ = fit_whittle(shape, log_n, P, np.array(starts))
+            lam = np.exp(x[:, :1]) + shape * np.exp(x[:, 1:2] - (x[:, 2:3] - 2.0) * log_n)
+            ratios = list(P / lam)
         if not ratios:
             continue
         r = np.stack(ratios)  # (windows, bins)

@@ -33,6 +33,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.frf import FRF
+from ..threads import one_blas_thread
 from .blocks import block_noise
 from .kernel import EVALUATION_BAND_M
 
@@ -125,16 +126,19 @@ def local_noise(
     spans = [slice(lo, min(n, lo + win)) for lo in spans]
     whole = [measured is None or bool(np.all(measured[w])) for w in spans]
     found, kept = [], []
-    for c, w, ok in zip(centres, spans, whole, strict=True):  # loop over windows
-        if any(whole) and not ok:
-            continue
-        try:
-            sigma = block_noise(y[:, w], fs_hz, float(np.mean(v[w])), frf, sensors, band_m=band_m)
-        except InputError:  # no road wave resolvable in this window
-            continue
-        floor = NOISE_FLOOR * np.sqrt(np.mean(y[:, w] ** 2, axis=1))
-        found.append(np.maximum(sigma, floor))
-        kept.append(c)
+    with one_blas_thread():  # each window's fits are small: one limit for all of them
+        for c, w, ok in zip(centres, spans, whole, strict=True):  # loop over windows
+            if any(whole) and not ok:
+                continue
+            try:
+                sigma = block_noise(
+                    y[:, w], fs_hz, float(np.mean(v[w])), frf, sensors, band_m=band_m
+                )
+            except InputError:  # no road wave resolvable in this window
+                continue
+            floor = NOISE_FLOOR * np.sqrt(np.mean(y[:, w] ** 2, axis=1))
+            found.append(np.maximum(sigma, floor))
+            kept.append(c)
     if not found:
         raise InputError(
             "The drive shows no road wave in any window to tell its noise from; no profile "

@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..threads import one_blas_thread
+from .whittle import fit_whittle
 
 __all__ = [
     "SNR_MIN_BINS",
@@ -303,32 +304,6 @@ def _two_channel_noise(
     return np.sqrt(variances)
 
 
-def _whittle_nll(x: np.ndarray, shape: np.ndarray, log_n: np.ndarray, periodogram: np.ndarray):
-    """Whittle's negative log-likelihood of :func:`single_channel_noise` and its gradient.
-
-    With ``x = (log sigma^2, log C, w)``, ``lambda_k = e^{x_0} + r_k``,
-    ``r_k = shape_k e^{x_1 - (x_2 - 2) log_n_k}`` and
-    ``l = sum_k log lambda_k + p_k / lambda_k``:
-    ``dl/dx = sum_k (lambda_k - p_k) / lambda_k^2 (e^{x_0}, r_k, -r_k log_n_k)``.
-    Sums only, no BLAS call. A trial step of the optimiser far from the
-    minimum may overflow or vanish: the likelihood there is infinite (the
-    step is refused by the line search), and numpy is not let to warn of it,
-    which would read as a remark about the input.
-    """
-    with np.errstate(over="ignore", under="ignore", divide="ignore", invalid="ignore"):
-        floor = np.exp(x[0])
-        road = shape * np.exp(x[1] - (x[2] - 2.0) * log_n)
-        lam = floor + road
-        slope = (lam - periodogram) / lam**2  # d/d lambda of log lambda + p / lambda
-        grad = np.array(
-            [floor * np.sum(slope), np.sum(road * slope), -np.sum(road * log_n * slope)]
-        )
-        value = float(np.sum(np.log(lam) + periodogram / lam))
-    if not (np.isfinite(value) and np.all(np.isfinite(grad))):
-        return np.inf, np.zeros(3)
-    return value, grad
-
-
 def single_channel_noise(
     Y: np.ndarray,
     H1: np.ndarray,
@@ -345,9 +320,11 @@ def single_channel_noise(
     law ``G_d(n) = C (n / n_0)^-w`` (``n_0 = 0.1`` cycle/m): minimise
     ``sum_k log lambda_k + |Y_k|^2 / (n lambda_k)`` over ``sigma^2``, ``C``,
     ``w`` in [1, 4] and a cut ``G_d = 0`` above a highest spatial frequency
-    (from :data:`SHORTEST_ROAD_CYCLES_M`), by L-BFGS-B with the exact gradient
-    (:func:`_whittle_nll`) on one BLAS thread. Where the car responds strongly the road dominates,
-    and ``sigma`` is decided where it does not, whatever the sampling rate:
+    (from :data:`SHORTEST_ROAD_CYCLES_M`), each cut from ``w = 2`` and ``w = 3``,
+    all by Newton's method at once (:func:`roadfrf.estimation.whittle.fit_whittle`)
+    on one BLAS thread, the fit of least ``l`` kept. Where the car responds
+    strongly the road dominates, and ``sigma`` is decided where it does not,
+    whatever the sampling rate:
     nothing assumes a band that holds noise only.
 
     Parameters
@@ -370,31 +347,26 @@ def single_channel_noise(
     float
         ``sigma`` (m/s^2).
     """
-    import scipy.optimize  # here: only one channel needs this fit
-
     periodogram = np.abs(Y) ** 2 / n_samples
     v = abs(speed_m_s)
     n_cycles = freq_hz / v
     base = np.abs(H1) ** 2 * fs_hz / (2 * v) * (n_cycles / 0.1) ** -2.0  # w = 2, C = 1
     log_n = np.log(n_cycles / 0.1)
-
-    def _fit(cutoff: float, w0: float):
-        shape = np.where(n_cycles <= cutoff, base, 0.0)
-
-        road = float(np.median(periodogram[shape > 0] / shape[shape > 0])) if np.any(shape) else 1.0
-        x0 = np.array([np.log(max(np.quantile(periodogram, 0.1), 1e-300)), np.log(road), w0])
-        return scipy.optimize.minimize(
-            _whittle_nll,
-            x0,
-            args=(shape, log_n, periodogram),
-            jac=True,
-            method="L-BFGS-B",
-            bounds=[(None, None), (None, None), (1.0, 4.0)],
-        )
-
+    floor0 = np.log(max(np.quantile(periodogram, 0.1), 1e-300))
     # A road's roughness may end at some shortest wave (a generated road at
-    # its series' last term, a smooth surface): the cut is chosen with the rest.
-    with one_blas_thread():  # a fit of three parameters: BLAS threads only wait for each other
-        fits = [_fit(cut, w0) for cut in SHORTEST_ROAD_CYCLES_M for w0 in (2.0, 3.0)]
-    best = min(fits, key=lambda r: r.fun)
-    return float(np.exp(0.5 * best.x[0]))
+    # its series' last term, a smooth surface): the cut is chosen with the rest,
+    # each cut fitted from w = 2 and w = 3.
+    shapes, starts, counts = [], [], set()
+    for cutoff in SHORTEST_ROAD_CYCLES_M:
+        below = n_cycles <= cutoff
+        if np.count_nonzero(below) in counts:  # no bin between this cut and a lower one
+            continue
+        counts.add(np.count_nonzero(below))
+        shape = np.where(below, base, 0.0)
+        road = float(np.median(periodogram[shape > 0] / shape[shape > 0])) if np.any(shape) else 1.0
+        for w0 in (2.0, 3.0):
+            shapes.append(shape)
+            starts.append((floor0, np.log(road), w0))
+    with one_blas_thread():  # 3 x 3 solves: BLAS threads would only wait for each other
+        x, value = fit_whittle(np.array(shapes), log_n, periodogram, np.array(starts))
+    return float(np.exp(0.5 * x[np.argmin(value), 0]))
