@@ -578,6 +578,11 @@ def _add_survey_command(sub) -> None:
         help="stop at the first drive that cannot be used (default: skip it with a warning)",
     )
     sur.add_argument(
+        "--force",
+        action="store_true",
+        help="use an FRF its calibration's verdict refused (with a warning per FRF file)",
+    )
+    sur.add_argument(
         "--progress", action="store_true", help="progress bar on stderr even when not a terminal"
     )
     sur.add_argument("--out-dir", required=True, help="folder for the outputs")

@@ -8,6 +8,8 @@ transaction (all outputs or none, exit 2 on bad input) is
 from __future__ import annotations
 
 import sys
+import warnings
+from dataclasses import replace
 from pathlib import Path
 
 from ..errors import InputError
@@ -54,24 +56,32 @@ def cmd_survey(args) -> int:
     for d in outside:
         if Path(d).name in ("segments.csv", "passes.csv", "repeatability.csv"):
             raise InputError(f"--out-dir {out}: it would overwrite the input {d}.")
+    from ..calibration.verdict import RefusedFRFWarning
+    from .frfs import check_frfs
+
+    forced = check_frfs(_frf_files(args), force=args.force, flag="--force")
     show = args.progress or sys.stderr.isatty()
     try:
-        result = run_survey(
-            args.drives,
-            frf=args.frf,
-            frf_map=args.frf_map,
-            segment_m=args.segment,
-            scheduler=args.scheduler,
-            centreline=args.centreline,
-            progress=show,
-            scheduler_timeout_s=args.scheduler_timeout,
-            strict=args.strict,
-            precision=args.precision,
-        )
+        with warnings.catch_warnings():  # said below, in the command's words
+            warnings.simplefilter("ignore", RefusedFRFWarning)
+            result = run_survey(
+                args.drives,
+                frf=args.frf,
+                frf_map=args.frf_map,
+                segment_m=args.segment,
+                scheduler=args.scheduler,
+                centreline=args.centreline,
+                progress=show,
+                scheduler_timeout_s=args.scheduler_timeout,
+                strict=args.strict,
+                precision=args.precision,
+                force=args.force,
+            )
     except InputError as exc:
         if exc.parameter != "scheduler":
             raise
         raise InputError(f"--{exc}") from None  # "scheduler X: ..." named as the option
+    result = replace(result, warnings=(*(f"{s}." for s in forced.values()), *result.warnings))
     written = write_survey_files(
         result,
         out,
@@ -95,3 +105,18 @@ def cmd_survey(args) -> int:
         + (f"; {skipped} drive{'s' if skipped > 1 else ''} skipped" if skipped else "")
     )
     return 0
+
+
+def _frf_files(args) -> list[str]:
+    """The FRF files of the drives given: ``--frf``, or their rows of ``--frf-map``.
+
+    A row for no drive given, or a drive without a row, is refused by
+    :func:`roadfrf.survey.core.run_survey`.
+    """
+    from .core import read_frf_map
+
+    if args.frf is not None:
+        return [args.frf]
+    rows = read_frf_map(args.frf_map)
+    given = (str(Path(d).resolve()) for d in args.drives)
+    return [rows[key] for key in given if key in rows]

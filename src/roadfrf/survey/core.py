@@ -1,6 +1,8 @@
 """A survey: many drives over one road, one answer per segment of it.
 
-:func:`run_survey` checks the drives and their FRFs, makes the reference
+:func:`run_survey` checks the drives and their FRFs (an FRF its
+calibration's verdict refused only with ``force``,
+:func:`roadfrf.survey.frfs.check_frfs`), makes the reference
 line and the reference pass from the first drive
 (:func:`roadfrf.survey.passes.reference_pass`), runs every other drive on
 the engine (:func:`roadfrf.survey.engine.map_drives` with
@@ -20,6 +22,7 @@ passes alone (:data:`WHEEL_PATH_COLUMNS`).
 from __future__ import annotations
 
 import csv
+import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -33,6 +36,7 @@ from .aggregate import (
     repeatability,
     segment_statistics,
 )
+from .frfs import check_frfs
 from .lanes import Reference
 from .passes import DriveJob, DriveResult, adopt_references, reference_drive, survey_drive
 
@@ -241,6 +245,7 @@ def run_survey(
     scheduler_timeout_s: float = 30.0,
     strict: bool = False,
     precision: float = 0.05,
+    force: bool = False,
 ) -> SurveyResult:
     """Survey one road with many drives.
 
@@ -278,12 +283,18 @@ def run_survey(
     precision : float
         Relative half-width of a segment's 95 % interval for which the
         passes needed are counted (``passes_needed``).
+    force : bool
+        Use an FRF its calibration's verdict refused, with one
+        :class:`~roadfrf.calibration.verdict.RefusedFRFWarning` per such
+        file (:func:`roadfrf.survey.frfs.check_frfs`); such an FRF stops
+        the survey otherwise.
 
     Returns
     -------
     SurveyResult
         Passes, segments and repeatability.
     """
+    from ..calibration.verdict import RefusedFRFWarning
     from .engine import SCHEDULERS, connect, map_drives
     from .network import read_roads
 
@@ -293,6 +304,10 @@ def run_survey(
             parameter="segment_m",
         )
     jobs = _jobs([str(d) for d in drives], None if frf is None else str(frf), frf_map)
+    forced = check_frfs([job.frf for job in jobs], force=force)  # before any drive is read
+    for sentence in forced.values():
+        warnings.warn(sentence, RefusedFRFWarning, stacklevel=2)
+    jobs = [replace(job, force=job.frf in forced) for job in jobs]
     line = None
     if centreline is not None:
         roads = read_roads(centreline)
@@ -304,25 +319,29 @@ def run_survey(
     if isinstance(scheduler, str) and scheduler not in SCHEDULERS:
         client = connect(scheduler, timeout_s=scheduler_timeout_s)  # refused before any work
     try:
-        reference, results = _first_usable(jobs, segment_m, line, strict)
-        rest = jobs[len(results) :]
-        run = {
-            "scheduler": scheduler if client is None else client,
-            "window": window,
-            "progress": progress,
-        }
-        results += map_drives(survey_drive, rest, reference, **run)
-        _stop_if_strict(results, strict)
-        adopted = adopt_references(reference, results)
-        if adopted:  # lanes whose first pass came late: the drives in them again, refined
-            sources = {reference.lane(*key).source for key in adopted}
-            again = [
-                jobs[r.index]
-                for r in results
-                if r.name not in sources and any((p.road, p.direction) in adopted for p in r.passes)
-            ]
-            for r in map_drives(survey_drive, again, reference, **run):
-                results[r.index] = r
+        with warnings.catch_warnings():
+            if forced:  # said once above, not once per drive
+                warnings.simplefilter("ignore", RefusedFRFWarning)
+            reference, results = _first_usable(jobs, segment_m, line, strict)
+            rest = jobs[len(results) :]
+            run = {
+                "scheduler": scheduler if client is None else client,
+                "window": window,
+                "progress": progress,
+            }
+            results += map_drives(survey_drive, rest, reference, **run)
+            _stop_if_strict(results, strict)
+            adopted = adopt_references(reference, results)
+            if adopted:  # lanes whose first pass came late: the drives in them again, refined
+                sources = {reference.lane(*key).source for key in adopted}
+                again = [
+                    jobs[r.index]
+                    for r in results
+                    if r.name not in sources
+                    and any((p.road, p.direction) in adopted for p in r.passes)
+                ]
+                for r in map_drives(survey_drive, again, reference, **run):
+                    results[r.index] = r
     finally:
         if client is not None:
             client.close()

@@ -32,6 +32,7 @@ theirs; that IRI falls short of the MRI by what the two paths do not share.
 from __future__ import annotations
 
 import time
+import warnings
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -76,12 +77,16 @@ class DriveJob:
     name : str
         Its name in the outputs, unique in the survey
         (:func:`roadfrf.survey.core.drive_labels`); its file name when empty.
+    force : bool
+        Its FRF's verdict refused it and the survey uses it anyway, as said
+        once for the survey (:func:`roadfrf.survey.core.check_frfs`).
     """
 
     index: int
     drive: str
     frf: str
     name: str = ""
+    force: bool = False
 
 
 @dataclass(frozen=True, eq=False)
@@ -192,6 +197,7 @@ class DriveResult:
 
 def _estimated(job: DriveJob):
     """The drive's recording and estimated profile, and the seconds the estimate took."""
+    from ..calibration.verdict import RefusedFRFWarning
     from ..estimation.pipeline import estimate
     from ..io.frffile import load_frf
     from ..io.tables import read_recording
@@ -211,7 +217,10 @@ def _estimated(job: DriveJob):
         )
     frf = load_frf(job.frf)
     t0 = time.perf_counter()
-    profile = estimate(rec, frf)
+    with warnings.catch_warnings():
+        if job.force:  # said once for the survey, not once per drive
+            warnings.simplefilter("ignore", RefusedFRFWarning)
+        profile = estimate(rec, frf, force=job.force)
     elapsed = time.perf_counter() - t0
     # Each track (a full car's wheel paths) trimmed alike.
     trusted = np.stack([trusted_elevation(profile.time_s, z) for z in profile.tracks_m])
