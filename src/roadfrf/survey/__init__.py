@@ -19,8 +19,9 @@ an STRtree), :mod:`~roadfrf.survey.lanes` (roads and directions),
 :mod:`~roadfrf.survey.align` (distance to chainage, refinement),
 :mod:`~roadfrf.survey.aggregate` (per segment and per pair),
 :mod:`~roadfrf.survey.passes` (one drive's work),
-:mod:`~roadfrf.survey.engine` (where it runs), :mod:`~roadfrf.survey.core`
-(the survey), :mod:`~roadfrf.survey.outputs` (files),
+:mod:`~roadfrf.survey.engine` (where it runs), :mod:`~roadfrf.survey.frfs`
+(the FRFs judged by their verdicts), :mod:`~roadfrf.survey.core` (the
+survey), :mod:`~roadfrf.survey.outputs` (files),
 :mod:`~roadfrf.survey.gis` (KML, GeoPackage),
 :mod:`~roadfrf.survey.webmap` and :mod:`~roadfrf.survey.mapplot` (maps),
 :mod:`~roadfrf.survey.synthetic_road` (a simulated road),
