@@ -79,7 +79,7 @@ class DriveJob:
         (:func:`roadfrf.survey.core.drive_labels`); its file name when empty.
     force : bool
         Its FRF's verdict refused it and the survey uses it anyway, as said
-        once for the survey (:func:`roadfrf.survey.core.check_frfs`).
+        once for the survey (:func:`roadfrf.survey.frfs.check_frfs`).
     """
 
     index: int
@@ -217,10 +217,12 @@ def _estimated(job: DriveJob):
         )
     frf = load_frf(job.frf)
     t0 = time.perf_counter()
-    with warnings.catch_warnings():
-        if job.force:  # said once for the survey, not once per drive
+    if job.force:  # said once for the survey, not once per drive
+        with warnings.catch_warnings():
             warnings.simplefilter("ignore", RefusedFRFWarning)
-        profile = estimate(rec, frf, force=job.force)
+            profile = estimate(rec, frf, force=True)
+    else:
+        profile = estimate(rec, frf)
     elapsed = time.perf_counter() - t0
     # Each track (a full car's wheel paths) trimmed alike.
     trusted = np.stack([trusted_elevation(profile.time_s, z) for z in profile.tracks_m])
