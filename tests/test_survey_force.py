@@ -88,13 +88,14 @@ def _map(path, rows) -> str:
     return str(path)
 
 
-def _survey(argv, capsys) -> tuple[int, list[str]]:
+def _survey(argv, capture) -> tuple[int, list[str]]:
+    """The survey's exit status and stderr lines (``capture``: capsys, or capfd)."""
     status = main(["survey", *map(str, argv)])
-    return status, capsys.readouterr().err.strip().splitlines()
+    return status, capture.readouterr().err.strip().splitlines()
 
 
-def _refused_once(argv, capsys, frf, out) -> str:
-    status, err = _survey(argv, capsys)
+def _refused_once(argv, capture, frf, out) -> str:
+    status, err = _survey(argv, capture)
     assert status == 2 and len(err) == 1, err
     assert err[0].startswith("roadfrf: error:") and "Traceback" not in err[0]
     assert str(frf) in err[0] and REFUSED in err[0] and "--force" in err[0]
@@ -149,15 +150,15 @@ def test_an_frf_whose_verdict_accepts_it_is_used_without_a_word(small, tmp_path,
     assert (out / "survey.json").is_file()
 
 
-def test_each_refused_frf_of_an_frf_map_is_refused_and_forced_once(small, tmp_path, capsys):
+def test_each_refused_frf_of_an_frf_map_is_refused_and_forced_once(small, tmp_path, capfd):
     first, second = small["drives"]
     folder = small["frf_map"].parent
     out = tmp_path / "out"
     one_refused = _map(tmp_path / "one.csv", [(first, folder / "paper_accepted.frf"),
                                               (second, folder / "heavy_refused.frf")])  # fmt: skip
     argv = [first, second, "--frf-map", one_refused, "--out-dir", out]
-    _refused_once(argv, capsys, folder / "heavy_refused.frf", out)
-    status, err = _survey([*argv, "--force"], capsys)
+    _refused_once(argv, capfd, folder / "heavy_refused.frf", out)
+    status, err = _survey([*argv, "--force"], capfd)
     assert status == 0, err
     forced = _forced_lines(err)
     assert len(forced) == 1 and str(folder / "heavy_refused.frf") in forced[0]
@@ -165,13 +166,14 @@ def test_each_refused_frf_of_an_frf_map_is_refused_and_forced_once(small, tmp_pa
     both = _map(tmp_path / "both.csv", [(first, folder / "paper_refused.frf"),
                                         (second, folder / "heavy_edited.frf")])  # fmt: skip
     argv = [first, second, "--frf-map", both, "--out-dir", tmp_path / "both"]
-    _refused_once(argv, capsys, folder / "paper_refused.frf", tmp_path / "both")
-    status, err = _survey([*argv, "--force", "--scheduler", "local"], capsys)
-    assert status == 0, err
-    forced = _forced_lines(err)
-    assert len(forced) == 2, err
-    assert str(folder / "paper_refused.frf") in forced[0]
-    assert str(folder / "heavy_edited.frf") in forced[1]
+    _refused_once(argv, capfd, folder / "paper_refused.frf", tmp_path / "both")
+    for scheduler in ("local", "processes"):  # none repeated by threads or worker processes
+        status, err = _survey([*argv, "--force", "--scheduler", scheduler], capfd)
+        assert status == 0, err
+        forced = _forced_lines(err)
+        assert len(forced) == 2, err
+        assert str(folder / "paper_refused.frf") in forced[0]
+        assert str(folder / "heavy_edited.frf") in forced[1]
 
 
 def test_run_survey_takes_force_as_estimate_does(small):
