@@ -339,6 +339,40 @@ def _interpolation(positions_m: np.ndarray, origin_m: float, step_m: float, size
     return scipy.sparse.csr_matrix((vals, (rows, cols)), shape=(positions_m.size, size))
 
 
+#: Speed classes the preconditioner averages the normal operator over.
+PRECONDITIONER_SPEEDS = 16
+
+
+def _preconditioner(v, sigma_t, frf, sensors, wavenumber, c_sqrt, step, fs_hz, band_hz):
+    """``1 / (1 + lambda_k <g(|v| n_k) / |v|> dx fs)``: the normal operator's mean symbol, inverted.
+
+    At a constant speed the normal operator is diagonal in the grid's Fourier
+    basis, ``1 + lambda_k g(|v| n_k) dx fs / |v|`` (``fs dx / |v|`` samples per
+    grid step, ``g = sum_c |Hyr1_c|^2 / sigma_c^2``). At a varying one its
+    symbol changes along the road; the circulant nearest to it is the
+    symbol's mean over the road (T. Chan's optimal circulant
+    preconditioner), here over :data:`PRECONDITIONER_SPEEDS` classes of
+    equally many samples, each at its mean speed and the harmonic mean of
+    its samples' noise variances. Samples weigh ``|v| / fs`` metres of road
+    each, which cancels the ``1 / |v|``:
+    ``<g / |v|>_road = mean_samples(g) / mean_samples(|v|)``.
+    """
+    lowest_hz, top_hz = band_hz
+    speed = np.abs(v)
+    order = np.argsort(speed, kind="stable")
+    classes = np.array_split(order, min(PRECONDITIONER_SPEEDS, speed.size))
+    g_k = np.zeros(wavenumber.size)
+    for members in classes:  # loop over speed classes
+        v_q = float(np.mean(speed[members]))
+        sigma = 1.0 / np.sqrt(np.mean(1.0 / sigma_t[:, members] ** 2, axis=1))
+        f_k = v_q * wavenumber
+        seen = (f_k >= lowest_hz) & (f_k <= min(frf.band_hz[1], top_hz))
+        h1 = time_shift_frf(frf.response(f_k[seen], sensors), f_k[seen], frf.wheelbase_m, v_q)
+        g_k[seen] += members.size * np.sum(np.abs(h1 / sigma[:, None]) ** 2, axis=0)
+    g_k /= speed.size
+    return 1.0 / (1.0 + c_sqrt**2 * g_k * step * fs_hz / float(np.mean(speed)))
+
+
 def invert_spatial(
     accel: np.ndarray,
     fs_hz: float,
@@ -465,20 +499,20 @@ def invert_spatial(
         return w + _adjoint(_forward(w))
 
     operator = scipy.sparse.linalg.LinearOperator((n_x, n_x), matvec=_normal, dtype=float)
-    # Preconditioner: the normal operator at the mean speed, diagonal in the grid's
-    # Fourier basis: 1 + lambda_k g(|v| n_k) dx fs / |v| (samples per grid step), with
-    # each channel's noise the harmonic mean of its samples' variances.
-    sigma = 1.0 / np.sqrt(np.mean(1.0 / sigma_t**2, axis=1))
-    v_mean = float(np.mean(np.abs(v)))
-    f_k = v_mean * wavenumber
-    g_k = np.zeros(f_k.size)
-    seen = (f_k >= lowest_hz) & (f_k <= min(frf.band_hz[1], top_hz))
-    h1 = time_shift_frf(frf.response(f_k[seen], sensors), f_k[seen], L, v_mean)
-    g_k[seen] = np.sum(np.abs(h1 / sigma[:, None]) ** 2, axis=0)
-    inverse = 1.0 / (1.0 + c_sqrt**2 * g_k * step * fs_hz / v_mean)
+    inverse = _preconditioner(
+        v, sigma_t, frf, sensors, wavenumber, c_sqrt, step, fs_hz, (lowest_hz, top_hz)
+    )
+
+    # The road the data see: from the rear contact's first recorded position to the
+    # front's last; elsewhere (the road before the record, the prior's padding) the
+    # normal operator is nearly the identity, and so is the preconditioner.
+    grid_x = lo + step * np.arange(n_x)
+    recorded = contacts[:, n_pre:]
+    seen_road = (grid_x >= float(recorded.min())) & (grid_x <= float(recorded.max()))
 
     def _precondition(w):
-        return scipy.fft.irfft(inverse * scipy.fft.rfft(w), n=n_x)
+        inside = np.where(seen_road, w, 0.0)
+        return np.where(seen_road, scipy.fft.irfft(inverse * scipy.fft.rfft(inside), n=n_x), w)
 
     preconditioner = scipy.sparse.linalg.LinearOperator(
         (n_x, n_x), matvec=_precondition, dtype=float
