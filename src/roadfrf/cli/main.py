@@ -47,6 +47,9 @@ def _run(argv: list[str]) -> int:
         )
     import numpy as np  # the command's numerics: --help and a bad option need none
 
+    from .allocator import keep_freed_memory
+
+    keep_freed_memory()
     from ..progress import shown
 
     # A progress line on a terminal for the commands that may run long (calibrate
