@@ -19,8 +19,10 @@ on where its FRF came from, and the benchmark needs no calibration.
 
 from __future__ import annotations
 
+import atexit
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -119,13 +121,26 @@ def _best(argv: list[str], repeats: int = REPEATS) -> tuple[float, float]:
     return min(r[0] for r in runs), min(r[1] for r in runs)
 
 
+#: Where the children keep their compiled modules, as an installed package has them.
+_BYTECODE = tempfile.mkdtemp(prefix="roadfrf-bytecode-")
+atexit.register(shutil.rmtree, _BYTECODE, ignore_errors=True)
+
+
 def _env() -> dict:
-    """This process's environment, with this roadfrf first on the children's path."""
+    """This process's environment, with this roadfrf first on the children's path.
+
+    The children cache their compiled modules (in :data:`_BYTECODE`, the
+    first of the repeats writing them) even where the environment says not
+    to write bytecode: an installed package has its modules compiled, and a
+    start that compiles them from source each time measures the compiler.
+    """
     import roadfrf
 
     src = str(Path(roadfrf.__file__).resolve().parents[1])
     env = dict(os.environ)
     env["PYTHONPATH"] = os.pathsep.join([src, *filter(None, [env.get("PYTHONPATH")])])
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
+    env["PYTHONPYCACHEPREFIX"] = _BYTECODE
     return env
 
 

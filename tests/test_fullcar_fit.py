@@ -19,10 +19,11 @@ from numpy.testing import assert_allclose
 
 import roadfrf
 from roadfrf.assessment.accuracy import EVALUATION_BAND_M, relative_error
-from roadfrf.calibration.fullcar_fit import calibrate_full_car, hump_under
+from roadfrf.calibration.fullcar_fit import calibrate_full_car
 from roadfrf.calibration.verdict import UnexplainedData
 from roadfrf.cli.main import main
 from roadfrf.errors import InputError
+from roadfrf.io.hump_under import hump_under
 from roadfrf.model.frf import model_frf
 from roadfrf.model.vehicle import FullCar
 from roadfrf.simulation.fullcar import simulate_fullcar_hump

@@ -4,7 +4,7 @@ A hump across both wheel paths excites bounce, pitch and the axles in phase
 left and right; roll (and the left-right difference of the axles) only
 responds to a hump under one path. Passes of both kinds, each file saying
 where its hump lay (``# hump-under: left``, ``right`` or ``both``, method.md
-section 9; :func:`hump_under`), identify the full car's FRF to its four
+section 9; :func:`roadfrf.io.hump_under.hump_under`), identify the full car's FRF to its four
 contacts.
 
 The FRF is searched among full cars (:class:`roadfrf.model.vehicle.FullCar`, with
@@ -50,10 +50,8 @@ from .verdict import UnexplainedData, judge_fit
 
 __all__ = [
     "FULL_CAR_SENSORS",
-    "HUMP_UNDER_KEY",
     "FIT_BAND_HZ",
     "FULLCAR_BAND_HZ",
-    "hump_under",
     "is_full_car_recording",
     "fullcar_from_theta",
     "calibrate_full_car",
@@ -61,8 +59,6 @@ __all__ = [
 
 #: Sensor names the full-car model knows where to place.
 FULL_CAR_SENSORS = tuple(FullCar().matrices().sensors)
-#: The comment key that says which wheel paths a hump lies under.
-HUMP_UNDER_KEY = "hump-under:"
 #: Band the full car is fitted on (Hz).
 FIT_BAND_HZ = (0.3, 30.0)
 #: Band its FRF is trusted on (Hz), that of the modal fit: a physical car
@@ -79,44 +75,6 @@ _UNDER = {
     "left": ("rear_left", "front_left"),
     "right": ("rear_right", "front_right"),
 }
-
-
-def hump_under(path, default: str | None = "both") -> str | None:
-    """Which wheel paths a hump file's hump lies under: its ``# hump-under:`` line.
-
-    Parameters
-    ----------
-    path : str or os.PathLike
-        A hump recording CSV.
-    default : str or None
-        What a file without the line gives.
-
-    Returns
-    -------
-    {"both", "left", "right"} or None
-        The value of the comment line before the header; ``default`` when
-        the file has none.
-
-    Raises
-    ------
-    InputError
-        When the line names anything else.
-    """
-    with open(path, encoding="utf-8", errors="replace") as fh:
-        for line in fh:
-            text = line.strip()
-            if not text.startswith("#"):
-                break
-            body = text.lstrip("#").strip()
-            if body.lower().startswith(HUMP_UNDER_KEY):
-                value = body[len(HUMP_UNDER_KEY) :].strip().lower()
-                if value not in HUMP_UNDER:
-                    raise InputError(
-                        f"{path}: '# {HUMP_UNDER_KEY} {value}' names no wheel path; "
-                        f"allowed: {', '.join(HUMP_UNDER)}."
-                    )
-                return value
-    return default
 
 
 def is_full_car_recording(recording: Recording) -> bool:
@@ -228,7 +186,7 @@ def calibrate_full_car(
         Hump passes (constant speed, t = 0 when the leading wheels reach the
         hump), with full-car sensors (:data:`FULL_CAR_SENSORS`), the same in all.
     under : sequence of {"both", "left", "right"}
-        Where each pass's hump lay (:func:`hump_under` of its file).
+        Where each pass's hump lay (:func:`roadfrf.io.hump_under.hump_under` of its file).
     wheelbase_m : float
         Distance between the axles (m).
     hump_height_m, hump_length_m : float

@@ -193,9 +193,10 @@ def cmd_calibrate(args) -> int:
     own = set(FULL_CAR_SENSORS) - {"body"}
     if not any(own & set(_header(p)) for p in args.humps):
         return run_calibrate(args)
-    from ..calibration.fullcar_fit import calibrate_full_car, hump_under
+    from ..calibration.fullcar_fit import calibrate_full_car
     from ..calibration.verdict import UnexplainedData
     from ..io.frffile import save_frf
+    from ..io.hump_under import hump_under
     from ..io.tables import read_recording
     from .calibrate import refusal, warn_if_forced
 

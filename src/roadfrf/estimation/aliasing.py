@@ -28,10 +28,10 @@ missing.
 from __future__ import annotations
 
 import numpy as np
-import scipy.optimize
 
 from ..model.frf import FRF
 from ..spectra import welch
+from .nonnegative import nonnegative_lstsq_2
 
 __all__ = ["CHECKED_BELOW_HZ", "aliasing_fit"]
 
@@ -66,7 +66,7 @@ def _misfit(S: np.ndarray, model: np.ndarray) -> tuple[float, float]:
     A = np.stack([model / S, 1.0 / S], axis=1)
     scale = np.max(A, axis=0)
     scale[scale == 0] = 1.0
-    coef, residual = scipy.optimize.nnls(A / scale, np.ones_like(S))
+    coef, residual = nonnegative_lstsq_2(A / scale, np.ones_like(S))
     return float(residual / np.sqrt(S.size)), float(coef[0] / scale[0])
 
 

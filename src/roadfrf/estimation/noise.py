@@ -20,6 +20,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..threads import one_blas_thread
+from .nonnegative import nonnegative_lstsq_2
 from .whittle import fit_whittle
 
 __all__ = [
@@ -296,9 +297,7 @@ def _two_channel_noise(
     power = np.array([np.median(r2[g]) / (n_samples * np.log(2)) for g in groups])
     share = np.array([np.mean(a[g]) for g in groups])
     design = np.column_stack([share, 1.0 - share]) / power[:, None]  # relative residuals
-    import scipy.optimize  # here: three channels or more need no fit
-
-    variances, _ = scipy.optimize.nnls(design, np.ones(power.size))
+    variances, _ = nonnegative_lstsq_2(design, np.ones(power.size))
     if np.any(variances <= 0):  # a channel's share never changes: keep the medians
         return np.sqrt(start)
     return np.sqrt(variances)

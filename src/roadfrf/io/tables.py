@@ -31,6 +31,7 @@ from ..errors import FileFormatError, InputError
 from ..limits import ACCELERATION_MAX_M_S2, check_rate, check_speed
 from ..records import Profile, Recording
 from .atomic import atomic_write
+from .hump_under import hump_under
 from .text import _is_comment, _is_float, _numeric_table, _read_lines, _require, write_table
 
 __all__ = [
@@ -160,10 +161,6 @@ def read_recording(path) -> Recording:
 
 def _hump_under(path) -> str | None:
     """The ``# hump-under:`` line of a full car's hump file, or ``None`` without one."""
-    from ..calibration.fullcar_fit import (
-        hump_under,
-    )  # the full car's hump files (method.md section 9)
-
     return hump_under(path, default=None)
 
 
