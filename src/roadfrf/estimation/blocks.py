@@ -46,7 +46,14 @@ from .kernel import (
     pad_length,
     weighted_least_squares,
 )
-from .noise import noise_from_data, resolved_road_psd, road_psd_from_data, single_channel_noise
+from .noise import (
+    WhittleProblem,
+    noise_from_data,
+    resolved_road_psd,
+    road_psd_from_data,
+    single_channel_noise,
+    whittle_problem,
+)
 from .tracks import (
     Coherence,
     TracksInversion,
@@ -225,6 +232,16 @@ def _noise(sp: _BlockSpectra, fs_hz: float, speed_m_s: float) -> np.ndarray:
     return noise_from_data(sp.Yw[:, cols], sp.H1[:, sp.noise], sp.n_eff)
 
 
+def _noise_or_problem(sp: _BlockSpectra, fs_hz: float, speed_m_s: float):
+    """:func:`_noise`, but one channel's Whittle fit returned as its problem, not yet run."""
+    if sp.tracks == 1 and sp.Yw.shape[0] == 1:
+        cols = sp.idx[sp.noise]
+        return whittle_problem(
+            sp.Yw[0, cols], sp.H1[0, sp.noise], sp.freq_hz[cols], sp.n_eff, fs_hz, speed_m_s
+        )
+    return _noise(sp, fs_hz, speed_m_s)
+
+
 def _road_psd(sp: _BlockSpectra, sigma: np.ndarray, coherence: Coherence = "independent"):
     """The road's spectrum on a block's inverted bins, in the plain block's units.
 
@@ -331,6 +348,43 @@ def block_noise(
         ``sigma_c`` (m/s^2).
     """
     return _noise(_spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m), fs_hz, speed_m_s)
+
+
+def block_noise_problem(
+    accel: np.ndarray,
+    fs_hz: float,
+    speed_m_s: float,
+    frf: FRF,
+    sensors: tuple[str, ...],
+    *,
+    band_m: tuple[float, float] | None = EVALUATION_BAND_M,
+) -> np.ndarray | WhittleProblem:
+    """:func:`block_noise`, with one channel's fit left to run with other blocks' at once.
+
+    Parameters
+    ----------
+    accel : ndarray, shape (q, n)
+        Accelerations (m/s^2).
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : float
+        Signed speed the FRF is combined at (m/s).
+    frf : FRF
+        Calibrated FRF.
+    sensors : tuple of str
+        Names of the rows of ``accel``.
+    band_m : (float, float) or None
+        Road's band of waves (m).
+
+    Returns
+    -------
+    ndarray, shape (q,), or WhittleProblem
+        ``sigma_c`` (m/s^2); for one channel of one road, the Whittle
+        problem whose fit gives it
+        (:func:`roadfrf.estimation.noise.single_channel_noises`).
+    """
+    sp = _spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m)
+    return _noise_or_problem(sp, fs_hz, speed_m_s)
 
 
 def invert_block(

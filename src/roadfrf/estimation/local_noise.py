@@ -15,8 +15,9 @@ is taken from the data around it alone:
   from a drive (its times kept) has the same windows as the drive where
   both hold them; a window reaching past the record's end is moved inside;
 - each window's noise by the one-block estimate at the window's mean speed
-  (:func:`roadfrf.estimation.blocks.block_noise`), its floor
-  :data:`NOISE_FLOOR` of the window's RMS;
+  (:func:`roadfrf.estimation.blocks.block_noise`; one channel's Whittle
+  fits of all windows run at once), its floor :data:`NOISE_FLOOR` of the
+  window's RMS;
 - the noise of a sample, ``sigma_c(t)``, interpolated linearly between
   the window centres (held beyond the first and last).
 
@@ -34,8 +35,9 @@ import numpy as np
 from ..errors import InputError
 from ..model.frf import FRF
 from ..threads import one_blas_thread
-from .blocks import block_noise
+from .blocks import block_noise_problem
 from .kernel import EVALUATION_BAND_M
+from .noise import WhittleProblem, single_channel_noises
 
 __all__ = [
     "CHANGE_RATIO",
@@ -125,20 +127,28 @@ def local_noise(
     spans = [int(np.clip(round(c) - win // 2, 0, max(0, n - win))) for c in centres]
     spans = [slice(lo, min(n, lo + win)) for lo in spans]
     whole = [measured is None or bool(np.all(measured[w])) for w in spans]
-    found, kept = [], []
+    found, kept, used = [], [], []
     with one_blas_thread():  # each window's fits are small: one limit for all of them
         for c, w, ok in zip(centres, spans, whole, strict=True):  # loop over windows
             if any(whole) and not ok:
                 continue
             try:
-                sigma = block_noise(
+                sigma = block_noise_problem(
                     y[:, w], fs_hz, float(np.mean(v[w])), frf, sensors, band_m=band_m
                 )
             except InputError:  # no road wave resolvable in this window
                 continue
-            floor = NOISE_FLOOR * np.sqrt(np.mean(y[:, w] ** 2, axis=1))
-            found.append(np.maximum(sigma, floor))
+            found.append(sigma)
             kept.append(c)
+            used.append(w)
+        # one channel: every window's Whittle fit at once
+        pending = [i for i, s in enumerate(found) if isinstance(s, WhittleProblem)]
+        if pending:
+            sigmas = single_channel_noises([found[i] for i in pending])
+            for i, sigma in zip(pending, sigmas, strict=True):
+                found[i] = np.array([sigma])
+    for i, w in enumerate(used):  # no window's noise below NOISE_FLOOR of its RMS
+        found[i] = np.maximum(found[i], NOISE_FLOOR * np.sqrt(np.mean(y[:, w] ** 2, axis=1)))
     if not found:
         raise InputError(
             "The drive shows no road wave in any window to tell its noise from; no profile "

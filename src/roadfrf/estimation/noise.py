@@ -16,6 +16,8 @@ Estimates taken from the data themselves (empirical Bayes), for the kernel
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..errors import InputError
@@ -33,6 +35,9 @@ __all__ = [
     "resolved_road_psd",
     "noise_from_data",
     "single_channel_noise",
+    "single_channel_noises",
+    "whittle_problem",
+    "WhittleProblem",
 ]
 
 #: Bins averaged at least by the road-spectrum smoother, and the
@@ -346,15 +351,73 @@ def single_channel_noise(
     float
         ``sigma`` (m/s^2).
     """
+    return float(
+        single_channel_noises([whittle_problem(Y, H1, freq_hz, n_samples, fs_hz, speed_m_s)])[0]
+    )
+
+
+@dataclass(frozen=True)
+class WhittleProblem:
+    """One channel's noise fit of :func:`single_channel_noise`, its candidate fits not yet run.
+
+    Attributes
+    ----------
+    shapes : ndarray, shape (k, nf)
+        Each candidate's road power at ``C = 1, w = 2``, zero above its cut.
+    log_n : ndarray, shape (nf,)
+        ``log(n / n_0)`` of the bins.
+    periodogram : ndarray, shape (nf,)
+        ``|Y|^2 / n``.
+    starts : ndarray, shape (k, 3)
+        Each candidate's start ``(log sigma^2, log C, w)``.
+    """
+
+    shapes: np.ndarray
+    log_n: np.ndarray
+    periodogram: np.ndarray
+    starts: np.ndarray
+
+
+def whittle_problem(
+    Y: np.ndarray,
+    H1: np.ndarray,
+    freq_hz: np.ndarray,
+    n_samples: float,
+    fs_hz: float,
+    speed_m_s: float,
+) -> WhittleProblem:
+    """The candidate fits of :func:`single_channel_noise` (same parameters), to be run.
+
+    One candidate per cut of :data:`SHORTEST_ROAD_CYCLES_M` with bins
+    between it and the lower cuts, each from ``w = 2`` and ``w = 3``.
+
+    Parameters
+    ----------
+    Y : ndarray, shape (nf,)
+        Spectrum of the channel on the bins used (unnormalised rfft).
+    H1 : ndarray, shape (nf,)
+        ``Hyr1`` of the channel on the same bins.
+    freq_hz : ndarray, shape (nf,)
+        The bins (Hz), all > 0.
+    n_samples : float
+        White-noise power per bin per unit variance.
+    fs_hz : float
+        Sampling rate (Hz).
+    speed_m_s : float
+        Signed speed (m/s).
+
+    Returns
+    -------
+    WhittleProblem
+        The candidates, for :func:`single_channel_noises`.
+    """
     periodogram = np.abs(Y) ** 2 / n_samples
     v = abs(speed_m_s)
     n_cycles = freq_hz / v
     base = np.abs(H1) ** 2 * fs_hz / (2 * v) * (n_cycles / 0.1) ** -2.0  # w = 2, C = 1
-    log_n = np.log(n_cycles / 0.1)
     floor0 = np.log(max(np.quantile(periodogram, 0.1), 1e-300))
     # A road's roughness may end at some shortest wave (a generated road at
-    # its series' last term, a smooth surface): the cut is chosen with the rest,
-    # each cut fitted from w = 2 and w = 3.
+    # its series' last term, a smooth surface): the cut is chosen with the rest.
     shapes, starts, counts = [], [], set()
     for cutoff in SHORTEST_ROAD_CYCLES_M:
         below = n_cycles <= cutoff
@@ -366,6 +429,43 @@ def single_channel_noise(
         for w0 in (2.0, 3.0):
             shapes.append(shape)
             starts.append((floor0, np.log(road), w0))
-    with one_blas_thread():  # 3 x 3 solves: BLAS threads would only wait for each other
-        x, value = fit_whittle(np.array(shapes), log_n, periodogram, np.array(starts))
-    return float(np.exp(0.5 * x[np.argmin(value), 0]))
+    return WhittleProblem(
+        np.array(shapes), np.log(n_cycles / 0.1), periodogram, np.array(starts, dtype=float)
+    )
+
+
+def single_channel_noises(problems: list[WhittleProblem]) -> np.ndarray:
+    """``sigma`` (m/s^2) of each problem: all their candidates fitted at once.
+
+    Problems with the same bins count are stacked into one
+    :func:`roadfrf.estimation.whittle.fit_whittle` (each candidate converges
+    on its own, so a problem's result does not depend on its company), and
+    each problem keeps its candidate of least likelihood.
+
+    Parameters
+    ----------
+    problems : list of WhittleProblem
+        From :func:`whittle_problem`.
+
+    Returns
+    -------
+    ndarray, shape (len(problems),)
+        Each problem's ``sigma``.
+    """
+    sigma = np.empty(len(problems))
+    sizes = np.array([p.periodogram.size for p in problems])
+    for size in np.unique(sizes):  # loop over bin counts (one for windows of one length)
+        group = np.flatnonzero(sizes == size)
+        chosen = [problems[i] for i in group]
+        counts = [p.starts.shape[0] for p in chosen]
+        with one_blas_thread():  # 3 x 3 solves: BLAS threads would only wait for each other
+            x, value = fit_whittle(
+                np.concatenate([p.shapes for p in chosen]),
+                np.concatenate([np.broadcast_to(p.log_n, p.shapes.shape) for p in chosen]),
+                np.concatenate([np.broadcast_to(p.periodogram, p.shapes.shape) for p in chosen]),
+                np.concatenate([p.starts for p in chosen]),
+            )
+        edges = np.cumsum([0, *counts])
+        for i, lo, hi in zip(group, edges[:-1], edges[1:], strict=True):
+            sigma[i] = np.exp(0.5 * x[lo + np.argmin(value[lo:hi]), 0])
+    return sigma

@@ -73,7 +73,7 @@ def whittle_nll(
     return np.where(np.isfinite(value), value, np.inf)
 
 
-def _derivatives(x, shape, log_n, periodogram):
+def _derivatives(x, shape, log_n, periodogram, powers=None):
     """Gradient ``(m, 3)``, Hessian and Fisher information ``(m, 3, 3)`` of :func:`whittle_nll`.
 
     With ``J_ik = d lambda_k / d x_i = (e^{x_0}, r_k, -r_k L_k)``,
@@ -85,17 +85,25 @@ def _derivatives(x, shape, log_n, periodogram):
     ``sum_k J_ik J_jk / lambda_k^2`` (the Hessian's mean, ``E p_k = lambda_k``);
     all from the shares ``e^{x_0} / lambda`` and ``r / lambda``, which lie in
     [0, 1], so that a point far from the minimum with a finite likelihood
-    has finite derivatives too.
+    has finite derivatives too. ``powers``, ``(m, nf, 3)``, holds
+    ``L^0, L^1, L^2`` when the caller has them.
     """
+    if powers is None:
+        log_n = np.broadcast_to(log_n, shape.shape)
+        powers = np.stack([np.ones_like(log_n), log_n, log_n**2], axis=-1)
     floor, road = _model(x, shape, log_n)
-    lam = floor + road
-    phi, rho = floor / lam, road / lam
-    u = 1.0 - periodogram / lam  # the gradient's weight
-    t = 2.0 * periodogram / lam - 1.0  # the Hessian's
-    powers = np.stack([np.ones_like(log_n), log_n, log_n**2], axis=-1)  # L^0, L^1, L^2
-    squares = np.stack([phi**2, phi * rho, rho**2])  # the Gram kinds (J_0 J_0, J_0 J_1, J_1 J_1)
-    terms = np.concatenate([np.stack([u * phi, u * rho]), t * squares, squares])
-    sums = (terms[..., None, :] @ powers)[..., 0, :]  # (8 terms, m, L^i)
+    inverse = 1.0 / (floor + road)
+    phi, rho, share = floor * inverse, road * inverse, periodogram * inverse
+    u = 1.0 - share  # the gradient's weight
+    t = 2.0 * share - 1.0  # the Hessian's
+    terms = np.empty((8, *shape.shape))
+    np.multiply(u, phi, out=terms[0])
+    np.multiply(u, rho, out=terms[1])
+    np.multiply(phi, phi, out=terms[5])  # the Gram kinds: J_0 J_0, J_0 J_1, J_1 J_1
+    np.multiply(phi, rho, out=terms[6])
+    np.multiply(rho, rho, out=terms[7])
+    np.multiply(t, terms[5:8], out=terms[2:5])
+    sums = (terms[:, :, None, :] @ powers)[:, :, 0, :]  # (8 terms, m, L^i)
     grad = np.stack([sums[0, :, 0], sums[1, :, 0], -sums[1, :, 1]], axis=1)
     hess, fisher = _gram(sums[2:5]), _gram(sums[5:8])
     hess[:, 0, 0] += sums[0, :, 0]
@@ -186,34 +194,41 @@ def fit_whittle(
     x[:, 2] = np.clip(x[:, 2], low, high)
     shape, log_n, periodogram = np.broadcast_arrays(shape, log_n, periodogram)
     value = whittle_nll(x, shape, log_n, periodogram)
-    running = np.isfinite(value)
     tolerance = NEWTON_DECREMENT * shape.shape[1]
+    idx = np.flatnonzero(np.isfinite(value))  # the fits still running, and their data
+    ss, ls, ps = shape[idx], log_n[idx], periodogram[idx]
+    powers = np.stack([np.ones_like(ls), ls, ls**2], axis=-1)
+    xs, vs = x[idx], value[idx]
     for _ in range(MAX_NEWTON_STEPS):
-        if not np.any(running):
+        if not idx.size:
             break
-        idx = np.flatnonzero(running)
-        xs, ss, ls, ps = x[idx], shape[idx], log_n[idx], periodogram[idx]
-        grad, hess, fisher = _derivatives(xs, ss, ls, ps)
+        grad, hess, fisher = _derivatives(xs, ss, ls, ps, powers)
         fixed = ((xs[:, 2] <= low) & (grad[:, 2] > 0)) | ((xs[:, 2] >= high) & (grad[:, 2] < 0))
         step, g = _newton_steps(grad, hess, fisher, fixed)
         decrement = -np.sum(g * step, axis=1)
         done = ~(decrement > tolerance)  # NaN (a singular fit) stops too
         t = np.where(done, 0.0, 1.0)
-        trial_value = value[idx]
         searching = ~done
         for _ in range(MAX_HALVINGS):
             if not np.any(searching):
                 break
-            trial = xs[searching] + t[searching, None] * step[searching]
-            trial[:, 2] = np.clip(trial[:, 2], low, high)
-            new = whittle_nll(trial, ss[searching], ls[searching], ps[searching])
-            ok = new <= value[idx][searching] - ARMIJO * t[searching] * decrement[searching]
             where = np.flatnonzero(searching)
+            trial = xs[where] + t[where, None] * step[where]
+            trial[:, 2] = np.clip(trial[:, 2], low, high)
+            if where.size == idx.size:  # every fit: no copy of the data
+                new = whittle_nll(trial, ss, ls, ps)
+            else:
+                new = whittle_nll(trial, ss[where], ls[where], ps[where])
+            ok = new <= vs[where] - ARMIJO * t[where] * decrement[where]
             xs[where[ok]] = trial[ok]
-            trial_value[where[ok]] = new[ok]
+            vs[where[ok]] = new[ok]
             searching[where[ok]] = False
             t[where[~ok]] *= 0.5
-        stalled = searching  # no step lowered l: at the minimum to rounding
-        x[idx], value[idx] = xs, trial_value
-        running[idx[done | stalled]] = False
+        stop = done | searching  # converged, or no step lowered l: at the minimum to rounding
+        if np.any(stop):  # their results out, the others' data kept together
+            x[idx[stop]], value[idx[stop]] = xs[stop], vs[stop]
+            keep = ~stop
+            idx, xs, vs = idx[keep], xs[keep], vs[keep]
+            ss, ls, ps, powers = ss[keep], ls[keep], ps[keep], powers[keep]
+    x[idx], value[idx] = xs, vs
     return x, value
