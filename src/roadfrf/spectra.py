@@ -22,7 +22,7 @@ import numpy as np
 import scipy.fft
 import scipy.linalg
 
-__all__ = ["csd", "welch"]
+__all__ = ["csd", "csd_and_psds", "welch"]
 
 
 def _segments(z: np.ndarray, nperseg: int, detrend: str) -> np.ndarray:
@@ -61,12 +61,62 @@ def csd(x, y, fs: float, nperseg: int, detrend: str = "constant"):
     """
     x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     nperseg = int(min(nperseg, x.shape[-1], y.shape[-1]))
+    window, X = _transformed(x, nperseg, detrend)
+    Y = X if y is x else _transformed(y, nperseg, detrend)[1]
+    return scipy.fft.rfftfreq(nperseg, 1.0 / fs), _density(X, Y, fs, window, nperseg)
+
+
+def _transformed(z: np.ndarray, nperseg: int, detrend: str) -> tuple[np.ndarray, np.ndarray]:
+    """The periodic Hann window and ``rfft(w z)`` of each detrended segment."""
     window = 0.5 + 0.5 * np.cos(np.linspace(-np.pi, np.pi, nperseg + 1))[:-1]
-    X = scipy.fft.rfft(window * _segments(x, nperseg, detrend), n=nperseg, axis=-1)
-    Y = X if y is x else scipy.fft.rfft(window * _segments(y, nperseg, detrend), axis=-1)
+    return window, scipy.fft.rfft(window * _segments(z, nperseg, detrend), n=nperseg, axis=-1)
+
+
+def _density(X: np.ndarray, Y: np.ndarray, fs: float, window: np.ndarray, nperseg: int):
+    """The mean over the segments of ``c_k conj(X_k) Y_k / (fs sum w^2)``."""
     power = np.conj(X) * Y / (fs * np.sum(window * window))
     power[..., 1 : None if nperseg % 2 else -1] *= 2.0
-    return scipy.fft.rfftfreq(nperseg, 1.0 / fs), np.mean(power, axis=-2)
+    return np.mean(power, axis=-2)
+
+
+def csd_and_psds(x, y, fs: float, nperseg: int, detrend: str = "constant"):
+    """:func:`csd` of ``x`` and ``y`` and :func:`welch` of each, from one transform of each.
+
+    The same numbers, bit for bit, as the three calls, for two thirds of
+    their transforms.
+
+    Parameters
+    ----------
+    x, y : array_like, shape (..., n)
+        Signals, broadcast against each other, samples on the last axis.
+    fs : float
+        Sampling rate (Hz).
+    nperseg : int
+        Samples per segment; at most ``n`` are used.
+    detrend : {"constant", "linear"}
+        What each segment has removed: its mean, or its least-squares line.
+
+    Returns
+    -------
+    freq_hz : ndarray, shape (nperseg // 2 + 1,)
+        Frequencies (Hz).
+    cross : ndarray, shape (..., nperseg // 2 + 1), complex
+        ``P_xy``.
+    psd_x, psd_y : ndarray
+        ``P_xx`` and ``P_yy``, real, each of its signal's leading shape.
+    """
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    nperseg = int(min(nperseg, x.shape[-1], y.shape[-1]))
+    window, X = _transformed(x, nperseg, detrend)
+    Y = _transformed(y, nperseg, detrend)[1]
+    freq = scipy.fft.rfftfreq(nperseg, 1.0 / fs)
+    cross = _density(X, Y, fs, window, nperseg)
+    return (
+        freq,
+        cross,
+        _density(X, X, fs, window, nperseg).real,
+        _density(Y, Y, fs, window, nperseg).real,
+    )
 
 
 def welch(x, fs: float, nperseg: int, detrend: str = "constant"):

@@ -40,7 +40,7 @@ import numpy as np
 
 from ..model.frf import FRF
 from ..records import travel_m
-from ..spectra import csd, welch
+from ..spectra import csd_and_psds
 
 __all__ = ["AxleDelays", "axle_pairs", "column_delay_s", "measure_axle_delays"]
 
@@ -209,9 +209,7 @@ def _delay_of_chunk(
     for _ in range(2):  # as recorded, then aligned by the first delay's whole samples
         x = front[: front.size - shift] if shift >= 0 else front[-shift:]
         y = rear[shift:] if shift >= 0 else rear[: rear.size + shift]
-        f, G = csd(x, y, fs_hz, segment)
-        _, Sff = welch(x, fs_hz, segment)
-        _, Srr = welch(y, fs_hz, segment)
+        f, G, Sff, Srr = csd_and_psds(x, y, fs_hz, segment)
         top = min(DELAY_BAND_HZ[1], NYQUIST_SHARE * fs_hz / 2)
         band = (f >= DELAY_BAND_HZ[0]) & (f <= top)
         if np.count_nonzero(band) < 8:

@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..model.frf import FRF
-from ..spectra import csd, welch
+from ..spectra import csd_and_psds
 
 __all__ = [
     "GRAVITY_M_S2",
@@ -111,8 +111,8 @@ def measured_ratios(
     coherence : ndarray, shape (q - 1, m)
         ``|S_ab|^2 / (S_aa S_bb)``.
     """
-    f, S_ab = csd(accel[:1], accel[1:], fs_hz, segment)
-    _, S = welch(accel, fs_hz, segment)
+    f, S_ab, S_a, S_b = csd_and_psds(accel[:1], accel[1:], fs_hz, segment)
+    S = np.concatenate([S_a, S_b])
     keep = (f >= band_hz[0]) & (f <= band_hz[1])
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = S_ab[:, keep] / S[:1, keep]
