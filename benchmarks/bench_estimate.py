@@ -41,6 +41,7 @@ import numpy as np
 import scipy.fft
 
 from roadfrf.assessment.roughness import iri
+from roadfrf.estimation.consistency import check_drive
 from roadfrf.estimation.kernel import pad_length
 from roadfrf.estimation.pipeline import estimate
 from roadfrf.estimation.windows import varying_speed as windows_at_mean_speed
@@ -240,6 +241,8 @@ def speed() -> list[dict]:
     t_est = best_time(lambda: estimate(rec, frf))
     plain = dataclasses.replace(frf, covariance=None)  # its posterior: no calibration modes
     t_plain = best_time(lambda: estimate(rec, plain))
+    # the physics checks the estimate starts with (channels, speed, aliasing, the FRF's fit)
+    t_checks = best_time(lambda: check_drive(a, rec.time_s, rec.speed_m_s, frf, frf.sensors))
     tracemalloc.start()
     estimate(rec, frf)
     _, peak = tracemalloc.get_traced_memory()
@@ -258,6 +261,29 @@ def speed() -> list[dict]:
             t_bare,
             3.0,
         ),
+        {
+            "name": "one hour, of it the physics checks / bare FFT work (s)",
+            "value": t_checks,
+            "unit": "s",
+            "baseline": t_bare,
+            "ratio": t_checks / t_bare,
+            "goal": "reported",
+        },
+        _row(
+            "one hour, the estimate less its checks / bare FFT work (s)",
+            t_est - t_checks,
+            t_bare,
+            3.0,
+        ),
+        {
+            "name": "one hour, extra peak memory per recorded value (samples x channels)",
+            "value": peak / a.size,
+            "unit": "B",
+            "baseline": None,
+            "ratio": None,
+            "goal": "<= 50 B",
+            "passed": peak / a.size <= 50,
+        },
         {
             "name": "one hour, extra peak memory of the estimate",
             "value": peak_mb,
