@@ -7,6 +7,11 @@ k the command reaches; then a real SIGTERM or SIGINT is sent to a
 ``roadfrf`` process while it writes. After each, every target is as it was
 (these commands are transactions), no hidden staged file is left, and the
 one line on stderr is true.
+
+The calibration's fit is made once (through the command, for the
+inputs) and handed to every ``calibrate --uff`` run after: what is under
+test there is how the command writes its two files, which is the same
+whatever the fit took.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+import roadfrf.calibration.dispatch as dispatch
 import roadfrf.io.atomic as files
 from roadfrf.cli.main import main
 from roadfrf.io.signals import Interrupted
@@ -67,6 +73,20 @@ def _command(name: str, inputs, out: Path) -> tuple[list[str], list[Path]]:
     raise KeyError(name)
 
 
+#: FRFs the calibration gave, by its recordings and options: one fit for every run.
+_FITS: dict[str, object] = {}
+
+
+def _calibrated_once(recordings, **options):
+    """:func:`roadfrf.calibration.dispatch.calibrate`, fitted once per recordings and options."""
+    key = repr(([r.source for r in recordings], sorted(options.items())))
+    if key not in _FITS:
+        _FITS[key] = _real_calibrate(recordings, **options)
+    return _FITS[key]
+
+
+_real_calibrate = dispatch.calibrate
+
 COMMANDS = ["estimate --report", "simulate drive --truth", "calibrate --uff", "simulate hump"]
 
 
@@ -98,6 +118,7 @@ def test_killed_at_every_write_and_rename(
 ):
     module, attr = STEPS[step]
     real = getattr(module, attr)
+    monkeypatch.setattr(dispatch, "calibrate", _calibrated_once)
     k, reached = 0, True
     while reached:
         out = tmp_path / f"run{k}"
