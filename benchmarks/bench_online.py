@@ -17,7 +17,11 @@ Figures, each against its reference measured in the same run:
 - the stream pushed in blocks equals the batch function (goal 1e-12 m);
 - the delay (goal <= 5.12 s), against the paper scheme's worst lag 3T;
 - the real-time factor, seconds of data per second of compute of the
-  stream (goal >= 1), against that of the paper scheme.
+  stream (goal >= 1), against that of the paper scheme;
+- the stream's start-up, CPU from its construction to its first released
+  sample (goal < 0.2 s), and its real-time factor after that, CPU per
+  second of data once running (goal >= 1e4: ten vehicles on one small
+  board).
 """
 
 from __future__ import annotations
@@ -71,6 +75,27 @@ def _stream(frf, accel) -> tuple[np.ndarray, StreamingEstimator]:
     return np.concatenate(out), est
 
 
+def _start_and_steady(frf, accel) -> tuple[float, float, float]:
+    """CPU seconds from construction to the first sample released, then for the rest.
+
+    Also the seconds of data the rest held: the stream's start-up (its
+    first statistics and filter) and its pace once running, as a phone or
+    a small board would meet them.
+    """
+    start = time.process_time()
+    est = StreamingEstimator(FS_HZ, SPEED_M_S, frf, SENSORS)
+    step = est.plan.block_n
+    first, a = None, 0
+    while a < accel.shape[1]:
+        released = est.push(accel[:, a : a + step]).size
+        a += step
+        if released and first is None:
+            first, first_at = time.process_time(), a
+    est.flush()
+    end = time.process_time()
+    return first - start, end - first, (accel.shape[1] - first_at) / FS_HZ
+
+
 def run() -> list[dict]:
     car = HalfCar.paper()
     frf = calibrated(car)
@@ -93,6 +118,9 @@ def run() -> list[dict]:
         lambda: estimate_profile(accel, t, v, frf, SENSORS, online=True, online_method="paper"),
         repeats=3,
     )
+    runs = [_start_and_steady(frf, accel) for _ in range(3)]
+    start_up_s = min(r[0] for r in runs)
+    steady = max(r[2] / r[1] for r in runs)
     delay_s = batch.diagnostics.delay_s
     paper_lag_s = paper_profile.diagnostics.max_delay_s
     return [
@@ -128,6 +156,24 @@ def run() -> list[dict]:
             "ratio": None,
             "goal": "reported",
             "passed": None,
+        },
+        {
+            "name": "stream start-up: CPU until its first sample released",
+            "value": start_up_s,
+            "unit": "s",
+            "baseline": None,
+            "ratio": None,
+            "goal": "< 0.2 s",
+            "passed": start_up_s < 0.2,
+        },
+        {
+            "name": "stream real-time factor once running, data s / CPU s",
+            "value": steady,
+            "unit": "x",
+            "baseline": None,
+            "ratio": None,
+            "goal": ">= 1e4",
+            "passed": steady >= 1e4,
         },
         {
             "name": "stream real-time factor, data s / compute s (Eq. 28)",
