@@ -28,7 +28,17 @@ import grimp
 
 #: The stages, first to last: a module may import its own stage and those before it.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    ("errors", "limits", "_compat", "_version", "threads", "vocabulary", "spectra", "progress"),
+    (
+        "errors",
+        "limits",
+        "_compat",
+        "_version",
+        "threads",
+        "vocabulary",
+        "spectra",
+        "progress",
+        "lazy",
+    ),
     ("records",),
     ("model",),
     ("simulation",),
