@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import ctypes.util
+import platform
 import subprocess
 import sys
 
@@ -12,8 +12,8 @@ from roadfrf.cli.allocator import keep_freed_memory
 
 
 @pytest.mark.skipif(
-    not sys.platform.startswith("linux") or ctypes.util.find_library("c") is None,
-    reason="mallopt is glibc's, on Linux",
+    not sys.platform.startswith("linux") or platform.libc_ver()[0] != "glibc",
+    reason="the thresholds are glibc's mallopt; this C library is another",
 )
 def test_the_thresholds_are_set_on_glibc():
     # in a child: the setting is for the whole process, and this one runs the tests
