@@ -119,3 +119,15 @@ def test_a_start_far_from_the_minimum_still_reaches_it():
     x_far, v_far = fit_whittle(shape[None], log_n, periodogram, far)
     assert v_far[0] == pytest.approx(v_near[0], rel=1e-12)
     assert np.allclose(x_far, x_near, atol=1e-5)
+
+
+def test_no_floating_point_error_where_the_road_vanishes():
+    # a road e^-700 below the noise: its power underflows in the bins of the longer waves
+    rng = np.random.default_rng(0)
+    log_n = np.log(np.linspace(0.1, 400.0, 500))
+    periodogram = rng.exponential(1e-3, 500)
+    with np.errstate(all="raise"):
+        x, _ = fit_whittle(
+            np.ones((1, 500)), log_n, periodogram, np.array([[np.log(1e-3), -700.0, 4.0]])
+        )
+    assert np.exp(x[0, 0]) == pytest.approx(np.mean(periodogram), rel=1e-3)

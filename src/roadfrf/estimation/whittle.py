@@ -199,36 +199,38 @@ def fit_whittle(
     ss, ls, ps = shape[idx], log_n[idx], periodogram[idx]
     powers = np.stack([np.ones_like(ls), ls, ls**2], axis=-1)
     xs, vs = x[idx], value[idx]
-    for _ in range(MAX_NEWTON_STEPS):
-        if not idx.size:
-            break
-        grad, hess, fisher = _derivatives(xs, ss, ls, ps, powers)
-        fixed = ((xs[:, 2] <= low) & (grad[:, 2] > 0)) | ((xs[:, 2] >= high) & (grad[:, 2] < 0))
-        step, g = _newton_steps(grad, hess, fisher, fixed)
-        decrement = -np.sum(g * step, axis=1)
-        done = ~(decrement > tolerance)  # NaN (a singular fit) stops too
-        t = np.where(done, 0.0, 1.0)
-        searching = ~done
-        for _ in range(MAX_HALVINGS):
-            if not np.any(searching):
+    # a road's power far from the data, its square or a ridge on it may vanish: harmless
+    with np.errstate(under="ignore"):
+        for _ in range(MAX_NEWTON_STEPS):
+            if not idx.size:
                 break
-            where = np.flatnonzero(searching)
-            trial = xs[where] + t[where, None] * step[where]
-            trial[:, 2] = np.clip(trial[:, 2], low, high)
-            if where.size == idx.size:  # every fit: no copy of the data
-                new = whittle_nll(trial, ss, ls, ps)
-            else:
-                new = whittle_nll(trial, ss[where], ls[where], ps[where])
-            ok = new <= vs[where] - ARMIJO * t[where] * decrement[where]
-            xs[where[ok]] = trial[ok]
-            vs[where[ok]] = new[ok]
-            searching[where[ok]] = False
-            t[where[~ok]] *= 0.5
-        stop = done | searching  # converged, or no step lowered l: at the minimum to rounding
-        if np.any(stop):  # their results out, the others' data kept together
-            x[idx[stop]], value[idx[stop]] = xs[stop], vs[stop]
-            keep = ~stop
-            idx, xs, vs = idx[keep], xs[keep], vs[keep]
-            ss, ls, ps, powers = ss[keep], ls[keep], ps[keep], powers[keep]
+            grad, hess, fisher = _derivatives(xs, ss, ls, ps, powers)
+            fixed = ((xs[:, 2] <= low) & (grad[:, 2] > 0)) | ((xs[:, 2] >= high) & (grad[:, 2] < 0))
+            step, g = _newton_steps(grad, hess, fisher, fixed)
+            decrement = -np.sum(g * step, axis=1)
+            done = ~(decrement > tolerance)  # NaN (a singular fit) stops too
+            t = np.where(done, 0.0, 1.0)
+            searching = ~done
+            for _ in range(MAX_HALVINGS):
+                if not np.any(searching):
+                    break
+                where = np.flatnonzero(searching)
+                trial = xs[where] + t[where, None] * step[where]
+                trial[:, 2] = np.clip(trial[:, 2], low, high)
+                if where.size == idx.size:  # every fit: no copy of the data
+                    new = whittle_nll(trial, ss, ls, ps)
+                else:
+                    new = whittle_nll(trial, ss[where], ls[where], ps[where])
+                ok = new <= vs[where] - ARMIJO * t[where] * decrement[where]
+                xs[where[ok]] = trial[ok]
+                vs[where[ok]] = new[ok]
+                searching[where[ok]] = False
+                t[where[~ok]] *= 0.5
+            stop = done | searching  # converged, or no step lowered l: at the minimum to rounding
+            if np.any(stop):  # their results out, the others' data kept together
+                x[idx[stop]], value[idx[stop]] = xs[stop], vs[stop]
+                keep = ~stop
+                idx, xs, vs = idx[keep], xs[keep], vs[keep]
+                ss, ls, ps, powers = ss[keep], ls[keep], ps[keep], powers[keep]
     x[idx], value[idx] = xs, vs
     return x, value
