@@ -28,17 +28,7 @@ import grimp
 
 #: The stages, first to last: a module may import its own stage and those before it.
 LAYERS: tuple[tuple[str, ...], ...] = (
-    (
-        "errors",
-        "limits",
-        "_compat",
-        "_version",
-        "threads",
-        "vocabulary",
-        "spectra",
-        "progress",
-        "lazy",
-    ),
+    ("errors", "limits", "_compat", "_version", "threads", "vocabulary", "spectra", "progress"),
     ("records",),
     ("model",),
     ("simulation",),

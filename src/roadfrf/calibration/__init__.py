@@ -14,14 +14,25 @@ road-free channel ratios). One module per fit:
 (:mod:`~roadfrf.calibration.uncertainty`).
 """
 
-from ..lazy import lazy_names
+import importlib
 
 #: Public names loaded when first used (PEP 562), so that a later stage
 #: importing one module of this one (the verdict) does not import every fit.
 _LAZY = {"METHODS": "dispatch", "SOURCES": "sources", "calibrate": "sources"}
 
 
-__getattr__, __dir__ = lazy_names(__name__, _LAZY, globals())
+def __getattr__(name: str):
+    """The lazily loaded public names (:data:`_LAZY`)."""
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'roadfrf.calibration' has no attribute {name!r}")
+
+
+def __dir__():
+    """The module's names, the lazily loaded ones included."""
+    return sorted(set(globals()) | set(_LAZY))
 
 
 __all__ = ["METHODS", "SOURCES", "calibrate"]

@@ -10,7 +10,7 @@ Modules: :mod:`~roadfrf.io.tables` (the CSVs of method.md section 9),
 :mod:`~roadfrf.io.signals` (SIGINT and SIGTERM held back while files move).
 """
 
-from ..lazy import lazy_names
+import importlib
 
 #: The public names, loaded when first used (PEP 562) so that the modules that
 #: need only atomic writes or output targets (the command line) import no numerics.
@@ -37,7 +37,18 @@ _LAZY = {
 }
 
 
-__getattr__, __dir__ = lazy_names(__name__, _LAZY, globals())
+def __getattr__(name: str):
+    """The lazily loaded public names (:data:`_LAZY`)."""
+    if name in _LAZY:
+        value = getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'roadfrf.io' has no attribute {name!r}")
+
+
+def __dir__():
+    """The module's names, the lazily loaded ones included."""
+    return sorted(set(globals()) | set(_LAZY))
 
 
 __all__ = [
