@@ -59,11 +59,19 @@ def csd(x, y, fs: float, nperseg: int, detrend: str = "constant"):
     density : ndarray, shape (..., nperseg // 2 + 1), complex
         ``P_xy`` (units of ``x y`` per Hz).
     """
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    freq, window, X, Y = _transforms(x, y, fs, nperseg, detrend)
+    return freq, _density(X, Y, fs, window, len(window))
+
+
+def _transforms(x, y, fs: float, nperseg: int, detrend: str):
+    """The bins, the window and both signals' segment transforms (one when ``y is x``)."""
+    same = y is x
+    x = np.asarray(x, dtype=float)
+    y = x if same else np.asarray(y, dtype=float)
     nperseg = int(min(nperseg, x.shape[-1], y.shape[-1]))
     window, X = _transformed(x, nperseg, detrend)
-    Y = X if y is x else _transformed(y, nperseg, detrend)[1]
-    return scipy.fft.rfftfreq(nperseg, 1.0 / fs), _density(X, Y, fs, window, nperseg)
+    Y = X if same else _transformed(y, nperseg, detrend)[1]
+    return scipy.fft.rfftfreq(nperseg, 1.0 / fs), window, X, Y
 
 
 def _transformed(z: np.ndarray, nperseg: int, detrend: str) -> tuple[np.ndarray, np.ndarray]:
@@ -105,11 +113,8 @@ def csd_and_psds(x, y, fs: float, nperseg: int, detrend: str = "constant"):
     psd_x, psd_y : ndarray
         ``P_xx`` and ``P_yy``, real, each of its signal's leading shape.
     """
-    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
-    nperseg = int(min(nperseg, x.shape[-1], y.shape[-1]))
-    window, X = _transformed(x, nperseg, detrend)
-    Y = _transformed(y, nperseg, detrend)[1]
-    freq = scipy.fft.rfftfreq(nperseg, 1.0 / fs)
+    freq, window, X, Y = _transforms(x, y, fs, nperseg, detrend)
+    nperseg = len(window)
     cross = _density(X, Y, fs, window, nperseg)
     return (
         freq,

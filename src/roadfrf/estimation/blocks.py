@@ -51,7 +51,7 @@ from .noise import (
     noise_from_data,
     resolved_road_psd,
     road_psd_from_data,
-    single_channel_noise,
+    single_channel_noises,
     whittle_problem,
 )
 from .tracks import (
@@ -221,25 +221,26 @@ def _noise(sp: _BlockSpectra, fs_hz: float, speed_m_s: float) -> np.ndarray:
 
     With several roads, what none of them explains (:func:`noise_from_tracks`).
     """
-    cols = sp.idx[sp.noise]
-    if sp.tracks > 1:
-        return noise_from_tracks(sp.Yw[:, cols], sp.A[:, :, sp.noise], sp.n_eff)
-    if sp.Yw.shape[0] == 1:
-        sigma = single_channel_noise(
-            sp.Yw[0, cols], sp.H1[0, sp.noise], sp.freq_hz[cols], sp.n_eff, fs_hz, speed_m_s
-        )
-        return np.array([sigma])
-    return noise_from_data(sp.Yw[:, cols], sp.H1[:, sp.noise], sp.n_eff)
+    return _solved(_noise_or_problem(sp, fs_hz, speed_m_s))
 
 
 def _noise_or_problem(sp: _BlockSpectra, fs_hz: float, speed_m_s: float):
     """:func:`_noise`, but one channel's Whittle fit returned as its problem, not yet run."""
-    if sp.tracks == 1 and sp.Yw.shape[0] == 1:
-        cols = sp.idx[sp.noise]
+    cols = sp.idx[sp.noise]
+    if sp.tracks > 1:
+        return noise_from_tracks(sp.Yw[:, cols], sp.A[:, :, sp.noise], sp.n_eff)
+    if sp.Yw.shape[0] == 1:
         return whittle_problem(
             sp.Yw[0, cols], sp.H1[0, sp.noise], sp.freq_hz[cols], sp.n_eff, fs_hz, speed_m_s
         )
-    return _noise(sp, fs_hz, speed_m_s)
+    return noise_from_data(sp.Yw[:, cols], sp.H1[:, sp.noise], sp.n_eff)
+
+
+def _solved(noise: np.ndarray | WhittleProblem) -> np.ndarray:
+    """The noise of :func:`_noise_or_problem`, its Whittle problem fitted if it is one."""
+    if isinstance(noise, WhittleProblem):
+        return single_channel_noises([noise])
+    return noise
 
 
 def _road_psd(sp: _BlockSpectra, sigma: np.ndarray, coherence: Coherence = "independent"):
@@ -347,7 +348,7 @@ def block_noise(
     ndarray, shape (q,)
         ``sigma_c`` (m/s^2).
     """
-    return _noise(_spectra(accel, fs_hz, speed_m_s, frf, sensors, band_m), fs_hz, speed_m_s)
+    return _solved(block_noise_problem(accel, fs_hz, speed_m_s, frf, sensors, band_m=band_m))
 
 
 def block_noise_problem(
