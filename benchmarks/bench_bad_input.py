@@ -21,6 +21,11 @@ longitudinal acceleration, is checked in m/s (clean) and in km/h and mph
 :data:`FULL_CASES` drawn full cars (:func:`random_full_car`) drive two
 independent wheel paths, clean and with a channel upside down, one in g,
 a side's axles swapped, the left and right axles swapped.
+:data:`PHONE_CASES` drawn phones on the body of cars drawn from the car
+classes' ranges (:func:`roadfrf.calibration.car_classes.draw_car`), off
+the centre of mass, with a gyroscope and no axle sensors, at 100 Hz and
+8-25 m/s: the speed faults refused from the body's bounce and pitch
+(:mod:`roadfrf.estimation.pitch_delay`), through the car's exact FRF.
 
 Rows: the share of each fault refused (or converted right) (goal 1)
 against the clean inputs' share passed without a contradiction (the
@@ -36,14 +41,16 @@ import sys
 import numpy as np
 
 import roadfrf
+from roadfrf.calibration.car_classes import CAR_CLASSES, draw_car
 from roadfrf.calibration.reference import SCALE_RANGE, calibrate_reference, profile_scale
 from roadfrf.errors import InputError
 from roadfrf.estimation.channel_ratios import GRAVITY_M_S2
+from roadfrf.estimation.pitch_delay import BOUNCE_PITCH
 from roadfrf.field.gravity_units import UNIFORM_MISFIT, axis_factors
 from roadfrf.field.speed_units import speed_scale_from_accel, speed_unit
 from roadfrf.model.frf import model_frf
 from roadfrf.model.roads import iso8608_road
-from roadfrf.model.vehicle import FullCar
+from roadfrf.model.vehicle import FullCar, PhoneCar
 from roadfrf.simulation import simulate_drive, simulate_fullcar_drive
 from roadfrf.simulation.fullcar import two_track_roads
 
@@ -55,6 +62,15 @@ CASES = 24
 SEED = 2811
 #: Full cars drawn.
 FULL_CASES = 8
+#: Phones (bounce and pitch, no axles) drawn.
+PHONE_CASES = 12
+#: The speed faults, and the factor each multiplies the speed by.
+SPEED_FAULTS = {
+    "speed in km/h": 3.6,
+    "speed in mph": 2.236936,
+    "speed of the wrong sign": -1.0,
+    "speed 20 % high": 1.2,
+}
 #: How a fault is answered when it is not refused.
 ANSWERED = {"axes in mixed units": "converted, the vertical within 5 %"}
 
@@ -68,10 +84,7 @@ def _faults(rec):
         return dataclasses.replace(rec, channels={**ch, **channels}, speed_m_s=speed)
 
     return {
-        "speed in km/h": put(rec.speed_m_s * 3.6),
-        "speed in mph": put(rec.speed_m_s * 2.236936),
-        "speed of the wrong sign": put(-rec.speed_m_s),
-        "speed 20 % high": put(rec.speed_m_s * 1.2),
+        **{name: put(factor * rec.speed_m_s) for name, factor in SPEED_FAULTS.items()},
         "body upside down": put(body=-ch["body"]),
         "body in g": put(body=ch["body"] / GRAVITY_M_S2),
         "axles swapped": put(rear_axle=ch["front_axle"], front_axle=ch["rear_axle"]),
@@ -150,6 +163,39 @@ def _full_car_case(case: int) -> tuple[bool, dict[str, bool]]:
     refused = {
         name: _refused(lambda b=bad: roadfrf.estimate(b, frf)) for name, bad in faults.items()
     }  # noqa: E501
+    return clean, refused
+
+
+def _phone_case(case: int) -> tuple[bool, dict[str, bool]]:
+    """A drawn phone's clean drive passed, and each speed fault refused from bounce and pitch."""
+    rng = np.random.default_rng([SEED, 3, case])
+    car_class = tuple(CAR_CLASSES)[case % len(CAR_CLASSES)]
+    L = float(rng.uniform(2.4, 3.2))
+    car = PhoneCar(draw_car(car_class, L, rng), sensor_ahead_m=float(rng.uniform(-0.8, 0.8)))
+    speed = float(rng.uniform(8.0, 25.0))
+    seed = int(rng.integers(1 << 31))
+    road = iso8608_road("ABC"[case % 3], road_length_m=speed * 60 + 20, seed=seed)
+    rec, _ = simulate_drive(
+        car,
+        road,
+        road_length_m=speed * 60,
+        speed_m_s=speed,
+        fs_hz=100.0,
+        seed=case,
+        sensors=BOUNCE_PITCH,
+    )
+    frf = model_frf(car.matrices(), L, sensors=BOUNCE_PITCH)
+
+    def estimate(factor):
+        return lambda: roadfrf.estimate(
+            dataclasses.replace(rec, speed_m_s=factor * rec.speed_m_s), frf
+        )
+
+    clean = not _refused(estimate(1.0))
+    refused = {
+        f"phone, bounce and pitch: {name}": _refused(estimate(factor))
+        for name, factor in SPEED_FAULTS.items()
+    }
     return clean, refused
 
 
@@ -263,13 +309,15 @@ def run() -> list[dict]:
             for name, hit in check[1].items():
                 caught[name] = caught.get(name, 0) + hit
     full = [_full_car_case(case) for case in range(FULL_CASES)]
-    for clean, faults in full:
+    phones = [_phone_case(case) for case in range(PHONE_CASES)]
+    for clean, faults in full + phones:
         clean_passed += clean
         clean_seen += 1
         for name, hit in faults.items():
             caught[name] = caught.get(name, 0) + hit
     base = clean_passed / clean_seen
-    counts = {name: (FULL_CASES if name.startswith("full car") else CASES) for name in caught}
+    sizes = {"full car": FULL_CASES, "phone": PHONE_CASES}
+    counts = {name: sizes.get(name.split(",")[0].split(":")[0], CASES) for name in caught}
     rows = [
         {
             "name": f"{name}: {ANSWERED.get(name, 'refused')} (share of {counts[name]})",

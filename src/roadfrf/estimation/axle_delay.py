@@ -42,7 +42,14 @@ from ..model.frf import FRF
 from ..records import travel_m
 from ..spectra import csd_and_psds
 
-__all__ = ["AxleDelays", "axle_pairs", "column_delay_s", "measure_axle_delays"]
+__all__ = [
+    "AxleDelays",
+    "axle_pairs",
+    "chunk_spans",
+    "column_delay_s",
+    "measure_axle_delays",
+    "spans_predicted",
+]
 
 #: Slowest speed whose delay is searched for (m/s): the delay window is
 #: ``|t0| <= L / MIN_DELAY_SPEED_M_S``.
@@ -86,6 +93,9 @@ class AxleDelays:
     measure_plain : callable
         ``() -> ndarray``: :attr:`plain_delay_s` of the same chunks, measured
         when first asked for (only a contradicted speed needs it).
+    kind : {"axles", "pitch"}
+        What showed the delay: a rear and a front axle channel, or the body's
+        bounce and pitch (:mod:`roadfrf.estimation.pitch_delay`).
     """
 
     pair: tuple[str, str]
@@ -96,6 +106,7 @@ class AxleDelays:
     peak: np.ndarray
     delay_change: np.ndarray
     measure_plain: Callable[[], np.ndarray] = field(repr=False, compare=False)
+    kind: str = "axles"
 
     @cached_property
     def plain_delay_s(self) -> np.ndarray:
@@ -182,12 +193,61 @@ def column_delay_s(time_s: np.ndarray, speed_m_s: np.ndarray, wheelbase_m: float
     return tau * np.sign(np.mean(speed_m_s))
 
 
-def _chunks(n: int, fs_hz: float, segment: int) -> list[tuple[int, int]]:
-    """Index spans of the chunks: at least 2.5 segments and :data:`MIN_CHUNK_S`, at most 64."""
+def chunk_spans(n: int, fs_hz: float, segment: int) -> list[tuple[int, int]]:
+    """Index spans of the chunks measured alone: none for a record under two segments.
+
+    Parameters
+    ----------
+    n : int
+        Samples in the record.
+    fs_hz : float
+        Sampling rate (Hz).
+    segment : int
+        Samples per Welch segment.
+
+    Returns
+    -------
+    list of (int, int)
+        Each chunk's ``[start, stop)``: at least 2.5 segments and
+        :data:`MIN_CHUNK_S` long, at most :data:`MAX_CHUNKS` of them.
+    """
+    if n < 2 * segment:
+        return []
     size = max(int(2.5 * segment), int(MIN_CHUNK_S * fs_hz))
     count = min(MAX_CHUNKS, max(1, n // size))
     edges = np.linspace(0, n, count + 1).astype(int)
     return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:], strict=True)]
+
+
+def spans_predicted(predicted: np.ndarray, spans) -> tuple[np.ndarray, np.ndarray]:
+    """Each chunk's mean predicted delay, and its range over that mean.
+
+    Parameters
+    ----------
+    predicted : ndarray, shape (n,)
+        :func:`column_delay_s` (s; NaN before the first wheelbase).
+    spans : list of (int, int)
+        :func:`chunk_spans`.
+
+    Returns
+    -------
+    column : ndarray, shape (k,)
+        The chunks' mean predicted delay (s; NaN where none is predicted).
+    change : ndarray, shape (k,)
+        ``ptp(|tau|) / |mean|`` within each chunk (NaN where undefined).
+    """
+    with np.errstate(invalid="ignore"):
+        column = [
+            float(np.nanmean(predicted[a:b])) if np.any(np.isfinite(predicted[a:b])) else np.nan
+            for a, b in spans  # loop over chunks
+        ]
+        change = [
+            float(np.ptp(np.abs(predicted[a:b][np.isfinite(predicted[a:b])])) / abs(c))
+            if np.isfinite(c) and c != 0
+            else np.nan
+            for (a, b), c in zip(spans, column, strict=True)  # loop over chunks
+        ]
+    return np.array(column, dtype=float), np.array(change, dtype=float)
 
 
 def _delay_of_chunk(
@@ -305,7 +365,7 @@ def measure_axle_delays(
             )
 
         y_rear, y_front = accel[names.index(rear)], accel[names.index(front)]
-        spans = _chunks(n, fs, segment) if n >= segment * 2 else []
+        spans = chunk_spans(n, fs, segment)
         measured = [
             _delay_of_chunk(y_front[a:b], y_rear[a:b], fs, segment, compensation, max_delay_s)
             for a, b in spans  # loop over chunks
@@ -319,26 +379,16 @@ def measure_axle_delays(
             ]
             return np.array([d if peak >= MIN_PEAK else np.nan for d, peak in found])
 
-        with np.errstate(invalid="ignore"):
-            column = [
-                float(np.nanmean(predicted[a:b])) if np.any(np.isfinite(predicted[a:b])) else np.nan
-                for a, b in spans  # loop over chunks
-            ]
-            change = [
-                float(np.ptp(np.abs(predicted[a:b][np.isfinite(predicted[a:b])])) / abs(c))
-                if np.isfinite(c) and c != 0
-                else np.nan
-                for (a, b), c in zip(spans, column, strict=True)  # loop over chunks
-            ]
+        column, change = spans_predicted(predicted, spans)
         out.append(
             AxleDelays(
                 pair=(rear, front),
                 start_s=np.array([time_s[a] for a, _ in spans]),
                 end_s=np.array([time_s[b - 1] for _, b in spans]),
                 delay_s=np.array([m[0] for m in measured]),
-                column_delay_s=np.array(column),
+                column_delay_s=column,
                 peak=np.array([m[1] for m in measured]),
-                delay_change=np.array(change, dtype=float),
+                delay_change=change,
                 measure_plain=plain,
             )
         )

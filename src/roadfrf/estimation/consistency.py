@@ -9,7 +9,8 @@ contradicts what) or a warning kept in the estimate's diagnostics:
 - the channels against the FRF's ratios between them (one upside down,
   in g, the axles swapped: refused, :mod:`roadfrf.estimation.channel_ratios`;
   a full car's, predicted from two of them, :mod:`roadfrf.estimation.channel_paths`);
-- the speed against the front-rear axle delay (km/h, mph, a wrong sign, a
+- the speed against the front-rear delay the axles show, or without axle
+  sensors the body's bounce and pitch (km/h, mph, a wrong sign, a
   speedometer off: refused or corrected, :mod:`roadfrf.estimation.speed_check`);
 - the spectrum against aliasing (a rate without an anti-alias filter:
   warned, :mod:`roadfrf.estimation.aliasing`);
@@ -41,7 +42,8 @@ from .channel_paths import score_path_hypotheses
 from .channel_ratios import contradiction, score_hypotheses
 from .ends import detrend
 from .frf_misfit import spectral_misfit
-from .speed_check import SpeedCheck, judge_speed, measured_ratio
+from .pitch_delay import measure_pitch_delays
+from .speed_check import SpeedCheck, judge_speed, speed_from_data
 
 __all__ = [
     "MISFIT_RATIO",
@@ -181,10 +183,12 @@ def check_drive(
         return Checked(v, figures={"skipped": "the car mostly stands"})
     fs = float((time_s.size - 1) / (time_s[-1] - time_s[0]))
     what = "speed_m_s" if speed_given else "column 'speed'"
-    delays = measure_axle_delays(accel, time_s, v, frf, names) if speed_check != "off" else []
-    measured = measured_ratio(delays)
+    delays = []
+    if speed_check != "off":  # the axles' delay, or else the body's bounce and pitch
+        delays = measure_axle_delays(accel, time_s, v, frf, names)
+        delays = delays or measure_pitch_delays(accel, time_s, v, frf, names)
     typical = float(np.median(np.abs(v))) * np.sign(np.mean(v))
-    v_data = typical / measured[0] if measured is not None else typical
+    v_data = speed_from_data(delays, v)
     figures = {}
     scores = None
     if len(frf.contacts) == 2 and len(names) >= 2:  # one track: the ratios between channels

@@ -21,6 +21,13 @@ phase difference but not by the FRF. When that one agrees with the column
 (within :data:`PLAIN_AGREEMENT`) and the FRF's lies far from both (by
 :data:`FRF_DISAGREEMENT`), the data contradict the FRF's axles, not the
 speed: the speed is kept and a warning says so.
+
+Without axle sensors the body's bounce and pitch show the delay
+(:mod:`roadfrf.estimation.pitch_delay`), read through the FRF's body rows
+alone. Where the FRF explains them only partly (their score below
+:data:`~roadfrf.estimation.pitch_delay.FIT_SCORE`, as another car's FRF
+does), the delay they show is the FRF's as much as the speed's: a
+contradiction is warned of, the speed kept as given, never refused.
 """
 
 from __future__ import annotations
@@ -33,6 +40,7 @@ from ..errors import InputError
 from ..limits import check_option
 from ..vocabulary import SPEED_CHECKS, SpeedCheck
 from .axle_delay import AxleDelays
+from .pitch_delay import FIT_SCORE
 
 __all__ = [
     "SPEED_CHECKS",
@@ -40,6 +48,8 @@ __all__ = [
     "SpeedVerdict",
     "judge_speed",
     "measured_ratio",
+    "pitch_fit",
+    "speed_from_data",
 ]
 
 #: Largest error of scale of a speed passed as it is: within it the IRI of an
@@ -88,12 +98,17 @@ class SpeedVerdict:
     figures: dict = field(default_factory=dict)
 
 
-def _what(k: float) -> str:
-    """Words for an error of scale ``k`` of a speed."""
+def _what(k: float, kind: str = "axles") -> str:
+    """Words for an error of scale ``k`` of a speed the ``kind`` of delay measured."""
     for factor, unit in UNITS:  # loop over units
         if abs(abs(k) / factor - 1) <= SPEED_TOLERANCE:
             sign = "" if k > 0 else ", and of the wrong sign"
             return f"it looks like {unit}{sign}"
+    if k < 0 and abs(-k - 1) <= SPEED_TOLERANCE and kind == "pitch":
+        return (
+            "its sign is wrong (the body's bounce and pitch say the car drove the other way), "
+            "or the body or the pitch_rate channel is upside down"
+        )
     if k < 0 and abs(-k - 1) <= SPEED_TOLERANCE:
         return (
             "its sign is wrong (the axles say the car drove the other way), or the rear and "
@@ -102,6 +117,17 @@ def _what(k: float) -> str:
     if k < 0:
         return f"its sign is wrong and it is {abs(k):.3g} times the data's"
     return f"it is {100 * (k - 1):+.0f} % off"
+
+
+def _shown_by(delays: AxleDelays) -> str:
+    """Words for what showed a delay."""
+    first, second = delays.pair
+    if delays.kind == "pitch":
+        return (
+            f"between the front and rear wheels that the body's bounce and pitch ({first!r}, "
+            f"{second!r}) show"
+        )
+    return f"from {second!r} to {first!r}"
 
 
 def measured_ratio(delays: list[AxleDelays]) -> tuple[float, float, int] | None:
@@ -127,6 +153,54 @@ def measured_ratio(delays: list[AxleDelays]) -> tuple[float, float, int] | None:
     k = float(np.median(ratios))
     spread = 1.4826 * float(np.median(np.abs(ratios - k))) if ratios.size >= 3 else 0.0
     return k, spread / np.sqrt(ratios.size), int(ratios.size)
+
+
+def pitch_fit(delays: list[AxleDelays]) -> float | None:
+    """How well the FRF explains the body's bounce and pitch: their median score, or None.
+
+    Parameters
+    ----------
+    delays : list of AxleDelays
+        From :func:`roadfrf.estimation.axle_delay.measure_axle_delays` or
+        :func:`roadfrf.estimation.pitch_delay.measure_pitch_delays`.
+
+    Returns
+    -------
+    float or None
+        The median score of the trusted chunks, in [0.3, 1]; None for the
+        axles' delays or without a trusted chunk.
+    """
+    if not delays or delays[0].kind != "pitch":
+        return None
+    scores = np.concatenate([d.peak[d.trusted] for d in delays])
+    return float(np.median(scores)) if scores.size else None
+
+
+def speed_from_data(delays: list[AxleDelays], speed_m_s: np.ndarray) -> float:
+    """The typical signed speed the delays say (m/s), or the given one's where they cannot.
+
+    Parameters
+    ----------
+    delays : list of AxleDelays
+        The delays measured.
+    speed_m_s : ndarray, shape (n,)
+        Signed speed (m/s) as given.
+
+    Returns
+    -------
+    float
+        ``median |v| sign(mean v) / k``; the given speed's own where ``k``
+        is not measured, or measured through body rows that explain the
+        bounce and pitch only partly (:func:`pitch_fit` under
+        :data:`~roadfrf.estimation.pitch_delay.FIT_SCORE`).
+    """
+    v = np.asarray(speed_m_s, dtype=float)
+    typical = float(np.median(np.abs(v))) * np.sign(np.mean(v))
+    measured = measured_ratio(delays)
+    fit = pitch_fit(delays)
+    if measured is None or (fit is not None and fit < FIT_SCORE):
+        return typical
+    return typical / measured[0]
 
 
 def _plain_ratio(delays: list[AxleDelays]) -> float | None:
@@ -187,7 +261,6 @@ def judge_speed(
     typical = float(np.median(np.abs(v))) * np.sign(np.mean(v))
     v_data = typical / k
     tau = float(np.median(taus))
-    pair = delays[0].pair
     figures = {
         "speed_check": speed_check,
         "measured": True,
@@ -198,14 +271,27 @@ def judge_speed(
         "speed_from_delay_m_s": v_data,
         "chunks": int(count),
     }
+    fit = pitch_fit(delays)
+    if fit is not None:  # how well the FRF's body rows explain the bounce and pitch
+        figures["pitch_fit"] = fit
     verdict = SpeedVerdict(v, k, se, int(count), (), figures)
     if abs(k - 1) <= max(SPEED_TOLERANCE, SIGNIFICANCE * se):
         return verdict
     said = (
-        f"{what} ({typical:.4g} m/s) contradicts the delay of {tau:.4g} s from "
-        f"{pair[1]!r} to {pair[0]!r}, which over the FRF's wheelbase of {wheelbase_m:g} m says "
-        f"{v_data:.4g} m/s; {_what(k)}"
+        f"{what} ({typical:.4g} m/s) contradicts the delay of {tau:.4g} s "
+        f"{_shown_by(delays[0])}, which over the FRF's wheelbase of {wheelbase_m:g} m says "
+        f"{v_data:.4g} m/s; {_what(k, delays[0].kind)}"
     )
+    if fit is not None and fit < FIT_SCORE:  # the delay read is the FRF's as much as the speed's
+        figures["frf_contradicted"] = True
+        warning = (
+            f"{what} ({typical:.4g} m/s) is {100 * (k - 1):+.0f} % off the speed the body's "
+            f"bounce and pitch say ({v_data:.4g} m/s) through the FRF, but the FRF explains "
+            f"them only partly (score {fit:.2f} of 1, where its own car's scores over "
+            f"{FIT_SCORE:g}): another car's FRF, or a calibration gone wrong; the speed is "
+            "used as given, unchecked"
+        )
+        return SpeedVerdict(v, k, se, int(count), (warning,), figures)
     k_plain = _plain_ratio(delays)
     if (
         k_plain is not None
