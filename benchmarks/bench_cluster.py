@@ -391,7 +391,14 @@ def run(drives: int = DRIVES) -> list[dict]:
         got: dict[str, list] = {}
         for p in serial.passes:
             got.setdefault(p.name.split("#")[0], []).append((p.road, p.direction))
-        wrong = sum(got.get(name, []) != lanes for name, lanes in expected.items())
+        misplaced = {
+            name: got.get(name, [])
+            for name, lanes in expected.items()
+            if got.get(name, []) != lanes
+        }
+        for name, lanes in misplaced.items():
+            print(f"{name}: drove {expected[name]}, placed on {lanes}", file=sys.stderr)
+        wrong = len(misplaced)
         skipped = sum(bool(d.skipped) for d in serial.drives)
 
     rows.append({"name": f"cores (os.cpu_count()); load average before {load_before[0]:.2f}, "
@@ -437,6 +444,20 @@ def run(drives: int = DRIVES) -> list[dict]:
                 "value": float(not runs[n]["differ"]),
                 "goal": f"all {len(reference)} files equal",
                 "passed": not runs[n]["differ"],
+            }
+        )
+    for n in WORKERS:
+        now = max(m["rss"] for m in runs[n]["after"].values())
+        warm = max(m["rss"] for m in runs[n]["before"].values())
+        rows.append(
+            {
+                "name": f"RSS of the largest worker after the survey, {n} worker(s) "
+                "(vs warmed up)",
+                "value": now / 2**20,
+                "unit": "MiB",
+                "baseline": warm / 2**20,
+                "ratio": now / warm,
+                "goal": "reported: what a worker keeps once its drives are done",
             }
         )
     for n in WORKERS:

@@ -214,3 +214,33 @@ def test_every_drive_given_is_an_input_of_the_survey_once(driven):
     inputs = survey_inputs(driven["result"], frf_map=driven["folder"] / "map.csv")
     drives = [v["name"] for k, v in inputs.items() if k.startswith("drive ")]
     assert drives == [str(p) for p in driven["drives"]]  # broken.csv too, out_and_back once
+
+
+def _split_straight(scale: float, error_m: float, span_m: float, seed: int = 0):
+    """A drive along a straight 2 km line whose distance is ``scale`` times its chainage, its
+    positions ``error_m`` off along the road in a random walk correlated over 20 s at 10 m/s."""
+    from roadfrf.survey.geometry import LocalPlane, ReferenceLine
+    from roadfrf.survey.split import split_drive
+
+    x = np.arange(0.0, 2001.0, 1.0)
+    line = ReferenceLine(LocalPlane(47.0, 15.0), x, np.zeros_like(x), x)
+    chainage = 300.0 + np.linspace(0.0, span_m, 2001)
+    rng = np.random.default_rng(seed)
+    walk = np.cumsum(rng.standard_normal(chainage.size)) / np.sqrt(200.0)  # 200 m: 20 s
+    walk = error_m * (walk - walk.mean()) / walk.std()
+    distance = scale * (chainage - chainage[0])
+    return split_drive(distance, chainage + walk, np.zeros_like(chainage), line, max_offset_m=20.0)
+
+
+def test_a_short_parts_length_is_judged_within_what_its_positions_tell():
+    """3 m of wandering GPS error over 250 m is 1.7 % of its length at each end: a 5.2 %
+    disagreement of speed and positions there is the positions', not the speed's, but 30 %
+    is refused, and so is 10 % on 1.5 km, where the positions tell 0.3 %."""
+    parts, _, refused = _split_straight(1.052, 3.0, 250.0)
+    assert len(parts) == 1 and not refused
+    parts, _, refused = _split_straight(1.3, 3.0, 250.0)
+    assert not parts and "disagree" in refused[0] and "positions' error" in refused[0]
+    parts, _, refused = _split_straight(1.10, 3.0, 1500.0)
+    assert not parts and "disagree by 9" in refused[0]
+    parts, _, refused = _split_straight(1.03, 3.0, 1500.0)
+    assert len(parts) == 1 and not refused

@@ -295,7 +295,7 @@ def run_survey(
         Passes, segments and repeatability.
     """
     from ..calibration.verdict import RefusedFRFWarning
-    from .engine import SCHEDULERS, connect, map_drives
+    from .engine import SCHEDULERS, connect
     from .network import read_roads
 
     if not (np.isfinite(segment_m) and segment_m >= 1.0):
@@ -329,23 +329,51 @@ def run_survey(
                 "window": window,
                 "progress": progress,
             }
-            results += map_drives(survey_drive, rest, reference, **run)
-            _stop_if_strict(results, strict)
-            adopted = adopt_references(reference, results)
-            if adopted:  # lanes whose first pass came late: the drives in them again, refined
-                sources = {reference.lane(*key).source for key in adopted}
-                again = [
-                    jobs[r.index]
-                    for r in results
-                    if r.name not in sources
-                    and any((p.road, p.direction) in adopted for p in r.passes)
-                ]
-                for r in map_drives(survey_drive, again, reference, **run):
-                    results[r.index] = r
+            results += _in_batches(jobs, rest, reference, run, strict)
     finally:
         if client is not None:
             client.close()
     return aggregate_passes(reference, results, segment_m, precision=precision)
+
+
+#: Drives in the first batch after the first drive. A batch that gives some lane
+#: its first pass is followed by one twice as large; after one that gives none,
+#: the rest run at once (the batches depend on the drives alone, not on the
+#: scheduler, so every scheduler gives the same survey).
+FIRST_BATCH = 8
+
+
+def _in_batches(jobs, rest, reference, run: dict, strict: bool) -> list:
+    """Every drive of ``rest`` on the lanes, each estimated once unless its lane came late.
+
+    A lane without a reference pass takes the first pass in it, in the
+    drives' order (:func:`~roadfrf.survey.passes.adopt_references`); the
+    other drives of its batch in that lane then run again, aligned by it.
+    Taking the lanes' first passes from small batches first leaves the
+    bulk of the drives to run once, with every lane's reference known.
+    """
+    from .engine import map_drives
+
+    results = []
+    size = FIRST_BATCH
+    while rest:
+        batch, rest = rest[:size], rest[size:]
+        done = map_drives(survey_drive, batch, reference, **run)
+        _stop_if_strict(done, strict)
+        adopted = adopt_references(reference, done)
+        if adopted:  # lanes whose first pass came in this batch: its drives in them again
+            sources = {reference.lane(*key).source for key in adopted}
+            again = [
+                jobs[r.index]
+                for r in done
+                if r.name not in sources
+                and any((p.road, p.direction) in adopted for p in r.passes)
+            ]
+            redone = {r.index: r for r in map_drives(survey_drive, again, reference, **run)}
+            done = [redone.get(r.index, r) for r in done]
+        results += done
+        size = 2 * size if adopted else len(rest)
+    return results
 
 
 def _stop_if_strict(results, strict: bool) -> None:

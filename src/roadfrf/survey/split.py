@@ -39,6 +39,7 @@ __all__ = [
     "MIN_PART_M",
     "DrivePart",
     "LeftOut",
+    "scale_tolerance",
     "split_drive",
 ]
 
@@ -48,8 +49,47 @@ DIRECTION_SMOOTHING_M = 10.0
 MIN_ALONG = 0.5
 #: Shortest part kept (m of the drive's distance).
 MIN_PART_M = 50.0
-#: Largest disagreement between a part's distance and its chainage by positions.
+#: Largest disagreement between a part's distance and its chainage by positions,
+#: beyond what the positions' own error allows (:func:`scale_tolerance`).
 MAX_SCALE_ERROR = 0.05
+#: Standard errors of the part's length by positions allowed on top of it.
+SCALE_SIGNIFICANCE = 3.0
+
+
+def scale_tolerance(position_rms_m: float, span_m: float) -> float:
+    """How far a part's distance and its chainage by positions may disagree (a fraction).
+
+    The chainage's error wanders slowly (a receiver's error is correlated
+    over tens of seconds), so a part's length by positions is off by about
+    the error at its two ends, ``sqrt(2) rms`` (m): on a short part that is
+    a large share of its length. The tolerance is
+
+    .. math::
+
+        \\epsilon = \\epsilon_0 + k \\frac{\\sqrt{2}\\, \\mathrm{rms}}{\\Delta d},
+
+    with ``epsilon_0`` :data:`MAX_SCALE_ERROR`, ``k``
+    :data:`SCALE_SIGNIFICANCE` and ``Delta d`` the part's distance (m).
+
+    Parameters
+    ----------
+    position_rms_m : float
+        RMS of the positions about the part's fitted chainage (m).
+    span_m : float
+        The part's distance (m), > 0.
+
+    Returns
+    -------
+    float
+        ``epsilon``; :data:`MAX_SCALE_ERROR` when the RMS is not finite.
+
+    Examples
+    --------
+    >>> round(scale_tolerance(3.0, 250.0), 3)
+    0.101
+    """
+    spread = position_rms_m if np.isfinite(position_rms_m) else 0.0
+    return MAX_SCALE_ERROR + SCALE_SIGNIFICANCE * np.sqrt(2.0) * spread / span_m
 
 
 @dataclass(frozen=True)
@@ -172,11 +212,13 @@ def split_drive(
         usable &= np.isfinite(c) & (np.abs(off) <= max_offset_m) & (c > 0.5) & (c < length - 0.5)
         a, b, rms, points = fit_by_position(d, c, usable)
         direction = "forward" if sign > 0 else "backward"
-        if points < 10 or not np.isfinite(b) or abs(abs(b) - 1) > MAX_SCALE_ERROR:
+        tolerance = scale_tolerance(rms, float(d[stop - 1] - d[start]))
+        if points < 10 or not np.isfinite(b) or abs(abs(b) - 1) > tolerance:
             refused.append(
                 f"its part at {d[start]:.0f}-{d[stop - 1]:.0f} m driving {direction}: its "
                 f"distance from the speed and along the road from its positions disagree by "
-                f"{100 * abs(abs(b) - 1):.1f} % (at most {100 * MAX_SCALE_ERROR:g} %)"
+                f"{100 * abs(abs(b) - 1):.1f} % (at most {100 * tolerance:.2g} % with its "
+                f"positions' error of {rms:.2g} m)"
                 if np.isfinite(b)
                 else f"its part at {d[start]:.0f}-{d[stop - 1]:.0f} m has too few positions"
             )
