@@ -25,6 +25,16 @@ them, for case A, the same with the exact FRF (no calibration error), the
 mean error of the estimate's own IRI and its spread (what the interval has
 to reach) and the interval's mean width.
 
+Varying speed: drives of 800 m whose speed changes linearly from one
+drawn speed to another (6-16 m/s, at least 30 % apart), and drives that
+slow to a crawl for 10 s on the way (a stop: two moving stretches, one of
+them at a varying speed), on classes A-C, case A, with the exact FRF and
+with the hump-calibrated ones (drive seed ``i`` served by calibration
+``i``, its parameter covariance in the interval): the same share covered,
+the intervals from :data:`VARYING_DRAWS` perturbation draws
+(:class:`roadfrf.estimation.posterior_spatial.SpatialPosterior`), and the
+CPU time of a draw against the estimate's own.
+
 IRI: the lengths of TP46's test table (5 to 30 m at 0.25 m) of a simulated
 road, and a 200 m irregularly spaced one, against an independent numerical
 integration of the golden car (``solve_ivp``, DOP853, rtol 1e-12) over the
@@ -98,6 +108,74 @@ def _coverage(frfs, sensors) -> dict:
         "spread": float(np.std(np.concatenate(errors))),
         "width": float(np.mean(np.concatenate(widths))),
     }
+
+
+#: Draws of a varying-speed interval, and the drives of its coverage per class.
+VARYING_DRAWS = 100
+VARYING_SEEDS = tuple(range(60, 64))
+
+
+def _crawling_drive(road_class: str, seed: int):
+    """800 m slowing to 0.3 m/s for 10 s half-way, then speeding up: a drive with a stop."""
+    from roadfrf.simulation.drives import simulate_road_drive
+
+    rng = np.random.default_rng(seed)
+    road = iso8608_road(road_class, road_length_m=900.0, seed=rng, psd_convention="paper")
+    x = np.arange(0.0, 900.0, 0.05)
+    z = road.evaluate(x) * np.clip(x / 20.0, 0.0, 1.0)  # eased in from level
+    v0, v1 = rng.uniform(8.0, 14.0, size=2)
+    knots_t = [0.0, 5.0, 35.0, 40.0, 50.0, 55.0, 90.0]
+    knots_v = [v0, v0, 0.5 * v0, 0.3, 0.3, 0.5 * v1, v1]
+    rec, _, _ = simulate_road_drive(
+        PAPER_CAR,
+        lambda s: np.interp(s, x, z - z[0], left=0.0),
+        lambda t: np.interp(t, knots_t, knots_v),
+        duration_s=90.0,
+        fs_hz=200.0,
+        seed=rng,
+    )
+    return rec, (x, z - z[0])
+
+
+def _coverage_varying(frfs, sensors) -> dict:
+    """Share of 100 m segments of varying-speed drives whose interval holds the true IRI.
+
+    ``frfs[i]`` serves the ``i``-th seed of every class.
+    """
+    from roadfrf.assessment.stretches import stretch_iri
+
+    covered, draw_s, estimate_s = {"varying": [], "with a stop": []}, [], []
+    for k, road_class in enumerate(CLASSES):
+        for i, seed in enumerate(s + 100 * k for s in VARYING_SEEDS):
+            frf = frfs[i]
+            rng = np.random.default_rng(seed)
+            v0 = float(rng.uniform(6.0, 16.0))
+            v1 = float(rng.choice([v0 / 1.3 - rng.uniform(0, 2), v0 * 1.3 + rng.uniform(0, 2)]))
+            v1 = float(np.clip(v1, 5.0, 20.0))
+            rec, truth, _, _ = drive(
+                road_class=road_class, length_m=800.0, speed_m_s=v0, end_speed_m_s=v1, seed=seed
+            )
+            truth_xz = (truth.distance_m, truth.elevation_m)
+            for kind, (r, (tx, tz)) in (("varying", (rec, truth_xz)),
+                                        ("with a stop", _crawling_drive(road_class, seed))):
+                t0 = time.process_time()
+                profile = estimate(r, frf, sensors=sensors)
+                t1 = time.process_time()
+                draws = profile.posterior.draw(VARYING_DRAWS, seed)
+                t2 = time.process_time()
+                estimate_s.append(t1 - t0)
+                draw_s.append((t2 - t1) / VARYING_DRAWS)
+                low, high = central_interval(iri_draws(profile.distance_m, draws), LEVEL)
+                # the true road where the estimate is, rated in the estimate's segments
+                d = profile.distance_m
+                true_z = np.where(np.isfinite(profile.elevation_m), np.interp(d, tx, tz), np.nan)
+                true_iri = stretch_iri(d, true_z, iso_classes=False).iri_m_km
+                ok = np.isfinite(true_iri)
+                covered[kind].append((low[ok] <= true_iri[ok]) & (true_iri[ok] <= high[ok]))
+    return {
+        kind: (float(np.mean(np.concatenate(h))), int(np.concatenate(h).size))
+        for kind, h in covered.items()
+    } | {"draw_s": float(np.median(draw_s)), "estimate_s": float(np.median(estimate_s))}
 
 
 def _reference_steps(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -236,6 +314,28 @@ def run() -> list[dict]:
             "name": f"  case A with the exact FRF, {c['segments']} segments",
             "value": c["coverage"],
             "baseline": c["bias"],
+        }
+    )
+    for label, frfs in (("exact FRF", [exact] * len(VARYING_SEEDS)), ("calibrated", fitted)):
+        v = _coverage_varying(frfs, SENSOR_CASES["A"])
+        for kind in ("varying", "with a stop"):
+            share, segments = v[kind]
+            rows.append(
+                {
+                    "name": f"90 % IRI interval coverage, speed {kind}, case A, {label}, "
+                    f"{segments} segments",
+                    "value": share,
+                    "goal": "0.85-0.95",
+                    "passed": 0.85 <= share <= 0.95,
+                }
+            )
+    rows.append(
+        {
+            "name": "  CPU of one varying-speed draw (vs the estimate)",
+            "value": v["draw_s"],
+            "unit": "s",
+            "baseline": v["estimate_s"],
+            "ratio": v["draw_s"] / v["estimate_s"],
         }
     )
     rows.extend(_iri_exactness())

@@ -7,10 +7,10 @@ resolved value to the estimator that fits the drive:
 
 - constant speed, offline: one inversion of the whole record by the kernel
   (:func:`roadfrf.estimation.blocks.invert_block`);
-- varying speed, offline, Wiener and one track: the road solved in
-  distance as one inverse problem (:func:`roadfrf.estimation.spatial.invert_spatial`);
-  with Tikhonov, TSVD or the two-track form: windows, each at its own
-  speed (:func:`roadfrf.estimation.windows.varying_speed`);
+- varying speed, offline, Wiener and one track: the road in distance as
+  one inverse problem (:func:`roadfrf.estimation.spatial.invert_spatial`), its
+  posterior drawn by perturbation; else windows at their own speeds
+  (:func:`roadfrf.estimation.windows.varying_speed`);
 - online, ``online_method="stream"``: the streaming finite-lag Wiener
   filter (:func:`roadfrf.estimation.online.stream_batch`);
 - online, ``online_method="paper"``: the paper's Eq. 28
@@ -41,6 +41,7 @@ from .kernel import EVALUATION_BAND_M, Form, ParameterChoice, Regularization
 from .online import stream_batch
 from .options import ONLINE_METHODS, EstimateOptions, OnlineMethod, resolve_options
 from .posterior import joined_posterior, posterior_from_inversion
+from .posterior_spatial import SpatialPosterior
 from .rates import check_rate, with_narrowing
 from .sensor_band import sensor_band
 from .sensor_noise import equalised_noise
@@ -189,7 +190,7 @@ def estimate_profile(
     )
     if not (online or spatial_path or block_path) and np.any(edge_taper(detrend(y), fs) < 1):
         warnings.append(TAPERED_WARNING)
-    posterior = None  # only the offline Wiener estimates have one
+    posterior = None  # only the Wiener estimates have one (not windows, Tikhonov, online)
     if is_full_car(frf):  # two wheel paths, jointly (roadfrf.estimation.wheel_paths)
         # Their joint posterior at constant speed (posterior_paths); None in windows.
         paths, diag, posterior = estimate_wheel_paths(
@@ -253,11 +254,11 @@ def estimate_profile(
     elif spatial_path:
         spatial = invert_spatial(
             y, fs, v, frf, names, band_m=band_m, measured=measured, noise_floor_m_s2=floor,
-            noise_std_m_s2=noise, start_s=t[0],
-        )  # fmt: skip
+            noise_std_m_s2=noise, start_s=t[0])  # fmt: skip
         measured = None  # used
         elevation = spatial.elevation_m
         resolved = spatial.band_m
+        posterior = SpatialPosterior(elevation, spatial.solver, resolved)  # by perturbation
         diag = Diagnostics(
             method="spatial",
             noise_std_m_s2=dict(zip(names, spatial.noise_std_m_s2, strict=True)),
@@ -564,13 +565,8 @@ def estimate(
             )
             return with_checks(profile, checked)
     if speed_m_s is None and np.any(slow):
-        return _by_stretches(
-            recording,
-            frf,
-            names,
-            speed_check=None,  # checked above, on the whole drive
-            options=options,
-        )
+        # speed_check=None: checked above, on the whole drive
+        return _by_stretches(recording, frf, names, speed_check=None, options=options)
     t = recording.time_s
     longest_s = EVALUATION_BAND_M[0] / slowest_m_s
     if t[-1] - t[0] < max(10.0, 20 * longest_s):

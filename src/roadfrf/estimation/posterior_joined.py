@@ -4,7 +4,10 @@ Each stretch was estimated on its own, so its errors are drawn on their
 own, with one calibration error per draw shared by all stretches (one FRF
 made them all); outside the stretches there is no estimate and the draws
 are NaN, as the profile is. The stretches' posteriors are of one track or
-of ``p`` (:class:`roadfrf.estimation.posterior.Posterior`), the same for all.
+of ``p`` (:class:`roadfrf.estimation.posterior.Posterior`), the same for all;
+a stretch at varying speed has one track's drawn by perturbation
+(:class:`roadfrf.estimation.posterior_spatial.SpatialPosterior`), its
+random numbers a run of their own in the same generator.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ from .posterior_draws import (
     positioned_streams,
     stream_sizes,
 )
+from .posterior_spatial import SpatialPosterior
 
 __all__ = ["JoinedPosterior", "joined_posterior"]
 
@@ -133,14 +137,14 @@ class JoinedPosterior:
         count = _count(n_draws)
         rng = np.random.default_rng(seed)
         z = self._calibration_draws(count, rng)
-        sizes = [stream_sizes(q, count, z is not None) for _, _, q in self.pieces]
+        sizes = [_stream_sizes(q, count, z is not None) for _, _, q in self.pieces]
         streams = positioned_streams(rng, [size for piece in sizes for size in piece])
         drawers, used = [], 0
         for (_, _, q), piece in zip(self.pieces, sizes, strict=True):
-            drawers.append(block_drawer(q, streams[used : used + len(piece)]))
+            drawers.append(_block_drawer(q, streams[used : used + len(piece)]))
             used += len(piece)
         if rows is None:
-            grid = sum(_draw_grid(b - a, q.spacing_m)[0] for a, b, q in self.pieces)
+            grid = sum(_grid_size(b - a, q) for a, b, q in self.pieces)
             rows = DRAW_BLOCK_ELEMENTS // max(self.n_tracks * grid, 1)
         step = max(1, int(rows))
         for first in range(0, count, step):
@@ -168,6 +172,27 @@ class JoinedPosterior:
         """
         draws = self.draw(n_draws, seed)
         return draws.reshape(draws.shape[0], self.n_tracks, -1)
+
+
+def _stream_sizes(posterior, count: int, calibration_z_given: bool) -> list[int]:
+    """The runs of standard normals a stretch's draws take."""
+    if isinstance(posterior, SpatialPosterior):
+        return posterior.stream_sizes(count, calibration_z_given)
+    return stream_sizes(posterior, count, calibration_z_given)
+
+
+def _block_drawer(posterior, streams):
+    """A stretch's block drawer on its runs' streams."""
+    if isinstance(posterior, SpatialPosterior):
+        return posterior.block_drawer(streams)
+    return block_drawer(posterior, streams)
+
+
+def _grid_size(n: int, posterior) -> int:
+    """Values a stretch's draw takes on its own grid."""
+    if isinstance(posterior, SpatialPosterior):
+        return n
+    return _draw_grid(n, posterior.spacing_m)[0]
 
 
 def joined_posterior(n_samples: int, stretches, profiles) -> JoinedPosterior | None:

@@ -55,7 +55,7 @@ windows are taken where every sample was measured when the drive allows.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.fft
@@ -69,6 +69,7 @@ from .blocks import USABLE_NYQUIST_FRACTION, block_noise, block_road_spectrum, n
 from .ends import detrend
 from .kernel import BAND_EDGE_TOLERANCE, EVALUATION_BAND_M
 from .local_noise import local_noise, noise_changes
+from .posterior_spatial import PerturbationSolver
 
 __all__ = [
     "PRE_S",
@@ -164,6 +165,9 @@ class SpatialInversion:
     band_m : (float, float) or None
         The band of waves the profile holds, its short end narrowed to what
         the rate resolves at the top speed.
+    solver : PerturbationSolver or None
+        The operator it was solved with, to draw its posterior
+        (:class:`roadfrf.estimation.posterior_spatial.SpatialPosterior`).
     """
 
     elevation_m: np.ndarray
@@ -174,6 +178,7 @@ class SpatialInversion:
     iterations: int
     grid_step_m: float
     band_m: tuple[float, float] | None
+    solver: PerturbationSolver | None = field(default=None, repr=False)
 
 
 def _travel_m(v: np.ndarray, fs_hz: float) -> np.ndarray:
@@ -328,6 +333,26 @@ def drive_noise(
     return np.minimum(whole, np.median(np.stack(found), axis=0))
 
 
+def _mix(h: np.ndarray, X: np.ndarray, spec: str) -> np.ndarray:
+    """``einsum(spec, h, X)`` for one vector ``X``; for rows ``(k, ...)`` the same sum each.
+
+    The rows' sum over the small axis (contacts or channels) is taken term
+    by term in a fixed order, so that a row's numbers do not depend on how
+    many rows are stacked with it (the perturbation draws are solved
+    together, each as its own run would be).
+    """
+    if X.ndim == 2:
+        return np.einsum(spec, h, X)
+    if spec == "cjf,jf->cf":  # (k, 2, nf) -> (k, q, nf), over the contacts
+        terms = [h[:, j] * X[:, None, j, :] for j in range(h.shape[1])]
+    else:  # "cjf,cf->jf": (k, q, nf) -> (k, 2, nf), over the channels
+        terms = [h[c] * X[:, c, None, :] for c in range(h.shape[0])]
+    total = terms[0]
+    for term in terms[1:]:
+        total = total + term
+    return total
+
+
 def _interpolation(positions_m: np.ndarray, origin_m: float, step_m: float, size: int):
     """Sparse linear interpolation from the grid ``origin + k step`` to ``positions``."""
     u = (positions_m - origin_m) / step_m
@@ -476,21 +501,28 @@ def invert_spatial(
     h = np.zeros((q, 2, f.size), dtype=complex)
     h[..., usable] = frf.response(f[usable], sensors)  # M H
 
+    def _rows(matrix, a):  # a sparse map applied to each row of a (..., n_x) array
+        if a.ndim == 1:
+            return matrix @ a
+        flat = a.reshape(-1, a.shape[-1])
+        return (matrix @ flat.T).T.reshape(*a.shape[:-1], matrix.shape[0])
+
     def _c_half(w):
-        return scipy.fft.irfft(c_sqrt * scipy.fft.rfft(w), n=n_x)
+        return scipy.fft.irfft(c_sqrt * scipy.fft.rfft(w, axis=-1), n=n_x, axis=-1)
 
-    def _forward(w):  # Phi w: (n_x,) -> (q, n)
+    def _forward(w):  # Phi w: (..., n_x) -> (..., q, n)
         r = _c_half(w)
-        U = scipy.fft.rfft(np.stack([m @ r for m in interp]), n=n_t, axis=-1)  # (2, nf)
-        out = scipy.fft.irfft(np.einsum("cjf,jf->cf", h, U), n=n_t, axis=-1)
-        return out[:, n_pre : n_pre + n] * weight
+        U = scipy.fft.rfft(np.stack([_rows(m, r) for m in interp], axis=-2), n=n_t, axis=-1)
+        out = scipy.fft.irfft(_mix(h, U, "cjf,jf->cf"), n=n_t, axis=-1)
+        return out[..., n_pre : n_pre + n] * weight
 
-    def _adjoint(z):  # Phi^T z: (q, n) -> (n_x,)
-        padded = np.zeros((q, n_t))
-        padded[:, n_pre : n_pre + n] = z * weight
+    def _adjoint(z):  # Phi^T z: (..., q, n) -> (..., n_x)
+        padded = np.zeros((*z.shape[:-1], n_t))
+        padded[..., n_pre : n_pre + n] = z * weight
         Z = scipy.fft.rfft(padded, axis=-1)
-        u = scipy.fft.irfft(np.einsum("cjf,cf->jf", np.conj(h), Z), n=n_t, axis=-1)
-        return _c_half(interp_t[0] @ u[0, : n_pre + n] + interp_t[1] @ u[1, : n_pre + n])
+        u = scipy.fft.irfft(_mix(np.conj(h), Z, "cjf,cf->jf"), n=n_t, axis=-1)
+        rear, front = (_rows(interp_t[j], u[..., j, : n_pre + n]) for j in range(2))
+        return _c_half(rear + front)
 
     count = [0]
 
@@ -510,9 +542,10 @@ def invert_spatial(
     recorded = contacts[:, n_pre:]
     seen_road = (grid_x >= float(recorded.min())) & (grid_x <= float(recorded.max()))
 
-    def _precondition(w):
+    def _precondition(w):  # (..., n_x)
         inside = np.where(seen_road, w, 0.0)
-        return np.where(seen_road, scipy.fft.irfft(inverse * scipy.fft.rfft(inside), n=n_x), w)
+        smooth = scipy.fft.irfft(inverse * scipy.fft.rfft(inside, axis=-1), n=n_x, axis=-1)
+        return np.where(seen_road, smooth, w)
 
     preconditioner = scipy.sparse.linalg.LinearOperator(
         (n_x, n_x), matvec=_precondition, dtype=float
@@ -522,12 +555,43 @@ def invert_spatial(
         w, _ = scipy.sparse.linalg.cg(
             operator, rhs, rtol=CG_RTOL, maxiter=CG_MAXITER, M=preconditioner
         )
-    R = c_sqrt * scipy.fft.rfft(w)
     resolved = narrowed_band_m(band_m, float(np.max(np.abs(v))), top_hz)
+    outside = None
     if band_m is not None:
         slack = 1.0 + BAND_EDGE_TOLERANCE
-        R[(wavenumber * slack < 1.0 / band_m[1]) | (wavenumber > slack / band_m[0])] = 0.0
-    road = scipy.fft.irfft(R, n=n_x)
-    elevation = interp[0][n_pre:] @ road
+        outside = (wavenumber * slack < 1.0 / band_m[1]) | (wavenumber > slack / band_m[0])
+
+    rear_samples = interp[0][n_pre:]
+
+    def _at_samples(whitened):  # C^{1/2} w in the band at the rear contact's samples, (..., n)
+        R = c_sqrt * scipy.fft.rfft(whitened, axis=-1)
+        if outside is not None:
+            R[..., outside] = 0.0
+        return _rows(rear_samples, scipy.fft.irfft(R, n=n_x, axis=-1))
+
+    def _frf_change():  # -Phi^T dPhi_k w along each direction of the FRF's error, (m, n_x)
+        cov = getattr(frf, "covariance", None)
+        dH = None if cov is None else cov.sensitivity(f[usable], sensors, L)  # (m, q, 2, nu)
+        if dH is None or dH.shape[0] == 0:
+            return None
+        dh = np.zeros((dH.shape[0], q, 2, f.size), dtype=complex)
+        dh[..., usable] = dH
+        U = scipy.fft.rfft(np.stack([m @ _c_half(w) for m in interp]), n=n_t, axis=-1)
+        dy = scipy.fft.irfft(np.einsum("mcjf,jf->mcf", dh, U), n=n_t, axis=-1)
+        return -_adjoint(dy[..., n_pre : n_pre + n] * weight)
+
+    elevation = _at_samples(w)
+    iterations = count[0]
     noise_range = np.column_stack([np.min(sigma_t, axis=1), np.max(sigma_t, axis=1)])
-    return SpatialInversion(elevation, noise, prior, changes, noise_range, count[0], step, resolved)
+    solver = PerturbationSolver(
+        lambda w: w + _adjoint(_forward(w)),
+        _precondition,
+        _adjoint,
+        (q, n),
+        n_x,
+        _at_samples,
+        _frf_change,
+    )
+    return SpatialInversion(
+        elevation, noise, prior, changes, noise_range, iterations, step, resolved, solver
+    )
