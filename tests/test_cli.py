@@ -166,6 +166,17 @@ def test_iri_report_matches_the_iri_of_the_truth(run):
     assert np.all((truth["iri"] > 1.0) & (truth["iri"] < 6.0))  # a class A road, in m/km
 
 
+def test_an_online_report_says_it_has_no_interval(run, capsys, tmp_path):
+    capsys.readouterr()
+    common = [str(run.root / "drive.csv"), "--frf", str(run.root / "car.frf"),
+              "--out", str(tmp_path / "p.csv"), "--report", str(tmp_path / "r.csv")]  # fmt: skip
+    assert main(["estimate", *common, "--online"]) == 0
+    err = capsys.readouterr().err
+    assert "r.csv: no IRI interval in the report: the online estimate" in err
+    assert "iri_low" not in (tmp_path / "r.csv").read_text().splitlines()[0]
+    assert "iri_low" in (run.root / "report.csv").read_text().splitlines()[0]
+
+
 def test_help_lists_the_commands(capsys):
     assert main(["--help"]) == 0
     out = capsys.readouterr().out

@@ -23,6 +23,7 @@ import roadfrf  # noqa: E402
 from drives import road_drive  # noqa: E402
 from roadfrf.assessment.intervals import with_iri_interval  # noqa: E402
 from roadfrf.assessment.iri_paths import iri_wheel_paths  # noqa: E402
+from roadfrf.assessment.report import interval_absence  # noqa: E402
 from roadfrf.assessment.roughness import iri as one_path_iri  # noqa: E402
 from roadfrf.assessment.stretches import stretch_iri  # noqa: E402
 from roadfrf.model.roads import iso8608_road  # noqa: E402
@@ -70,6 +71,21 @@ def test_report_of_an_estimate_is_its_iri_with_the_posteriors_interval(drive):
     plain = roadfrf.iri(profile, segment_m=SEGMENT_M)
     assert_array_equal(plain.iri_m_km, base.iri_m_km)
     assert plain.iri_low_m_km is None
+
+
+def test_a_report_without_interval_says_why(drive):
+    rec, profile = drive
+    assert interval_absence(profile) is None  # the Wiener estimate has its posterior
+    car = roadfrf.HalfCar.paper()
+    frf = roadfrf.model_frf(car.matrices(), car.wheelbase_m)
+    online = roadfrf.estimate(rec, frf, online=True)
+    assert online.posterior is None
+    assert roadfrf.report(online, segment_m=SEGMENT_M).iri_low_m_km is None
+    assert "online estimate" in interval_absence(online)
+    tikhonov = roadfrf.estimate(rec, frf, regularization="tikhonov")
+    assert "tikhonov estimate" in interval_absence(tikhonov)
+    bare = Profile(profile.time_s, profile.distance_m, profile.elevation_m)
+    assert "no posterior" in interval_absence(bare)
 
 
 def test_write_iri_writes_the_reports_positions(drive, tmp_path):

@@ -26,7 +26,7 @@ from .intervals import with_iri_interval
 from .iri_paths import iri_wheel_paths
 from .stretches import stretch_iri
 
-__all__ = ["iri", "report", "segment_positions"]
+__all__ = ["iri", "interval_absence", "report", "segment_positions"]
 
 LastSegment = Literal["merge", "keep", "drop"]
 
@@ -62,6 +62,44 @@ def segment_positions(distance_m, lat_deg, lon_deg, start_m, end_m) -> dict[str,
         out[f"{key}_lat"] = np.interp(np.asarray(x, dtype=float), d, lat)
         out[f"{key}_lon"] = np.interp(np.asarray(x, dtype=float), d, lon)
     return out
+
+
+def interval_absence(profile: Profile) -> str | None:
+    """Why a profile's report holds no interval, in one sentence; ``None`` when it can hold one.
+
+    Only the Wiener estimates have a posterior: one inversion of the record
+    (constant speed), the spatial solve at varying speed and the drives
+    with stops joined from them. The streaming filter, the windows at
+    varying speed (a full car's), Tikhonov and TSVD estimates have none.
+
+    Parameters
+    ----------
+    profile : Profile
+        From :func:`roadfrf.estimate`.
+
+    Returns
+    -------
+    str or None
+        The sentence, or ``None`` when the profile has a posterior of its tracks.
+    """
+    post = profile.posterior
+    if post is not None and post.n_tracks == profile.tracks_m.shape[0]:
+        return None
+    diag = profile.diagnostics
+    method = diag.method if diag is not None else None
+    if method == "stream":
+        why = "the online estimate is a causal filter and draws no posterior"
+        fix = "estimate without --online for intervals"
+    elif diag is not None and diag.regularization != "wiener":
+        why = f"a {diag.regularization} estimate has a chosen parameter, not a prior of the road"
+        fix = "the Wiener estimate (the default) gives intervals"
+    elif method == "windows":
+        why = "windows inverted at their own speeds carry no joint posterior"
+        fix = "a constant-speed or one-track estimate gives intervals"
+    else:
+        why = "the profile carries no posterior"
+        fix = "an estimate by roadfrf.estimate gives one"
+    return f"no IRI interval in the report: {why} ({fix})."
 
 
 def _held_band(profile: Profile) -> tuple[float, float]:

@@ -127,6 +127,7 @@ def run_estimate(args) -> int:
         print(f"{PROG}: warning: {args.drive}: {warning}", file=sys.stderr)
     table = None
     if report is not None:  # computed before anything is written, so a failure leaves nothing
+        from ..assessment.report import interval_absence
         from ..assessment.report import report as iri_report
 
         stage("the IRI report")
@@ -140,6 +141,9 @@ def run_estimate(args) -> int:
             )
         except InputError as exc:
             raise InputError(f"--report {args.report}: {lower_first(str(exc))}") from None
+        absent = interval_absence(profile)
+        if absent is not None:
+            print(f"{PROG}: warning: {args.report}: {absent}", file=sys.stderr)
     stage("writing")
     _write_estimate(args, out, report, profile, table)
     return 0
