@@ -89,7 +89,13 @@ def test_a_varying_speed_estimate_has_a_posterior_drawn_by_its_solver(varying):
 
 
 def test_the_report_of_a_varying_speed_drive_has_intervals(varying):
+    from roadfrf.assessment.report import interval_absence
+
     _, _, profile = varying
+    # each draw a solve: drawn when asked for, and the report says so when not
+    assert roadfrf.report(profile).iri_low_m_km is None
+    assert "--draws N" in interval_absence(profile)
+    assert interval_absence(profile, 20) is None
     report = roadfrf.report(profile, n_draws=20, seed=0)
     assert report.iri_low_m_km is not None
     ok = np.isfinite(report.iri_m_km)

@@ -64,26 +64,37 @@ def segment_positions(distance_m, lat_deg, lon_deg, start_m, end_m) -> dict[str,
     return out
 
 
-def interval_absence(profile: Profile) -> str | None:
-    """Why a profile's report holds no interval, in one sentence; ``None`` when it can hold one.
+def interval_absence(profile: Profile, n_draws: int | None = None) -> str | None:
+    """Why a profile's report holds no interval, in one sentence; ``None`` when it holds one.
 
     Only the Wiener estimates have a posterior: one inversion of the record
     (constant speed), the spatial solve at varying speed and the drives
     with stops joined from them. The streaming filter, the windows at
     varying speed (a full car's), Tikhonov and TSVD estimates have none.
+    A varying-speed posterior is drawn only when a number of draws is
+    given (each draw is a solve: :func:`report`).
 
     Parameters
     ----------
     profile : Profile
         From :func:`roadfrf.estimate`.
+    n_draws : int or None
+        The draws asked of :func:`report`; ``None`` for its default.
 
     Returns
     -------
     str or None
-        The sentence, or ``None`` when the profile has a posterior of its tracks.
+        The sentence, or ``None`` when the report holds intervals.
     """
     post = profile.posterior
     if post is not None and post.n_tracks == profile.tracks_m.shape[0]:
+        if n_draws is None and post.solves_per_draw:
+            return (
+                "no IRI interval in the report: at a varying speed each drawn profile is a "
+                "solve of the estimate's own system, about half an estimate's time (ask for "
+                f"them with --draws N or n_draws=N; {DEFAULT_DRAWS} give the 90 % interval "
+                "its usual precision)."
+            )
         return None
     diag = profile.diagnostics
     method = diag.method if diag is not None else None
@@ -121,7 +132,7 @@ def report(
     segment_m: float = 100.0,
     last_segment: LastSegment = "merge",
     intervals: bool = True,
-    n_draws: int = DEFAULT_DRAWS,
+    n_draws: int | None = None,
     level: float = DEFAULT_LEVEL,
     seed=0,
     iso_classes: bool = True,
@@ -137,7 +148,9 @@ def report(
     2`` per segment (:func:`~roadfrf.assessment.iri_paths.iri_wheel_paths`).
     With the estimate's posterior and ``intervals``, each segment's central
     interval from ``n_draws`` drawn profiles (quantiles ``(1 -+ level) /
-    2``); with positions in the profile, each segment's end positions.
+    2``); with positions in the profile, each segment's end positions. A
+    varying-speed posterior, whose every draw is a solve, is drawn only
+    when ``n_draws`` is given (:func:`interval_absence` says so).
 
     Parameters
     ----------
@@ -149,9 +162,11 @@ def report(
         The rule for a stretch's last partial segment, as in :func:`roadfrf.iri`.
     intervals : bool
         Give each segment its interval when the profile has a posterior.
-    n_draws : int
+    n_draws : int or None
         Profiles drawn for the intervals, 1 to
-        :data:`roadfrf.estimation.posterior.MAX_DRAWS`.
+        :data:`roadfrf.estimation.posterior.MAX_DRAWS`; ``None``:
+        :data:`~roadfrf.estimation.posterior.DEFAULT_DRAWS` where a draw is
+        a filtered noise (constant speed), none where it is a solve.
     level : float
         Probability of the intervals, in (0, 1).
     seed : int or numpy.random.Generator
@@ -189,6 +204,9 @@ def report(
             "(roadfrf.estimate returns one).",
             parameter="profile",
         )
+    if intervals and profile.posterior is not None and n_draws is None:
+        intervals = not profile.posterior.solves_per_draw  # interval_absence says why
+    n_draws = DEFAULT_DRAWS if n_draws is None else n_draws
     if intervals and profile.posterior is not None:
         check_draws(n_draws)  # before any work, for one path or two
         if not smooth_250mm:

@@ -141,7 +141,7 @@ def run_estimate(args) -> int:
             )
         except InputError as exc:
             raise InputError(f"--report {args.report}: {lower_first(str(exc))}") from None
-        absent = interval_absence(profile)
+        absent = interval_absence(profile, args.draws)
         if absent is not None:
             print(f"{PROG}: warning: {args.report}: {absent}", file=sys.stderr)
     stage("writing")

@@ -394,15 +394,15 @@ def _add_analysis_commands(sub) -> None:
         type=probability,
         default=0.9,
         help="probability of the report's iri_low-iri_high interval, from profiles drawn from "
-        "the estimate's posterior (default 0.9; offline Wiener estimates of one track at "
-        "constant speed, none otherwise)",
+        "the estimate's posterior (default 0.9; offline Wiener estimates, at a varying speed "
+        "when --draws is given)",
     )
     est.add_argument(
         "--draws",
         type=draws_count,
-        default=200,
-        help="profiles drawn for the interval (default 200, seeded: the same command, the same "
-        "bytes)",
+        default=None,
+        help="profiles drawn for the interval (default 200 at constant speed, none at a varying "
+        "speed, where each is a solve; seeded: the same command, the same bytes)",
     )
     est.add_argument(
         "--format",

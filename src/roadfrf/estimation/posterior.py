@@ -217,6 +217,9 @@ class Posterior(WheelPathsViews):
     band_m: tuple[float, float] | None = None
     calibration_modes_m: np.ndarray | Callable[[], np.ndarray | None] | None = _ModesOnFirstUse()
 
+    #: A draw is a filtered white noise, not a solve: a report draws by default.
+    solves_per_draw = False
+
     def __post_init__(self) -> None:
         mean = np.array(self.mean_m, dtype=float)
         psd = np.array(self.error_psd_m2_cyc_m, dtype=float if mean.ndim == 1 else complex)

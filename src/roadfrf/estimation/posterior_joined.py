@@ -49,6 +49,11 @@ class JoinedPosterior:
     pieces: tuple
 
     @property
+    def solves_per_draw(self) -> bool:
+        """Whether a stretch's draws are solves (a varying-speed stretch's)."""
+        return any(q.solves_per_draw for _, _, q in self.pieces)
+
+    @property
     def n_tracks(self) -> int:
         """Number of tracks ``p`` of the stretches' posteriors."""
         return self.pieces[0][2].n_tracks if self.pieces else 1

@@ -233,6 +233,10 @@ class SpatialPosterior:
     solver: PerturbationSolver = field(repr=False)
     band_m: tuple[float, float] | None = None
 
+    #: Each draw is a solve of the estimate's own system (about half an
+    #: estimate's time): a report draws only when asked to.
+    solves_per_draw = True
+
     @property
     def n_tracks(self) -> int:
         """Number of tracks: 1."""
