@@ -441,6 +441,43 @@ def test_every_engine_returns_the_results_in_the_jobs_order():
         map_drives(operator.add, jobs, 10, scheduler="local", window=0)
 
 
+def test_a_cluster_that_loses_the_common_data_is_sent_it_again_and_each_call_its_own(monkeypatch):
+    """A drive whose scattered ``common`` was lost (its workers died) runs again with
+    ``common`` sent anew; two calls with the same ``common`` scatter it under two keys,
+    so the first's release does not take it from the second (a 500-drive survey on 4
+    workers had stopped with "lost dependencies")."""
+    import operator
+
+    from distributed import Client
+
+    from roadfrf.survey.engine import MAX_RESCATTERS, map_drives
+
+    with Client(processes=False, n_workers=1, threads_per_worker=1, dashboard_address=None) as c:
+        scatter, sent = c.scatter, []
+
+        def losing(data, **kw):
+            future = scatter(data, **kw)
+            sent.append(future)
+            if len(sent) == 1:
+                c.cancel(future)  # as when the workers holding it are lost
+            return future
+
+        monkeypatch.setattr(c, "scatter", losing)
+        assert map_drives(operator.add, [1, 2, 3], 10, scheduler=c) == [11, 12, 13]
+        assert len(sent) == 2
+        assert map_drives(operator.add, [4], 10, scheduler=c) == [14]
+        assert len({f.key for f in sent}) == 3  # the same data, a key per scatter
+
+        def always_losing(data, **kw):
+            future = scatter(data, **kw)
+            c.cancel(future)
+            return future
+
+        monkeypatch.setattr(c, "scatter", always_losing)
+        with pytest.raises(InputError, match=f"lost the survey's common data {MAX_RESCATTERS + 1}"):
+            map_drives(operator.add, [1], 10, scheduler=c)
+
+
 def _blas_threads(job, common) -> int:
     """The most threads a BLAS library may use while a drive's work runs."""
     import threadpoolctl

@@ -195,17 +195,31 @@ def connect(address: str, *, timeout_s: float = SCHEDULER_TIMEOUT_S):
     return client
 
 
+#: Times ``common`` is sent to the workers again after they lost it, in one call.
+MAX_RESCATTERS = 3
+
+
 def _cluster(work, jobs, common, client, *, window: int | None, bar) -> list:
+    """``work(job, common)`` on a cluster, ``window`` in flight (module docstring).
+
+    ``common`` is scattered under a key of its own (``hash=False``): a key
+    taken from its contents would be shared with an earlier call's scatter
+    of the same data, whose release then takes it from under this call's
+    drives. A drive whose ``common`` was lost with the workers that held it
+    is sent again with ``common`` scattered anew, at most
+    :data:`MAX_RESCATTERS` times.
+    """
     distributed = _optional("distributed")
     workers = sum(client.nthreads().values()) or 1
     size = window or 2 * workers
-    shared = client.scatter(common, broadcast=True)
+    shared = [client.scatter(common, broadcast=True, hash=False)]
     pending = list(enumerate(jobs))
     results: dict[int, object] = {}
     order = {}
+    rescattered = 0
 
     def _submit(k, job):
-        future = client.submit(_one_blas_thread, work, job, shared, pure=False)
+        future = client.submit(_one_blas_thread, work, job, shared[0], pure=False)
         order[future.key] = k
         return future
 
@@ -213,11 +227,25 @@ def _cluster(work, jobs, common, client, *, window: int | None, bar) -> list:
         [_submit(*pending.pop(0)) for _ in range(min(size, len(pending)))], loop=client.loop
     )
     for future in running:  # one more drive as each finishes
-        results[order.pop(future.key)] = future.result()
+        k = order.pop(future.key)
+        try:
+            results[k] = future.result()
+        except distributed.client.FutureCancelledError:
+            if rescattered == MAX_RESCATTERS:
+                raise InputError(
+                    f"the cluster lost the survey's common data {MAX_RESCATTERS + 1} times "
+                    "(its workers died or left); see the workers' logs."
+                ) from None
+            rescattered += 1
+            if shared[0].status != "finished":
+                shared[0] = client.scatter(common, broadcast=True, hash=False)
+            running.add(_submit(k, jobs[k]))
+            continue
         future.release()
         bar.update(1)
         if pending:
             running.add(_submit(*pending.pop(0)))
+    shared[0].release()
     return [results[k] for k in range(len(jobs))]
 
 
