@@ -455,13 +455,60 @@ class Posterior(WheelPathsViews):
         """
         count = _count(n_draws)
         rng = np.random.default_rng(seed)
-        streams = positioned_streams(rng, stream_sizes(self, count, calibration_z is not None))
-        draw = block_drawer(self, streams)
+        streams = positioned_streams(rng, self.stream_sizes(count, calibration_z is not None))
+        draw = self.block_drawer(streams)
         step = block_rows(self) if rows is None else max(1, int(rows))
         for first in range(0, count, step):
             b = min(step, count - first)
             z = None if calibration_z is None else calibration_z[first : first + b]
             yield draw(b, z)
+
+    def stream_sizes(self, n_draws: int, calibration_z_given: bool) -> list[int]:
+        """The runs of standard normals ``n_draws`` draws take, in the order they are drawn.
+
+        Parameters
+        ----------
+        n_draws : int
+            Number of draws.
+        calibration_z_given : bool
+            Whether the calibration's coefficients are given.
+
+        Returns
+        -------
+        list of int
+            The runs' sizes, in the order they are drawn.
+        """
+        return stream_sizes(self, n_draws, calibration_z_given)
+
+    def block_drawer(self, streams) -> Callable:
+        """Blocks of consecutive draws on the runs' streams (``posterior_draws.block_drawer``).
+
+        Parameters
+        ----------
+        streams : list of numpy.random.Generator
+            At the start of the runs of :meth:`stream_sizes`.
+
+        Returns
+        -------
+        callable
+            ``draw(rows, calibration_z=None)``: the next ``rows`` draws.
+        """
+        return block_drawer(self, streams)
+
+    def draw_grid_size(self, n: int) -> int:
+        """Values one draw of ``n`` samples takes on its transform's grid.
+
+        Parameters
+        ----------
+        n : int
+            Samples drawn.
+
+        Returns
+        -------
+        int
+            The grid's size.
+        """
+        return _draw_grid(n, self.spacing_m)[0]
 
 
 def posterior_from_inversion(

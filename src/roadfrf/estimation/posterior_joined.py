@@ -20,12 +20,8 @@ from .posterior_draws import (
     DEFAULT_DRAWS,
     DRAW_BLOCK_ELEMENTS,
     _count,
-    _draw_grid,
-    block_drawer,
     positioned_streams,
-    stream_sizes,
 )
-from .posterior_spatial import SpatialPosterior
 
 __all__ = ["JoinedPosterior", "joined_posterior"]
 
@@ -142,14 +138,14 @@ class JoinedPosterior:
         count = _count(n_draws)
         rng = np.random.default_rng(seed)
         z = self._calibration_draws(count, rng)
-        sizes = [_stream_sizes(q, count, z is not None) for _, _, q in self.pieces]
+        sizes = [q.stream_sizes(count, z is not None) for _, _, q in self.pieces]
         streams = positioned_streams(rng, [size for piece in sizes for size in piece])
         drawers, used = [], 0
         for (_, _, q), piece in zip(self.pieces, sizes, strict=True):
-            drawers.append(_block_drawer(q, streams[used : used + len(piece)]))
+            drawers.append(q.block_drawer(streams[used : used + len(piece)]))
             used += len(piece)
         if rows is None:
-            grid = sum(_grid_size(b - a, q) for a, b, q in self.pieces)
+            grid = sum(q.draw_grid_size(b - a) for a, b, q in self.pieces)
             rows = DRAW_BLOCK_ELEMENTS // max(self.n_tracks * grid, 1)
         step = max(1, int(rows))
         for first in range(0, count, step):
@@ -177,27 +173,6 @@ class JoinedPosterior:
         """
         draws = self.draw(n_draws, seed)
         return draws.reshape(draws.shape[0], self.n_tracks, -1)
-
-
-def _stream_sizes(posterior, count: int, calibration_z_given: bool) -> list[int]:
-    """The runs of standard normals a stretch's draws take."""
-    if isinstance(posterior, SpatialPosterior):
-        return posterior.stream_sizes(count, calibration_z_given)
-    return stream_sizes(posterior, count, calibration_z_given)
-
-
-def _block_drawer(posterior, streams):
-    """A stretch's block drawer on its runs' streams."""
-    if isinstance(posterior, SpatialPosterior):
-        return posterior.block_drawer(streams)
-    return block_drawer(posterior, streams)
-
-
-def _grid_size(n: int, posterior) -> int:
-    """Values a stretch's draw takes on its own grid."""
-    if isinstance(posterior, SpatialPosterior):
-        return n
-    return _draw_grid(n, posterior.spacing_m)[0]
 
 
 def joined_posterior(n_samples: int, stretches, profiles) -> JoinedPosterior | None:

@@ -294,6 +294,21 @@ class SpatialPosterior:
             var += np.sum(self.calibration_modes_m**2, axis=0)
         return np.sqrt(var)
 
+    def draw_grid_size(self, n: int) -> int:
+        """Values one draw of ``n`` samples takes: ``n``, at the samples themselves.
+
+        Parameters
+        ----------
+        n : int
+            Samples drawn.
+
+        Returns
+        -------
+        int
+            ``n``.
+        """
+        return n
+
     def stream_sizes(self, n_draws: int, calibration_z_given: bool) -> list[int]:
         """The runs of standard normals ``n_draws`` draws take, in the order they are drawn.
 
